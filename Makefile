@@ -1,0 +1,42 @@
+# emgsim: the two commands a user needs are `make reproduce` and `make test`.
+# Both create .venv from environment.lock (pinned, hashed) if it is missing.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+CORES ?= 2
+
+.PHONY: reproduce test lint lock cohort audit benchmark clean
+
+$(STAMP): environment.lock pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade "pip>=24"
+	$(BIN)/python -m pip install --quiet --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+## Run the whole study: preprocessing -> ... -> every table and figure (results/).
+reproduce: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES)
+
+## Run the test suite (unit tests, OpenSim cross-checks, end-to-end workflow on a tiny config).
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/snakemake --lint
+	$(BIN)/ruff check src tests workflow benchmarks
+
+## Regenerate environment.lock from requirements.in (needs network access to PyPI).
+lock:
+	$(PYTHON) -m pip install --quiet "uv==0.13.8" --target .uv-tool
+	PYTHONPATH=.uv-tool .uv-tool/bin/uv pip compile requirements.in --python-version 3.11 \
+	  --python-platform x86_64-manylinux_2_28 --generate-hashes -o environment.lock
+	rm -rf .uv-tool
+
+## Regenerate the committed synthetic cohort in data/raw/ (not part of `reproduce`).
+cohort: $(STAMP)
+	$(BIN)/emgsim synth --config config/synth.yaml --out data/raw
+
+clean:
+	rm -rf results .snakemake
