@@ -1,0 +1,21 @@
+# emgsim: EMG-driven elbow simulations of virtual impairment scenarios (Cicenas & Daunoraviciene 2026).
+# This file only declares; all logic lives in the emgsim package (src/emgsim) and workflow/rules/*.smk.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/preprocess.smk"
+
+
+rule all:
+    input:
+        all_outputs(),
+    default_target: True

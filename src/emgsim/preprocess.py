@@ -1,0 +1,384 @@
+"""EMG preprocessing (paper §2.2): from raw surface EMG to normalised activation envelopes per movement cycle.
+
+The chain, each step a small pure function:
+
+1. DC-offset removal (:func:`remove_offset`)
+2. band-pass 20–450 Hz, Butterworth, zero-lag (:func:`band_pass`)
+3. full-wave rectification
+4. low-pass 5 Hz, Butterworth, zero-lag: the linear envelope (:func:`low_pass`)
+5. normalisation of each muscle to its maximum across all trials of the participant (:func:`normalisers`)
+6. cycle segmentation from the elbow angle (:func:`segment_cycles_from_angle`) or from the flexor EMG
+   (:func:`segment_cycles_from_emg`)
+7. time normalisation to 0–100 % and resampling to the simulation time step (:func:`resample_cycle`).
+
+Zero-lag filtering is a forward–backward pass of second-order sections (:func:`scipy.signal.sosfiltfilt`). A
+forward–backward pass squares the magnitude response, so a design cut-off of ``f`` gives -6 dB (not -3 dB) at
+``f``. :class:`FilterSpec` says which one the configured cut-off means: ``per_pass`` (the cut-off of the
+designed filter, as MATLAB's ``butter`` + ``filtfilt`` gives) or ``effective`` (the -3 dB point of the
+zero-lag response; the design cut-off is moved outward to get it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from scipy import signal
+
+from emgsim import FLEXORS
+
+CutoffConvention = Literal["per_pass", "effective"]
+
+
+class PreprocessError(ValueError):
+    """A recording cannot be preprocessed with the given parameters (the message names what and why)."""
+
+
+@dataclass(frozen=True)
+class FilterSpec:
+    """Parameters of the EMG filters (paper §2.2).
+
+    Attributes:
+        bandpass_low_hz: lower band-pass cut-off (Hz).
+        bandpass_high_hz: upper band-pass cut-off (Hz).
+        bandpass_order: Butterworth design order ``N`` of :func:`scipy.signal.butter` (per band edge).
+        envelope_cutoff_hz: low-pass cut-off of the linear envelope (Hz).
+        envelope_order: Butterworth design order of the envelope low-pass.
+        cutoff_convention: ``per_pass`` or ``effective`` (see the module docstring).
+    """
+
+    bandpass_low_hz: float = 20.0
+    bandpass_high_hz: float = 450.0
+    bandpass_order: int = 4
+    envelope_cutoff_hz: float = 5.0
+    envelope_order: int = 4
+    cutoff_convention: CutoffConvention = "per_pass"
+
+
+def _design_cutoff_hz(cutoff_hz: float, *, order: int, sampling_rate_hz: float, convention: str,
+                      highpass: bool = False) -> float:
+    """Design cut-off that gives ``cutoff_hz`` under the chosen convention.
+
+    For ``effective``, the forward–backward response ``|H|^4`` must be 1/2 at ``cutoff_hz``, so the single
+    pass must be ``2**-0.5`` in power: with the bilinear warping ``w = tan(pi f / fs)`` of a digital
+    Butterworth filter, ``w_design = w * (sqrt(2) - 1) ** (-1 / (2 N))`` for a low-pass edge and the
+    reciprocal factor for a high-pass edge.
+    """
+    if convention == "per_pass":
+        return cutoff_hz
+    if convention != "effective":
+        raise PreprocessError(f"cutoff_convention must be 'per_pass' or 'effective', got {convention!r}")
+    factor = (np.sqrt(2.0) - 1.0) ** (-1.0 / (2 * order))
+    warped = np.tan(np.pi * cutoff_hz / sampling_rate_hz)
+    warped = warped / factor if highpass else warped * factor
+    return float(np.arctan(warped) * sampling_rate_hz / np.pi)
+
+
+def remove_offset(x: np.ndarray) -> np.ndarray:
+    """Remove the DC offset (the mean) of a signal.
+
+    >>> remove_offset(np.array([1.0, 2.0, 3.0])).tolist()
+    [-1.0, 0.0, 1.0]
+    """
+    return x - np.mean(x)
+
+
+def bandpass_sos(*, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
+    """Second-order sections of the EMG band-pass.
+
+    Raises:
+        PreprocessError: the sampling rate is too low for the upper cut-off (Nyquist <= cut-off).
+    """
+    nyquist = sampling_rate_hz / 2.0
+    if nyquist <= spec.bandpass_high_hz:
+        raise PreprocessError(
+            f"sampling rate {sampling_rate_hz:g} Hz is too low for a {spec.bandpass_high_hz:g} Hz band-pass: "
+            f"the Nyquist frequency ({nyquist:g} Hz) must exceed the upper cut-off"
+        )
+    if not 0 < spec.bandpass_low_hz < spec.bandpass_high_hz:
+        raise PreprocessError(
+            f"band-pass cut-offs must satisfy 0 < low < high, got {spec.bandpass_low_hz}, {spec.bandpass_high_hz}"
+        )
+    low = _design_cutoff_hz(spec.bandpass_low_hz, order=spec.bandpass_order, sampling_rate_hz=sampling_rate_hz,
+                            convention=spec.cutoff_convention, highpass=True)
+    high = _design_cutoff_hz(spec.bandpass_high_hz, order=spec.bandpass_order,
+                             sampling_rate_hz=sampling_rate_hz, convention=spec.cutoff_convention)
+    if high >= nyquist:
+        raise PreprocessError(
+            f"the effective {spec.bandpass_high_hz:g} Hz cut-off needs a design cut-off of {high:.1f} Hz, at or "
+            f"above the Nyquist frequency ({nyquist:g} Hz) of {sampling_rate_hz:g} Hz data"
+        )
+    return signal.butter(spec.bandpass_order, [low, high], btype="bandpass", fs=sampling_rate_hz, output="sos")
+
+
+def lowpass_sos(*, sampling_rate_hz: float, cutoff_hz: float, order: int,
+                convention: CutoffConvention = "per_pass") -> np.ndarray:
+    """Second-order sections of a Butterworth low-pass (the envelope filter)."""
+    if not 0 < cutoff_hz < sampling_rate_hz / 2.0:
+        raise PreprocessError(
+            f"low-pass cut-off {cutoff_hz:g} Hz must lie between 0 and the Nyquist frequency "
+            f"{sampling_rate_hz / 2:g} Hz"
+        )
+    design = _design_cutoff_hz(cutoff_hz, order=order, sampling_rate_hz=sampling_rate_hz, convention=convention)
+    return signal.butter(order, design, btype="lowpass", fs=sampling_rate_hz, output="sos")
+
+
+def band_pass(x: np.ndarray, *, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
+    """Zero-lag band-pass of raw EMG (forward–backward second-order sections)."""
+    return signal.sosfiltfilt(bandpass_sos(sampling_rate_hz=sampling_rate_hz, spec=spec), x)
+
+
+def low_pass(x: np.ndarray, *, sampling_rate_hz: float, cutoff_hz: float, order: int,
+             convention: CutoffConvention = "per_pass") -> np.ndarray:
+    """Zero-lag Butterworth low-pass (forward–backward second-order sections)."""
+    sos = lowpass_sos(sampling_rate_hz=sampling_rate_hz, cutoff_hz=cutoff_hz, order=order, convention=convention)
+    return signal.sosfiltfilt(sos, x)
+
+
+def linear_envelope(emg_mv: np.ndarray, *, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
+    """Linear envelope of raw EMG: offset removal, band-pass, full-wave rectification, low-pass (§2.2).
+
+    Returns the envelope in the unit of the input (mV). A zero-lag low-pass of a rectified signal can undershoot
+    zero by a tiny amount next to a steep burst; such values are kept as they are (they are reported by
+    :func:`normalise` and never clipped silently).
+    """
+    filtered = band_pass(remove_offset(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz,
+                         spec=spec)
+    return low_pass(np.abs(filtered), sampling_rate_hz=sampling_rate_hz, cutoff_hz=spec.envelope_cutoff_hz,
+                    order=spec.envelope_order, convention=spec.cutoff_convention)
+
+
+def normalisers(envelopes: Sequence[Mapping[str, np.ndarray]]) -> dict[str, float]:
+    """Per-muscle normaliser: the maximum envelope value across all trials of one participant (§2.2).
+
+    Args:
+        envelopes: one mapping muscle -> envelope per trial.
+
+    Raises:
+        PreprocessError: a muscle's maximum is not positive (a flat or dead channel cannot be normalised).
+    """
+    muscles = sorted({m for env in envelopes for m in env})
+    result: dict[str, float] = {}
+    for m in muscles:
+        peak = max(float(np.max(env[m])) for env in envelopes if m in env)
+        if not np.isfinite(peak) or peak <= 0:
+            raise PreprocessError(f"muscle {m}: the envelope maximum is {peak!r}; a flat channel cannot be normalised")
+        result[m] = peak
+    return result
+
+
+def normalise(envelope: np.ndarray, normaliser: float) -> np.ndarray:
+    """Divide an envelope by its normaliser, so that the participant-wide maximum is exactly 1."""
+    return np.asarray(envelope, dtype=float) / normaliser
+
+
+@dataclass(frozen=True)
+class SegmentationSpec:
+    """Parameters of the cycle segmentation.
+
+    Attributes:
+        angle_lowpass_hz: zero-lag low-pass applied to the angle before detection (Hz).
+        min_excursion_deg: a flexion peak must rise at least this much above the surrounding troughs (deg).
+        onset_threshold_deg: movement onset/completion is where the angle is this far above the trough (deg).
+        min_cycle_s: shortest plausible cycle; peaks closer than this are one movement (s).
+        emg_threshold: for EMG segmentation, the burst threshold as a fraction of the flexor envelope's range.
+    """
+
+    angle_lowpass_hz: float = 6.0
+    min_excursion_deg: float = 20.0
+    onset_threshold_deg: float = 3.0
+    min_cycle_s: float = 1.0
+    emg_threshold: float = 0.3
+
+
+def segment_cycles_from_angle(angle_deg: np.ndarray, *, sampling_rate_hz: float,
+                              spec: SegmentationSpec) -> pd.DataFrame:
+    """Movement cycles from the elbow angle: movement onset to completion of one flexion–extension cycle (§2.5).
+
+    Each flexion peak with a prominence of at least ``min_excursion_deg`` is one cycle. Its onset is the last
+    sample before the peak at which the (low-passed) angle is within ``onset_threshold_deg`` of the preceding
+    trough; its completion is the first sample after the peak within that distance of the following trough.
+
+    Returns:
+        A table with ``cycle`` (1-based), ``start_sample``, ``end_sample`` (inclusive), ``peak_sample``,
+        ``start_s``, ``end_s``, ``duration_s``.
+    """
+    smooth = low_pass(np.asarray(angle_deg, dtype=float), sampling_rate_hz=sampling_rate_hz,
+                      cutoff_hz=spec.angle_lowpass_hz, order=2)
+    distance = max(1, int(spec.min_cycle_s * sampling_rate_hz / 2))
+    peaks, _ = signal.find_peaks(smooth, prominence=spec.min_excursion_deg, distance=distance)
+    rows = []
+    for k, p in enumerate(peaks):
+        left_lo = peaks[k - 1] if k > 0 else 0
+        right_hi = peaks[k + 1] if k + 1 < len(peaks) else len(smooth) - 1
+        left_trough = left_lo + int(np.argmin(smooth[left_lo:p + 1]))
+        right_trough = p + int(np.argmin(smooth[p:right_hi + 1]))
+        before = np.flatnonzero(smooth[left_trough:p + 1] <= smooth[left_trough] + spec.onset_threshold_deg)
+        after = np.flatnonzero(smooth[p:right_trough + 1] <= smooth[right_trough] + spec.onset_threshold_deg)
+        start = left_trough + int(before[-1])
+        end = p + int(after[0])
+        rows.append((k + 1, start, end, int(p)))
+    return _cycle_table(rows, sampling_rate_hz)
+
+
+def segment_cycles_from_emg(flexor_envelope: np.ndarray, *, sampling_rate_hz: float,
+                            spec: SegmentationSpec) -> pd.DataFrame:
+    """Movement cycles from the summed flexor envelope, for participants without a goniometer.
+
+    A cycle starts where the envelope rises through ``emg_threshold`` of its range and ends where the next
+    cycle starts; the last cycle ends where the envelope falls back below the threshold for the last time plus
+    the median gap between a burst's end and the next burst's start. Cycle boundaries from EMG are therefore
+    approximate (they include the pause between movements); prefer the angle where one was recorded.
+    """
+    env = np.asarray(flexor_envelope, dtype=float)
+    lo, hi = np.percentile(env, 1), np.max(env)
+    above = env > lo + spec.emg_threshold * (hi - lo)
+    rises = np.flatnonzero(~above[:-1] & above[1:]) + 1
+    falls = np.flatnonzero(above[:-1] & ~above[1:]) + 1
+    min_gap = int(spec.min_cycle_s * sampling_rate_hz)
+    onsets: list[int] = []
+    for r in rises:
+        if not onsets or r - onsets[-1] >= min_gap:
+            onsets.append(int(r))
+    if not onsets:
+        return _cycle_table([], sampling_rate_hz)
+    burst_ends = [int(falls[falls > o][0]) if np.any(falls > o) else len(env) - 1 for o in onsets]
+    gaps = [onsets[k + 1] - burst_ends[k] for k in range(len(onsets) - 1)]
+    tail = int(np.median(gaps)) if gaps else 0
+    rows = []
+    for k, o in enumerate(onsets):
+        end = onsets[k + 1] - 1 if k + 1 < len(onsets) else min(len(env) - 1, burst_ends[k] + tail)
+        peak = o + int(np.argmax(env[o:end + 1]))
+        rows.append((k + 1, o, end, peak))
+    return _cycle_table(rows, sampling_rate_hz)
+
+
+def _cycle_table(rows: list[tuple[int, int, int, int]], sampling_rate_hz: float) -> pd.DataFrame:
+    table = pd.DataFrame(rows, columns=["cycle", "start_sample", "end_sample", "peak_sample"], dtype="int64")
+    table["start_s"] = table["start_sample"] / sampling_rate_hz
+    table["end_s"] = table["end_sample"] / sampling_rate_hz
+    table["duration_s"] = table["end_s"] - table["start_s"]
+    return table
+
+
+def resample_cycle(values: Mapping[str, np.ndarray], *, start_sample: int, end_sample: int,
+                   sampling_rate_hz: float, dt_s: float) -> pd.DataFrame:
+    """Cut one cycle out of whole-trial signals and resample it onto the simulation time grid.
+
+    The grid is ``time_s = 0, dt_s, 2 dt_s, ...`` up to the cycle's duration (from onset), with
+    ``phase_pct = 100 * time_s / duration`` (time normalisation to 0–100 % of the cycle). Envelopes are
+    band-limited to a few Hz, so linear interpolation from the raw sampling rate loses nothing of note.
+    """
+    if end_sample <= start_sample:
+        raise PreprocessError(f"cycle end sample {end_sample} must follow its start sample {start_sample}")
+    duration_s = (end_sample - start_sample) / sampling_rate_hz
+    n = int(np.floor(duration_s / dt_s + 1e-9)) + 1
+    time_s = np.arange(n) * dt_s
+    raw_t = np.arange(end_sample - start_sample + 1) / sampling_rate_hz
+    out = {"time_s": time_s, "phase_pct": 100.0 * time_s / duration_s}
+    for name, x in values.items():
+        out[name] = np.interp(time_s, raw_t, np.asarray(x[start_sample:end_sample + 1], dtype=float))
+    return pd.DataFrame(out)
+
+
+def flexor_sum(envelopes: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Sum of the recorded flexors' normalised envelopes (the signal of EMG-based segmentation)."""
+    present = [m for m in FLEXORS if m in envelopes]
+    if not present:
+        raise PreprocessError("EMG-based segmentation needs at least one recorded elbow flexor "
+                              f"({', '.join(FLEXORS)})")
+    return np.sum([envelopes[m] for m in present], axis=0)
+
+
+@dataclass(frozen=True)
+class TrialEnvelopes:
+    """Whole-trial signals of one trial after preprocessing (kept for QC figures and screening)."""
+
+    trial: str
+    sampling_rate_hz: float
+    envelopes_mv: dict[str, np.ndarray]   # linear envelopes before normalisation
+    normalised: dict[str, np.ndarray]     # divided by the participant's normalisers
+    angle_deg: np.ndarray | None
+    cycles: pd.DataFrame
+
+
+@dataclass(frozen=True)
+class ParticipantPreprocessing:
+    """Everything preprocessing produces for one participant."""
+
+    participant_id: str
+    activations: pd.DataFrame             # the `activations.parquet` table (docs/DESIGN.md)
+    cycles: pd.DataFrame                  # the `cycles.tsv` table
+    normalisers_mv: dict[str, float]
+    absent_muscles: tuple[str, ...]
+    trials: tuple[TrialEnvelopes, ...]
+    negative_envelope_samples: dict[str, int]
+
+
+def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segmentation: SegmentationSpec,
+                           segmentation_source: Literal["angle", "emg"], dt_s: float,
+                           muscles: Sequence[str]) -> ParticipantPreprocessing:
+    """Run the §2.2 chain on all trials of one participant.
+
+    Args:
+        recordings: :class:`emgsim.io.Recording` objects of one participant (at least one trial).
+        filters: band-pass and envelope parameters.
+        segmentation: cycle-detection parameters.
+        segmentation_source: ``angle`` (goniometer) or ``emg`` (summed flexor envelope).
+        dt_s: simulation time step onto which every cycle is resampled (s).
+        muscles: model muscle names; muscles a participant did not record get activation 0 (paper §2.3).
+
+    Returns:
+        :class:`ParticipantPreprocessing`; its ``activations`` table has one row per resampled sample of every
+        detected cycle, in the column order ``trial, cycle, time_s, phase_pct, <muscles>, [angle_deg]``.
+    """
+    if not recordings:
+        raise PreprocessError("no trials to preprocess")
+    pid = recordings[0].participant_id
+    envelopes = []
+    for rec in recordings:
+        envelopes.append({m: linear_envelope(x, sampling_rate_hz=rec.sampling_rate_hz, spec=filters)
+                          for m, x in rec.emg_mv.items()})
+    norms = normalisers(envelopes)
+    absent = tuple(m for m in muscles if m not in norms)
+    negative = {m: int(sum(int(np.sum(env[m] < 0)) for env in envelopes if m in env)) for m in norms}
+
+    trials, act_parts, cycle_parts = [], [], []
+    for rec, env in zip(recordings, envelopes, strict=True):
+        normed = {m: normalise(env[m], norms[m]) for m in env}
+        if segmentation_source == "angle":
+            if rec.angle_deg is None:
+                raise PreprocessError(f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
+                                      "none (set segmentation to 'emg' in config/participants.tsv)")
+            cycles = segment_cycles_from_angle(rec.angle_deg, sampling_rate_hz=rec.sampling_rate_hz,
+                                               spec=segmentation)
+        elif segmentation_source == "emg":
+            cycles = segment_cycles_from_emg(flexor_sum(normed), sampling_rate_hz=rec.sampling_rate_hz,
+                                             spec=segmentation)
+        else:
+            raise PreprocessError(f"segmentation must be 'angle' or 'emg', got {segmentation_source!r}")
+        if cycles.empty:
+            raise PreprocessError(f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})")
+        n_samples = len(next(iter(normed.values())))
+        signals = {m: normed.get(m, np.zeros(n_samples)) for m in muscles}
+        if rec.angle_deg is not None:
+            signals["angle_deg"] = rec.angle_deg
+        for c in cycles.itertuples(index=False):
+            part = resample_cycle(signals, start_sample=c.start_sample, end_sample=c.end_sample,
+                                  sampling_rate_hz=rec.sampling_rate_hz, dt_s=dt_s)
+            part.insert(0, "cycle", int(c.cycle))
+            part.insert(0, "trial", rec.trial)
+            act_parts.append(part)
+        cyc = cycles.copy()
+        cyc.insert(0, "trial", rec.trial)
+        cyc.insert(0, "participant_id", pid)
+        cycle_parts.append(cyc)
+        trials.append(TrialEnvelopes(trial=rec.trial, sampling_rate_hz=rec.sampling_rate_hz, envelopes_mv=env,
+                                     normalised=normed, angle_deg=rec.angle_deg, cycles=cycles))
+    activations = pd.concat(act_parts, ignore_index=True)
+    return ParticipantPreprocessing(
+        participant_id=pid, activations=activations, cycles=pd.concat(cycle_parts, ignore_index=True),
+        normalisers_mv=norms, absent_muscles=absent, trials=tuple(trials), negative_envelope_samples=negative)

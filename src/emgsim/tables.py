@@ -1,0 +1,76 @@
+"""Deterministic table files: parquet with key-value metadata, and TSV with a fixed float format.
+
+Every data file a rule writes goes through these functions, so that the same inputs give byte-identical files
+and each file says (in its metadata) what produced it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+METADATA_KEY = b"emgsim"
+FLOAT_FORMAT = "%.10g"
+
+
+def canonical_json(obj: Any) -> str:
+    """JSON with sorted keys and no insignificant white space: the same object always gives the same text."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False, default=str)
+
+
+def config_hash(config: Mapping[str, Any]) -> str:
+    """SHA-256 of the canonical JSON of a (resolved) configuration."""
+    return hashlib.sha256(canonical_json(config).encode()).hexdigest()
+
+
+def _replace_atomically(tmp: Path, path: Path) -> None:
+    os.replace(tmp, path)
+
+
+def write_parquet(df: pd.DataFrame, path: Path | str, *, metadata: Mapping[str, Any]) -> None:
+    """Write ``df`` to parquet with ``metadata`` stored as JSON under the key ``emgsim``.
+
+    The file is written next to its destination and renamed into place, so a failure leaves no partial file.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    meta = dict(table.schema.metadata or {})
+    meta[METADATA_KEY] = canonical_json(metadata).encode()
+    table = table.replace_schema_metadata(meta)
+    tmp = path.with_name(path.name + ".tmp")
+    pq.write_table(table, tmp, compression="zstd")
+    _replace_atomically(tmp, path)
+
+
+def read_parquet(path: Path | str) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a parquet file written by :func:`write_parquet`: the table and its ``emgsim`` metadata."""
+    table = pq.read_table(path)
+    meta = (table.schema.metadata or {}).get(METADATA_KEY)
+    return table.to_pandas(), (json.loads(meta) if meta else {})
+
+
+def write_tsv(df: pd.DataFrame, path: Path | str, *, float_format: str = FLOAT_FORMAT) -> None:
+    """Write a TSV table with a fixed float format (deterministic text), atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    df.to_csv(tmp, sep="\t", index=False, float_format=float_format, lineterminator="\n")
+    _replace_atomically(tmp, path)
+
+
+def write_json(obj: Any, path: Path | str) -> None:
+    """Write JSON (sorted keys, indented) atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, sort_keys=True, indent=2, ensure_ascii=False, default=str) + "\n")
+    _replace_atomically(tmp, path)

@@ -1,0 +1,42 @@
+# Helpers shared by the rules: the participants sheet, wildcard constraints, input functions.
+from pathlib import Path
+
+import emgsim
+from emgsim.steps import participants_table
+
+REPO = Path(workflow.basedir)
+
+
+participants = participants_table(Path(config["participants"]), root=REPO / config["raw_root"])
+validate(participants, "../schemas/participants.schema.yaml")
+PARTICIPANTS = list(participants["participant_id"])
+
+
+wildcard_constraints:
+    participant="|".join(PARTICIPANTS),
+
+
+def participant_row(wildcards):
+    """The participants-sheet row of a participant, as a plain dict of strings."""
+    return participants.set_index("participant_id").loc[wildcards.participant].to_dict() | {
+        "participant_id": wildcards.participant
+    }
+
+
+def trial_files(wildcards):
+    """Raw trial files of a participant (relative to raw_root)."""
+    row = participant_row(wildcards)
+    return [str(Path(config["raw_root"]) / p) for p in row["trials"].split(";")]
+
+
+def preprocessed_outputs():
+    return expand(
+        "results/preprocessed/{participant}/{name}",
+        participant=PARTICIPANTS,
+        name=["activations.parquet", "cycles.tsv", "qc.png", "report.json"],
+    )
+
+
+def all_outputs():
+    """Every final output of the study (the target of `rule all`)."""
+    return preprocessed_outputs()

@@ -1,0 +1,26 @@
+# Stage 1: EMG preprocessing per participant (paper §2.2).
+
+
+rule preprocess:
+    input:
+        trials=trial_files,
+        sheet=config["participants"],
+    output:
+        activations="results/preprocessed/{participant}/activations.parquet",
+        cycles="results/preprocessed/{participant}/cycles.tsv",
+        qc=report(
+            "results/preprocessed/{participant}/qc.png",
+            caption="../report/preprocess_qc.rst",
+            category="1. Preprocessing",
+            labels={"participant": "{participant}", "figure": "QC"},
+        ),
+        report="results/preprocessed/{participant}/report.json",
+    params:
+        row=participant_row,
+        root=config["raw_root"],
+    log:
+        "results/logs/preprocess/{participant}.log",
+    benchmark:
+        "results/benchmarks/preprocess/{participant}.tsv"
+    script:
+        "../scripts/preprocess.py"

@@ -1,0 +1,16 @@
+"""Snakemake adapter: preprocess one participant (emgsim.steps.preprocess_step)."""
+
+from pathlib import Path
+
+from emgsim.steps import preprocess_step
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    preprocess_step(row=smk.params.row, config=smk.config, root=Path(smk.params.root),
+                    activations=Path(smk.output.activations), cycles=Path(smk.output.cycles),
+                    qc=Path(smk.output.qc), report=Path(smk.output.report))
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))
