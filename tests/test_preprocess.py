@@ -61,14 +61,8 @@ def test_zero_lag_keeps_a_peak_in_place() -> None:
 
 
 def test_too_low_sampling_rate_is_a_clear_error() -> None:
-    with pytest.raises(pp.PreprocessError, match="Nyquist"):
+    with pytest.raises(pp.PreprocessingError, match="Nyquist"):
         pp.band_pass(np.zeros(1000), sampling_rate_hz=800.0, spec=pp.FilterSpec())
-
-
-def test_effective_convention_that_needs_a_cutoff_above_nyquist_is_an_error() -> None:
-    spec = pp.FilterSpec(bandpass_high_hz=480.0, cutoff_convention="effective")
-    with pytest.raises(pp.PreprocessError, match="Nyquist"):
-        pp.bandpass_sos(sampling_rate_hz=1000.0, spec=spec)
 
 
 def test_normalisation_makes_the_participant_maximum_exactly_one() -> None:
@@ -80,7 +74,7 @@ def test_normalisation_makes_the_participant_maximum_exactly_one() -> None:
 
 
 def test_flat_channel_cannot_be_normalised() -> None:
-    with pytest.raises(pp.PreprocessError, match="BRA"):
+    with pytest.raises(pp.PreprocessingError, match="BRA"):
         pp.normalisers([{"BRA": np.zeros(10)}])
 
 
@@ -111,9 +105,10 @@ def test_angle_segmentation_on_an_analytic_train() -> None:
     angle, bounds = _angle_train(durations)
     cycles = pp.segment_cycles_from_angle(angle, sampling_rate_hz=FS, spec=pp.SegmentationSpec())
     assert len(cycles) == len(durations)
-    # sin^2 reaches 1 deg above rest (of 70) at 3.8 % of the cycle, so onsets/ends sit ~0.1 s inside
-    np.testing.assert_allclose(cycles["start_s"], [b[0] for b in bounds], atol=0.15)
-    np.testing.assert_allclose(cycles["end_s"], [b[1] for b in bounds], atol=0.15)
+    # sin^2 reaches 1 deg above rest (of 70) at 3.8 % of the cycle, and the 6 Hz smoothing spreads the slow
+    # start, so threshold-based onsets/ends sit 0.1-0.2 s inside the true (zero-velocity) bounds
+    np.testing.assert_allclose(cycles["start_s"], [b[0] for b in bounds], atol=0.2)
+    np.testing.assert_allclose(cycles["end_s"], [b[1] for b in bounds], atol=0.2)
 
 
 def test_emg_segmentation_counts_bursts() -> None:

@@ -62,9 +62,9 @@ def qc_preprocessing(*, raw_emg_mv: dict[str, np.ndarray], trial: TrialEnvelopes
             twin.set_ylabel("elbow angle (deg)" if j == len(recorded) - 1 else "")
         axes[3, j].set_xlabel("time (s)")
     axes[0, 0].set_ylabel("raw EMG (mV)")
-    axes[1, 0].set_ylabel(f"band-passed {spec.bandpass_low_hz:g}-{spec.bandpass_high_hz:g} Hz (mV)")
-    axes[2, 0].set_ylabel(f"envelope, {spec.envelope_cutoff_hz:g} Hz low-pass (mV)")
-    axes[3, 0].set_ylabel("normalised activation (-)\ncycles shaded")
+    axes[1, 0].set_ylabel(f"band-pass {spec.bandpass_low_hz:g}-{spec.bandpass_high_hz:g} Hz (mV)")
+    axes[2, 0].set_ylabel(f"envelope {spec.envelope_cutoff_hz:g} Hz (mV)")
+    axes[3, 0].set_ylabel("normalised (-), cycles shaded")
     fig.suptitle(title)
     fig.tight_layout()
     return fig

@@ -29,12 +29,9 @@ import pandas as pd
 from scipy import signal
 
 from emgsim import FLEXORS
+from emgsim.errors import PreprocessingError
 
 CutoffConvention = Literal["per_pass", "effective"]
-
-
-class PreprocessError(ValueError):
-    """A recording cannot be preprocessed with the given parameters (the message names what and why)."""
 
 
 @dataclass(frozen=True)
@@ -58,23 +55,51 @@ class FilterSpec:
     cutoff_convention: CutoffConvention = "per_pass"
 
 
-def _design_cutoff_hz(cutoff_hz: float, *, order: int, sampling_rate_hz: float, convention: str,
-                      highpass: bool = False) -> float:
-    """Design cut-off that gives ``cutoff_hz`` under the chosen convention.
+def _zero_lag_factor(order: int) -> float:
+    """Normalised-frequency factor ``k`` at which a Butterworth prototype has power gain ``2**-0.5``.
 
-    For ``effective``, the forward–backward response ``|H|^4`` must be 1/2 at ``cutoff_hz``, so the single
-    pass must be ``2**-0.5`` in power: with the bilinear warping ``w = tan(pi f / fs)`` of a digital
-    Butterworth filter, ``w_design = w * (sqrt(2) - 1) ** (-1 / (2 N))`` for a low-pass edge and the
-    reciprocal factor for a high-pass edge.
+    A forward–backward pass squares the power response, so the zero-lag response is -3 dB where the single
+    pass is -1.5 dB: ``1 / (1 + k**(2N)) = 2**-0.5`` gives ``k = (sqrt(2) - 1) ** (1 / (2N))``.
     """
+    return float((np.sqrt(2.0) - 1.0) ** (1.0 / (2 * order)))
+
+
+def _warp(f_hz: float, fs_hz: float) -> float:
+    return float(np.tan(np.pi * f_hz / fs_hz))
+
+
+def _unwarp(w: float, fs_hz: float) -> float:
+    return float(np.arctan(w) * fs_hz / np.pi)
+
+
+def _design_lowpass_hz(cutoff_hz: float, *, order: int, sampling_rate_hz: float, convention: str) -> float:
+    """Design cut-off of a low-pass whose cut-off means ``convention`` (bilinear-warped frequencies)."""
+    _check_convention(convention)
     if convention == "per_pass":
         return cutoff_hz
-    if convention != "effective":
-        raise PreprocessError(f"cutoff_convention must be 'per_pass' or 'effective', got {convention!r}")
-    factor = (np.sqrt(2.0) - 1.0) ** (-1.0 / (2 * order))
-    warped = np.tan(np.pi * cutoff_hz / sampling_rate_hz)
-    warped = warped / factor if highpass else warped * factor
-    return float(np.arctan(warped) * sampling_rate_hz / np.pi)
+    return _unwarp(_warp(cutoff_hz, sampling_rate_hz) / _zero_lag_factor(order), sampling_rate_hz)
+
+
+def _design_band_hz(low_hz: float, high_hz: float, *, order: int, sampling_rate_hz: float,
+                    convention: str) -> tuple[float, float]:
+    """Design edges of a band-pass whose edges mean ``convention``.
+
+    The low-pass-to-band-pass transform maps the prototype frequency ``k`` to the edges; keeping the centre
+    ``w0**2 = wl * wh`` and widening the bandwidth by ``1/k`` puts the zero-lag -3 dB points on the targets.
+    """
+    _check_convention(convention)
+    if convention == "per_pass":
+        return low_hz, high_hz
+    wl, wh = _warp(low_hz, sampling_rate_hz), _warp(high_hz, sampling_rate_hz)
+    bandwidth = (wh - wl) / _zero_lag_factor(order)
+    centre_sq = wl * wh
+    wl_design = (-bandwidth + np.sqrt(bandwidth ** 2 + 4 * centre_sq)) / 2
+    return _unwarp(wl_design, sampling_rate_hz), _unwarp(wl_design + bandwidth, sampling_rate_hz)
+
+
+def _check_convention(convention: str) -> None:
+    if convention not in ("per_pass", "effective"):
+        raise PreprocessingError(f"cutoff_convention must be 'per_pass' or 'effective', got {convention!r}")
 
 
 def remove_offset(x: np.ndarray) -> np.ndarray:
@@ -90,27 +115,20 @@ def bandpass_sos(*, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
     """Second-order sections of the EMG band-pass.
 
     Raises:
-        PreprocessError: the sampling rate is too low for the upper cut-off (Nyquist <= cut-off).
+        PreprocessingError: the sampling rate is too low for the upper cut-off (Nyquist <= cut-off).
     """
     nyquist = sampling_rate_hz / 2.0
     if nyquist <= spec.bandpass_high_hz:
-        raise PreprocessError(
+        raise PreprocessingError(
             f"sampling rate {sampling_rate_hz:g} Hz is too low for a {spec.bandpass_high_hz:g} Hz band-pass: "
             f"the Nyquist frequency ({nyquist:g} Hz) must exceed the upper cut-off"
         )
     if not 0 < spec.bandpass_low_hz < spec.bandpass_high_hz:
-        raise PreprocessError(
+        raise PreprocessingError(
             f"band-pass cut-offs must satisfy 0 < low < high, got {spec.bandpass_low_hz}, {spec.bandpass_high_hz}"
         )
-    low = _design_cutoff_hz(spec.bandpass_low_hz, order=spec.bandpass_order, sampling_rate_hz=sampling_rate_hz,
-                            convention=spec.cutoff_convention, highpass=True)
-    high = _design_cutoff_hz(spec.bandpass_high_hz, order=spec.bandpass_order,
-                             sampling_rate_hz=sampling_rate_hz, convention=spec.cutoff_convention)
-    if high >= nyquist:
-        raise PreprocessError(
-            f"the effective {spec.bandpass_high_hz:g} Hz cut-off needs a design cut-off of {high:.1f} Hz, at or "
-            f"above the Nyquist frequency ({nyquist:g} Hz) of {sampling_rate_hz:g} Hz data"
-        )
+    low, high = _design_band_hz(spec.bandpass_low_hz, spec.bandpass_high_hz, order=spec.bandpass_order,
+                                sampling_rate_hz=sampling_rate_hz, convention=spec.cutoff_convention)
     return signal.butter(spec.bandpass_order, [low, high], btype="bandpass", fs=sampling_rate_hz, output="sos")
 
 
@@ -118,11 +136,11 @@ def lowpass_sos(*, sampling_rate_hz: float, cutoff_hz: float, order: int,
                 convention: CutoffConvention = "per_pass") -> np.ndarray:
     """Second-order sections of a Butterworth low-pass (the envelope filter)."""
     if not 0 < cutoff_hz < sampling_rate_hz / 2.0:
-        raise PreprocessError(
+        raise PreprocessingError(
             f"low-pass cut-off {cutoff_hz:g} Hz must lie between 0 and the Nyquist frequency "
             f"{sampling_rate_hz / 2:g} Hz"
         )
-    design = _design_cutoff_hz(cutoff_hz, order=order, sampling_rate_hz=sampling_rate_hz, convention=convention)
+    design = _design_lowpass_hz(cutoff_hz, order=order, sampling_rate_hz=sampling_rate_hz, convention=convention)
     return signal.butter(order, design, btype="lowpass", fs=sampling_rate_hz, output="sos")
 
 
@@ -158,14 +176,14 @@ def normalisers(envelopes: Sequence[Mapping[str, np.ndarray]]) -> dict[str, floa
         envelopes: one mapping muscle -> envelope per trial.
 
     Raises:
-        PreprocessError: a muscle's maximum is not positive (a flat or dead channel cannot be normalised).
+        PreprocessingError: a muscle's maximum is not positive (a flat or dead channel cannot be normalised).
     """
     muscles = sorted({m for env in envelopes for m in env})
     result: dict[str, float] = {}
     for m in muscles:
         peak = max(float(np.max(env[m])) for env in envelopes if m in env)
         if not np.isfinite(peak) or peak <= 0:
-            raise PreprocessError(f"muscle {m}: the envelope maximum is {peak!r}; a flat channel cannot be normalised")
+            raise PreprocessingError(f"muscle {m}: the envelope maximum is {peak!r}; a flat channel cannot be normalised")
         result[m] = peak
     return result
 
@@ -273,12 +291,13 @@ def resample_cycle(values: Mapping[str, np.ndarray], *, start_sample: int, end_s
     band-limited to a few Hz, so linear interpolation from the raw sampling rate loses nothing of note.
     """
     if end_sample <= start_sample:
-        raise PreprocessError(f"cycle end sample {end_sample} must follow its start sample {start_sample}")
+        raise PreprocessingError(f"cycle end sample {end_sample} must follow its start sample {start_sample}")
     duration_s = (end_sample - start_sample) / sampling_rate_hz
     n = int(np.floor(duration_s / dt_s + 1e-9)) + 1
     time_s = np.arange(n) * dt_s
     raw_t = np.arange(end_sample - start_sample + 1) / sampling_rate_hz
-    out = {"time_s": time_s, "phase_pct": 100.0 * time_s / duration_s}
+    # the minimum only absorbs floating-point rounding of the last grid point (phase 100 %)
+    out = {"time_s": time_s, "phase_pct": np.minimum(100.0 * time_s / duration_s, 100.0)}
     for name, x in values.items():
         out[name] = np.interp(time_s, raw_t, np.asarray(x[start_sample:end_sample + 1], dtype=float))
     return pd.DataFrame(out)
@@ -288,7 +307,7 @@ def flexor_sum(envelopes: Mapping[str, np.ndarray]) -> np.ndarray:
     """Sum of the recorded flexors' normalised envelopes (the signal of EMG-based segmentation)."""
     present = [m for m in FLEXORS if m in envelopes]
     if not present:
-        raise PreprocessError("EMG-based segmentation needs at least one recorded elbow flexor "
+        raise PreprocessingError("EMG-based segmentation needs at least one recorded elbow flexor "
                               f"({', '.join(FLEXORS)})")
     return np.sum([envelopes[m] for m in present], axis=0)
 
@@ -336,7 +355,7 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
         detected cycle, in the column order ``trial, cycle, time_s, phase_pct, <muscles>, [angle_deg]``.
     """
     if not recordings:
-        raise PreprocessError("no trials to preprocess")
+        raise PreprocessingError("no trials to preprocess")
     pid = recordings[0].participant_id
     envelopes = []
     for rec in recordings:
@@ -351,7 +370,7 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
         normed = {m: normalise(env[m], norms[m]) for m in env}
         if segmentation_source == "angle":
             if rec.angle_deg is None:
-                raise PreprocessError(f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
+                raise PreprocessingError(f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
                                       "none (set segmentation to 'emg' in config/participants.tsv)")
             cycles = segment_cycles_from_angle(rec.angle_deg, sampling_rate_hz=rec.sampling_rate_hz,
                                                spec=segmentation)
@@ -359,9 +378,9 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
             cycles = segment_cycles_from_emg(flexor_sum(normed), sampling_rate_hz=rec.sampling_rate_hz,
                                              spec=segmentation)
         else:
-            raise PreprocessError(f"segmentation must be 'angle' or 'emg', got {segmentation_source!r}")
+            raise PreprocessingError(f"segmentation must be 'angle' or 'emg', got {segmentation_source!r}")
         if cycles.empty:
-            raise PreprocessError(f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})")
+            raise PreprocessingError(f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})")
         n_samples = len(next(iter(normed.values())))
         signals = {m: normed.get(m, np.zeros(n_samples)) for m in muscles}
         if rec.angle_deg is not None:

@@ -58,7 +58,7 @@ def preprocess_step(*, row: Mapping[str, str], config: Mapping[str, Any], root: 
         "normalisers_mv": result.normalisers_mv,
         "negative_envelope_samples": result.negative_envelope_samples,
         "trials": [{"trial": r.trial, "file": str(Path(r.path).as_posix()), "sampling_rate_hz": r.sampling_rate_hz,
-                    "n_samples": len(next(iter(r.emg_mv.values()))), "gaps": _gap_dict(r.gaps),
+                    "n_samples": len(next(iter(r.emg_mv.values()))), "gaps": r.gaps.to_records(),
                     "n_cycles": int((result.cycles["trial"] == r.trial).sum())} for r in recordings],
     }
     meta = provenance_metadata(config, participant_id=pid, absent_muscles=list(result.absent_muscles),
@@ -70,17 +70,6 @@ def preprocess_step(*, row: Mapping[str, str], config: Mapping[str, Any], root: 
     save_figure(qc_preprocessing(raw_emg_mv=first.emg_mv, trial=result.trials[0], spec=spec, muscles=MUSCLES,
                                  title=f"{pid} {first.trial}: preprocessing QC"), qc)
     return result
-
-
-def _gap_dict(gaps: Any) -> Any:
-    """Plain-data view of an :class:`emgsim.io.GapReport` for the JSON report."""
-    if hasattr(gaps, "to_dict"):
-        return gaps.to_dict()
-    if hasattr(gaps, "__dataclass_fields__"):
-        from dataclasses import asdict
-
-        return asdict(gaps)
-    return gaps
 
 
 def participants_table(path: Path, *, root: Path) -> pd.DataFrame:

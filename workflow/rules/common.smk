@@ -7,8 +7,9 @@ from emgsim.steps import participants_table
 REPO = Path(workflow.basedir)
 
 
+# load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic
+# checks: muscle names, unique ids, existing files) and reports the file, row and column of any problem.
 participants = participants_table(Path(config["participants"]), root=REPO / config["raw_root"])
-validate(participants, "../schemas/participants.schema.yaml")
 PARTICIPANTS = list(participants["participant_id"])
 
 
@@ -18,9 +19,7 @@ wildcard_constraints:
 
 def participant_row(wildcards):
     """The participants-sheet row of a participant, as a plain dict of strings."""
-    return participants.set_index("participant_id").loc[wildcards.participant].to_dict() | {
-        "participant_id": wildcards.participant
-    }
+    return participants.loc[wildcards.participant].to_dict()
 
 
 def trial_files(wildcards):
