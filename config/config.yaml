@@ -4,7 +4,7 @@
 # Participants sheet: one row per participant (see config/README.md and docs/DESIGN.md).
 participants: config/participants.tsv
 # Folder the sheet's trial paths are relative to (the repository root).
-raw_root: "."
+raw_root: "."   # relative to the working directory (the repository root by default)
 
 io:
   # Longest run of missing samples (empty field / NaN) that is linearly interpolated, in samples

@@ -33,3 +33,16 @@ def run_step(main: Callable[[Any], None], smk: Any) -> None:
         raise SystemExit(1) from None
     finally:
         stream.flush()
+
+
+def load_or_exit(load: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """Call a config/sheet loader at workflow start; a user's mistake ends the run with one clear line.
+
+    Used in ``workflow/rules/common.smk``: an :class:`~emgsim.errors.EmgsimError` (it names the file, the row
+    and the field) is printed to stderr and Snakemake stops with exit code 1 before any job runs.
+    """
+    try:
+        return load(*args, **kwargs)
+    except EmgsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        raise SystemExit(1) from None

@@ -3,13 +3,15 @@ from pathlib import Path
 
 import emgsim
 from emgsim.steps import participants_table
+from emgsim.workflow import load_or_exit
 
-REPO = Path(workflow.basedir)
 
 
 # load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic
 # checks: muscle names, unique ids, existing files) and reports the file, row and column of any problem.
-participants = participants_table(Path(config["participants"]), root=REPO / config["raw_root"])
+participants = load_or_exit(
+    participants_table, Path(config["participants"]), root=Path(config["raw_root"])
+)
 PARTICIPANTS = list(participants["participant_id"])
 
 

@@ -1,0 +1,67 @@
+"""End-to-end: the Snakemake workflow on a tiny config (one synthetic participant, one short trial)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from emgsim.synth import write_cohort
+
+pytestmark = pytest.mark.workflow
+
+
+def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
+    """A working directory with a one-participant, one-trial synthetic study and its config."""
+    tiny = dict(synth_config)
+    tiny["participants"] = [{"id": "T01", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}]
+    tiny["cycles_per_trial"] = [3, 3]
+    raw = where / "data" / "raw"
+    raw.mkdir(parents=True)
+    write_cohort(tiny, raw, repo_root=where)
+    (where / "config").mkdir()
+    shutil.copy(raw / "participants.tsv", where / "config" / "participants.tsv")
+    config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    (where / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    return where
+
+
+def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("snakemake")
+    return subprocess.run([str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2",
+                           *args], capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(repo, synth_config, tmp_path_factory):
+    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("tiny"))
+    proc = run_snakemake(repo, workdir)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return workdir
+
+
+def test_preprocessing_outputs(tiny_run) -> None:
+    out = tiny_run / "results" / "preprocessed" / "T01"
+    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json"):
+        assert (out / name).is_file(), name
+    cycles = pd.read_csv(out / "cycles.tsv", sep="\t")
+    assert len(cycles) == 3
+    act = pd.read_parquet(out / "activations.parquet")
+    assert sorted(act["cycle"].unique()) == [1, 2, 3]
+    assert (tiny_run / "results" / "logs" / "preprocess" / "T01.log").is_file()
+
+
+def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_path) -> None:
+    workdir = make_tiny_study(repo, synth_config, tmp_path)
+    sheet = workdir / "config" / "participants.tsv"
+    sheet.write_text(sheet.read_text().replace("BIClong=Biceps_EMG", "BICEPS=Biceps_EMG"))
+    proc = run_snakemake(repo, workdir, "-n")
+    output = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "participants.tsv" in output and "BICEPS" in output and "channels" in output
+    assert "Traceback" not in output
