@@ -11,7 +11,7 @@ from emgsim import MUSCLES
 from emgsim import preprocess as pp
 
 FS = 2000.0
-MINUS_3DB = 20 * np.log10(2 ** -0.5)   # -3.0103 dB
+MINUS_3DB = 20 * np.log10(2**-0.5)  # -3.0103 dB
 MINUS_6DB = 2 * MINUS_3DB
 
 
@@ -44,7 +44,8 @@ def test_bandpass_design_is_minus_3db_per_pass_at_cutoffs() -> None:
 @pytest.mark.parametrize("convention, expected", [("per_pass", MINUS_6DB), ("effective", MINUS_3DB)])
 def test_envelope_lowpass_cutoff_point(convention: str, expected: float) -> None:
     gain = zero_lag_gain_db(
-        lambda x: pp.low_pass(x, sampling_rate_hz=FS, cutoff_hz=5.0, order=4, convention=convention), 5.0)
+        lambda x: pp.low_pass(x, sampling_rate_hz=FS, cutoff_hz=5.0, order=4, convention=convention), 5.0
+    )
     assert gain == pytest.approx(expected, abs=0.05)
 
 
@@ -53,11 +54,11 @@ def test_zero_lag_keeps_a_peak_in_place() -> None:
     pulse = np.exp(-0.5 * ((t - 1.7) / 0.15) ** 2)
     smoothed = pp.low_pass(pulse, sampling_rate_hz=FS, cutoff_hz=5.0, order=4)
     assert np.argmax(smoothed) == np.argmax(pulse)
-    burst = pulse * np.sin(2 * np.pi * 100 * (t - 1.7))   # odd-symmetric about the centre
+    burst = pulse * np.sin(2 * np.pi * 100 * (t - 1.7))  # odd-symmetric about the centre
     filtered = pp.band_pass(burst, sampling_rate_hz=FS, spec=pp.FilterSpec())
     # a zero-phase filter preserves the odd symmetry about the centre sample
     c = int(1.7 * FS)
-    np.testing.assert_allclose(filtered[c - 400:c], -filtered[c + 400:c:-1], atol=1e-6)
+    np.testing.assert_allclose(filtered[c - 400 : c], -filtered[c + 400 : c : -1], atol=1e-6)
 
 
 def test_too_low_sampling_rate_is_a_clear_error() -> None:
@@ -67,7 +68,9 @@ def test_too_low_sampling_rate_is_a_clear_error() -> None:
 
 def test_normalisation_makes_the_participant_maximum_exactly_one() -> None:
     rng = np.random.default_rng(1)
-    trials = [{"BIClong": rng.uniform(0, s, 500), "TRIlong": rng.uniform(0, 2 * s, 500)} for s in (1.0, 3.0, 2.0)]
+    trials = [
+        {"BIClong": rng.uniform(0, s, 500), "TRIlong": rng.uniform(0, 2 * s, 500)} for s in (1.0, 3.0, 2.0)
+    ]
     norms = pp.normalisers(trials)
     for m in ("BIClong", "TRIlong"):
         assert max(np.max(pp.normalise(t[m], norms[m])) for t in trials) == 1.0
@@ -79,15 +82,19 @@ def test_flat_channel_cannot_be_normalised() -> None:
 
 
 def test_resample_cycle_grid_and_phase() -> None:
-    x = np.linspace(0.0, 1.0, 2001)   # 1 s ramp
-    out = pp.resample_cycle({"BIClong": x}, start_sample=500, end_sample=1500, sampling_rate_hz=1000.0, dt_s=0.01)
+    x = np.linspace(0.0, 1.0, 2001)  # 1 s ramp
+    out = pp.resample_cycle(
+        {"BIClong": x}, start_sample=500, end_sample=1500, sampling_rate_hz=1000.0, dt_s=0.01
+    )
     assert len(out) == 101
     np.testing.assert_allclose(out["time_s"], np.arange(101) * 0.01)
     assert out["phase_pct"].iloc[0] == 0.0 and out["phase_pct"].iloc[-1] == pytest.approx(100.0)
     np.testing.assert_allclose(out["BIClong"], x[500:1501:10], atol=1e-12)
 
 
-def _angle_train(durations: list[float], *, pause_s: float = 0.3, rest_s: float = 1.0) -> tuple[np.ndarray, list]:
+def _angle_train(
+    durations: list[float], *, pause_s: float = 0.3, rest_s: float = 1.0
+) -> tuple[np.ndarray, list]:
     parts, bounds, t = [np.full(int(rest_s * FS), 10.0)], [], rest_s
     for d in durations:
         ph = np.arange(int(d * FS)) / (d * FS)
@@ -124,18 +131,26 @@ def test_emg_segmentation_counts_bursts() -> None:
 
 @pytest.fixture(scope="module")
 def cohort_results(repo, study_config):
-    from emgsim.steps import filter_spec, participants_table, segmentation_spec
     from emgsim import io as eio
+    from emgsim.steps import filter_spec, participants_table, segmentation_spec
 
     sheet = participants_table(repo / study_config["participants"], root=repo)
     results = {}
     for row in sheet.to_dict("records"):
-        recs = eio.read_participant(row, root=repo, max_gap_samples=study_config["io"]["max_gap_samples"],
-                                    muscles=MUSCLES)
-        results[row["participant_id"]] = (recs, pp.preprocess_participant(
-            recs, filters=filter_spec(study_config), segmentation=segmentation_spec(study_config),
-            segmentation_source=row["segmentation"], dt_s=study_config["preprocess"]["resample_dt_s"],
-            muscles=MUSCLES))
+        recs = eio.read_participant(
+            row, root=repo, max_gap_samples=study_config["io"]["max_gap_samples"], muscles=MUSCLES
+        )
+        results[row["participant_id"]] = (
+            recs,
+            pp.preprocess_participant(
+                recs,
+                filters=filter_spec(study_config),
+                segmentation=segmentation_spec(study_config),
+                segmentation_source=row["segmentation"],
+                dt_s=study_config["preprocess"]["resample_dt_s"],
+                muscles=MUSCLES,
+            ),
+        )
     return results
 
 

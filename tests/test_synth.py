@@ -22,8 +22,9 @@ def test_regenerating_the_cohort_gives_byte_identical_files(repo, synth_config, 
     write_cohort(synth_config, out, repo_root=tmp_path)
     committed = repo / "data" / "raw"
     generated = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
-    expected = sorted(p.relative_to(committed) for p in committed.rglob("*")
-                      if p.is_file() and p.name != "README.md")
+    expected = sorted(
+        p.relative_to(committed) for p in committed.rglob("*") if p.is_file() and p.name != "README.md"
+    )
     assert generated == expected
     for rel in generated:
         assert _digest(out / rel) == _digest(committed / rel), rel
@@ -32,16 +33,16 @@ def test_regenerating_the_cohort_gives_byte_identical_files(repo, synth_config, 
 def test_cohort_matches_the_paper_description(repo) -> None:
     sheet = pd.read_csv(repo / "data" / "raw" / "participants.tsv", sep="\t", dtype=str)
     assert len(sheet) == 5
-    assert sorted(sheet["sex"]) == ["F", "F", "M", "M", "M"]             # 3 males, 2 females
+    assert sorted(sheet["sex"]) == ["F", "F", "M", "M", "M"]  # 3 males, 2 females
     ages = sheet["age_years"].astype(int)
     assert ages.mean() == pytest.approx(22, abs=0.5) and ages.std() <= 1.0  # 22 +- 1 years
-    assert (sheet["sampling_rate_hz"] == "2000").all()                     # Delsys at 2000 Hz
+    assert (sheet["sampling_rate_hz"] == "2000").all()  # Delsys at 2000 Hz
     for pid in sheet["participant_id"]:
         cycles = pd.read_csv(repo / "data" / "raw" / pid / "truth" / "cycles.tsv", sep="\t")
         per_trial = cycles.groupby("trial").size()
         assert 2 <= len(per_trial) <= 3 and (per_trial >= 8).all()
         durations = cycles["end_s"] - cycles["start_s"]
-        assert durations.between(2.2, 3.3).all() and durations.std() > 0   # self-paced, variable
+        assert durations.between(2.2, 3.3).all() and durations.std() > 0  # self-paced, variable
 
 
 def test_cohort_stays_small(repo) -> None:

@@ -33,8 +33,12 @@ def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
 
 def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("snakemake")
-    return subprocess.run([str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2",
-                           *args], capture_output=True, text=True, timeout=900)
+    return subprocess.run(
+        [str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2", *args],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
 
 
 @pytest.fixture(scope="module")

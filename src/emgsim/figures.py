@@ -17,8 +17,16 @@ import numpy as np  # noqa: E402
 
 from emgsim.preprocess import FilterSpec, TrialEnvelopes, band_pass, remove_offset  # noqa: E402
 
-matplotlib.rcParams.update({"svg.hashsalt": "emgsim", "pdf.fonttype": 42, "figure.dpi": 100,
-                            "font.size": 9, "axes.spines.top": False, "axes.spines.right": False})
+matplotlib.rcParams.update(
+    {
+        "svg.hashsalt": "emgsim",
+        "pdf.fonttype": 42,
+        "figure.dpi": 100,
+        "font.size": 9,
+        "axes.spines.top": False,
+        "axes.spines.right": False,
+    }
+)
 
 #: Colours of the four model muscles, used in every figure.
 MUSCLE_COLOURS = {"BIClong": "#1f77b4", "TRIlong": "#d62728", "BRA": "#2ca02c", "BRD": "#9467bd"}
@@ -29,14 +37,23 @@ def save_figure(fig: plt.Figure, path: Path | str) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     suffix = path.suffix.lower()
-    metadata = {"png": {"Software": None}, "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
-                "svg": {"Date": None, "Creator": None}}.get(suffix.lstrip("."), {})
+    metadata = {
+        "png": {"Software": None},
+        "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+        "svg": {"Date": None, "Creator": None},
+    }.get(suffix.lstrip("."), {})
     fig.savefig(path, metadata=metadata, dpi=150 if suffix == ".png" else None)
     plt.close(fig)
 
 
-def qc_preprocessing(*, raw_emg_mv: dict[str, np.ndarray], trial: TrialEnvelopes, spec: FilterSpec,
-                     muscles: Sequence[str], title: str) -> plt.Figure:
+def qc_preprocessing(
+    *,
+    raw_emg_mv: dict[str, np.ndarray],
+    trial: TrialEnvelopes,
+    spec: FilterSpec,
+    muscles: Sequence[str],
+    title: str,
+) -> plt.Figure:
     """QC figure of one trial: raw, band-passed, envelope and normalised EMG per muscle, with cycle bounds.
 
     One column per recorded muscle; rows: raw EMG (mV), band-passed EMG (mV), linear envelope (mV), normalised
@@ -51,7 +68,9 @@ def qc_preprocessing(*, raw_emg_mv: dict[str, np.ndarray], trial: TrialEnvelopes
         colour = MUSCLE_COLOURS.get(m, "k")
         axes[0, j].plot(t, raw, lw=0.3, color=colour)
         axes[0, j].set_title(m)
-        axes[1, j].plot(t, band_pass(remove_offset(raw), sampling_rate_hz=fs, spec=spec), lw=0.3, color=colour)
+        axes[1, j].plot(
+            t, band_pass(remove_offset(raw), sampling_rate_hz=fs, spec=spec), lw=0.3, color=colour
+        )
         axes[2, j].plot(t, trial.envelopes_mv[m], lw=0.8, color=colour)
         axes[3, j].plot(t, trial.normalised[m], lw=0.8, color=colour)
         for c in trial.cycles.itertuples(index=False):

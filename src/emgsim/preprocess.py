@@ -80,8 +80,9 @@ def _design_lowpass_hz(cutoff_hz: float, *, order: int, sampling_rate_hz: float,
     return _unwarp(_warp(cutoff_hz, sampling_rate_hz) / _zero_lag_factor(order), sampling_rate_hz)
 
 
-def _design_band_hz(low_hz: float, high_hz: float, *, order: int, sampling_rate_hz: float,
-                    convention: str) -> tuple[float, float]:
+def _design_band_hz(
+    low_hz: float, high_hz: float, *, order: int, sampling_rate_hz: float, convention: str
+) -> tuple[float, float]:
     """Design edges of a band-pass whose edges mean ``convention``.
 
     The low-pass-to-band-pass transform maps the prototype frequency ``k`` to the edges; keeping the centre
@@ -93,7 +94,7 @@ def _design_band_hz(low_hz: float, high_hz: float, *, order: int, sampling_rate_
     wl, wh = _warp(low_hz, sampling_rate_hz), _warp(high_hz, sampling_rate_hz)
     bandwidth = (wh - wl) / _zero_lag_factor(order)
     centre_sq = wl * wh
-    wl_design = (-bandwidth + np.sqrt(bandwidth ** 2 + 4 * centre_sq)) / 2
+    wl_design = (-bandwidth + np.sqrt(bandwidth**2 + 4 * centre_sq)) / 2
     return _unwarp(wl_design, sampling_rate_hz), _unwarp(wl_design + bandwidth, sampling_rate_hz)
 
 
@@ -125,22 +126,33 @@ def bandpass_sos(*, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
         )
     if not 0 < spec.bandpass_low_hz < spec.bandpass_high_hz:
         raise PreprocessingError(
-            f"band-pass cut-offs must satisfy 0 < low < high, got {spec.bandpass_low_hz}, {spec.bandpass_high_hz}"
+            f"band-pass cut-offs must satisfy 0 < low < high, "
+            f"got {spec.bandpass_low_hz}, {spec.bandpass_high_hz}"
         )
-    low, high = _design_band_hz(spec.bandpass_low_hz, spec.bandpass_high_hz, order=spec.bandpass_order,
-                                sampling_rate_hz=sampling_rate_hz, convention=spec.cutoff_convention)
-    return signal.butter(spec.bandpass_order, [low, high], btype="bandpass", fs=sampling_rate_hz, output="sos")
+    low, high = _design_band_hz(
+        spec.bandpass_low_hz,
+        spec.bandpass_high_hz,
+        order=spec.bandpass_order,
+        sampling_rate_hz=sampling_rate_hz,
+        convention=spec.cutoff_convention,
+    )
+    return signal.butter(
+        spec.bandpass_order, [low, high], btype="bandpass", fs=sampling_rate_hz, output="sos"
+    )
 
 
-def lowpass_sos(*, sampling_rate_hz: float, cutoff_hz: float, order: int,
-                convention: CutoffConvention = "per_pass") -> np.ndarray:
+def lowpass_sos(
+    *, sampling_rate_hz: float, cutoff_hz: float, order: int, convention: CutoffConvention = "per_pass"
+) -> np.ndarray:
     """Second-order sections of a Butterworth low-pass (the envelope filter)."""
     if not 0 < cutoff_hz < sampling_rate_hz / 2.0:
         raise PreprocessingError(
             f"low-pass cut-off {cutoff_hz:g} Hz must lie between 0 and the Nyquist frequency "
             f"{sampling_rate_hz / 2:g} Hz"
         )
-    design = _design_lowpass_hz(cutoff_hz, order=order, sampling_rate_hz=sampling_rate_hz, convention=convention)
+    design = _design_lowpass_hz(
+        cutoff_hz, order=order, sampling_rate_hz=sampling_rate_hz, convention=convention
+    )
     return signal.butter(order, design, btype="lowpass", fs=sampling_rate_hz, output="sos")
 
 
@@ -149,24 +161,38 @@ def band_pass(x: np.ndarray, *, sampling_rate_hz: float, spec: FilterSpec) -> np
     return signal.sosfiltfilt(bandpass_sos(sampling_rate_hz=sampling_rate_hz, spec=spec), x)
 
 
-def low_pass(x: np.ndarray, *, sampling_rate_hz: float, cutoff_hz: float, order: int,
-             convention: CutoffConvention = "per_pass") -> np.ndarray:
+def low_pass(
+    x: np.ndarray,
+    *,
+    sampling_rate_hz: float,
+    cutoff_hz: float,
+    order: int,
+    convention: CutoffConvention = "per_pass",
+) -> np.ndarray:
     """Zero-lag Butterworth low-pass (forward–backward second-order sections)."""
-    sos = lowpass_sos(sampling_rate_hz=sampling_rate_hz, cutoff_hz=cutoff_hz, order=order, convention=convention)
+    sos = lowpass_sos(
+        sampling_rate_hz=sampling_rate_hz, cutoff_hz=cutoff_hz, order=order, convention=convention
+    )
     return signal.sosfiltfilt(sos, x)
 
 
 def linear_envelope(emg_mv: np.ndarray, *, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
     """Linear envelope of raw EMG: offset removal, band-pass, full-wave rectification, low-pass (§2.2).
 
-    Returns the envelope in the unit of the input (mV). A zero-lag low-pass of a rectified signal can undershoot
-    zero by a tiny amount next to a steep burst; such values are kept as they are (they are reported by
-    :func:`normalise` and never clipped silently).
+    Returns the envelope in the unit of the input (mV). A zero-lag low-pass of a rectified signal can
+    undershoot zero by a tiny amount next to a steep burst; such values are kept as they are (they are
+    counted in the preprocessing report and never clipped silently).
     """
-    filtered = band_pass(remove_offset(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz,
-                         spec=spec)
-    return low_pass(np.abs(filtered), sampling_rate_hz=sampling_rate_hz, cutoff_hz=spec.envelope_cutoff_hz,
-                    order=spec.envelope_order, convention=spec.cutoff_convention)
+    filtered = band_pass(
+        remove_offset(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz, spec=spec
+    )
+    return low_pass(
+        np.abs(filtered),
+        sampling_rate_hz=sampling_rate_hz,
+        cutoff_hz=spec.envelope_cutoff_hz,
+        order=spec.envelope_order,
+        convention=spec.cutoff_convention,
+    )
 
 
 def normalisers(envelopes: Sequence[Mapping[str, np.ndarray]]) -> dict[str, float]:
@@ -183,7 +209,9 @@ def normalisers(envelopes: Sequence[Mapping[str, np.ndarray]]) -> dict[str, floa
     for m in muscles:
         peak = max(float(np.max(env[m])) for env in envelopes if m in env)
         if not np.isfinite(peak) or peak <= 0:
-            raise PreprocessingError(f"muscle {m}: the envelope maximum is {peak!r}; a flat channel cannot be normalised")
+            raise PreprocessingError(
+                f"muscle {m}: the envelope maximum is {peak!r}; a flat channel cannot be normalised"
+            )
         result[m] = peak
     return result
 
@@ -212,9 +240,10 @@ class SegmentationSpec:
     emg_threshold: float = 0.3
 
 
-def segment_cycles_from_angle(angle_deg: np.ndarray, *, sampling_rate_hz: float,
-                              spec: SegmentationSpec) -> pd.DataFrame:
-    """Movement cycles from the elbow angle: movement onset to completion of one flexion–extension cycle (§2.5).
+def segment_cycles_from_angle(
+    angle_deg: np.ndarray, *, sampling_rate_hz: float, spec: SegmentationSpec
+) -> pd.DataFrame:
+    """Movement cycles from the elbow angle: onset to completion of one flexion–extension cycle (§2.5).
 
     Each flexion peak with a prominence of at least ``min_excursion_deg`` is one cycle. Its onset is the last
     sample before the peak at which the (low-passed) angle is within ``onset_threshold_deg`` of the preceding
@@ -224,26 +253,33 @@ def segment_cycles_from_angle(angle_deg: np.ndarray, *, sampling_rate_hz: float,
         A table with ``cycle`` (1-based), ``start_sample``, ``end_sample`` (inclusive), ``peak_sample``,
         ``start_s``, ``end_s``, ``duration_s``.
     """
-    smooth = low_pass(np.asarray(angle_deg, dtype=float), sampling_rate_hz=sampling_rate_hz,
-                      cutoff_hz=spec.angle_lowpass_hz, order=2)
+    smooth = low_pass(
+        np.asarray(angle_deg, dtype=float),
+        sampling_rate_hz=sampling_rate_hz,
+        cutoff_hz=spec.angle_lowpass_hz,
+        order=2,
+    )
     distance = max(1, int(spec.min_cycle_s * sampling_rate_hz / 2))
     peaks, _ = signal.find_peaks(smooth, prominence=spec.min_excursion_deg, distance=distance)
     rows = []
     for k, p in enumerate(peaks):
         left_lo = peaks[k - 1] if k > 0 else 0
         right_hi = peaks[k + 1] if k + 1 < len(peaks) else len(smooth) - 1
-        left_trough = left_lo + int(np.argmin(smooth[left_lo:p + 1]))
-        right_trough = p + int(np.argmin(smooth[p:right_hi + 1]))
-        before = np.flatnonzero(smooth[left_trough:p + 1] <= smooth[left_trough] + spec.onset_threshold_deg)
-        after = np.flatnonzero(smooth[p:right_trough + 1] <= smooth[right_trough] + spec.onset_threshold_deg)
+        left_trough = left_lo + int(np.argmin(smooth[left_lo : p + 1]))
+        right_trough = p + int(np.argmin(smooth[p : right_hi + 1]))
+        before = np.flatnonzero(smooth[left_trough : p + 1] <= smooth[left_trough] + spec.onset_threshold_deg)
+        after = np.flatnonzero(
+            smooth[p : right_trough + 1] <= smooth[right_trough] + spec.onset_threshold_deg
+        )
         start = left_trough + int(before[-1])
         end = p + int(after[0])
         rows.append((k + 1, start, end, int(p)))
     return _cycle_table(rows, sampling_rate_hz)
 
 
-def segment_cycles_from_emg(flexor_envelope: np.ndarray, *, sampling_rate_hz: float,
-                            spec: SegmentationSpec) -> pd.DataFrame:
+def segment_cycles_from_emg(
+    flexor_envelope: np.ndarray, *, sampling_rate_hz: float, spec: SegmentationSpec
+) -> pd.DataFrame:
     """Movement cycles from the summed flexor envelope, for participants without a goniometer.
 
     A cycle starts where the envelope rises through ``emg_threshold`` of its range and ends where the next
@@ -269,7 +305,7 @@ def segment_cycles_from_emg(flexor_envelope: np.ndarray, *, sampling_rate_hz: fl
     rows = []
     for k, o in enumerate(onsets):
         end = onsets[k + 1] - 1 if k + 1 < len(onsets) else min(len(env) - 1, burst_ends[k] + tail)
-        peak = o + int(np.argmax(env[o:end + 1]))
+        peak = o + int(np.argmax(env[o : end + 1]))
         rows.append((k + 1, o, end, peak))
     return _cycle_table(rows, sampling_rate_hz)
 
@@ -282,8 +318,14 @@ def _cycle_table(rows: list[tuple[int, int, int, int]], sampling_rate_hz: float)
     return table
 
 
-def resample_cycle(values: Mapping[str, np.ndarray], *, start_sample: int, end_sample: int,
-                   sampling_rate_hz: float, dt_s: float) -> pd.DataFrame:
+def resample_cycle(
+    values: Mapping[str, np.ndarray],
+    *,
+    start_sample: int,
+    end_sample: int,
+    sampling_rate_hz: float,
+    dt_s: float,
+) -> pd.DataFrame:
     """Cut one cycle out of whole-trial signals and resample it onto the simulation time grid.
 
     The grid is ``time_s = 0, dt_s, 2 dt_s, ...`` up to the cycle's duration (from onset), with
@@ -299,7 +341,7 @@ def resample_cycle(values: Mapping[str, np.ndarray], *, start_sample: int, end_s
     # the minimum only absorbs floating-point rounding of the last grid point (phase 100 %)
     out = {"time_s": time_s, "phase_pct": np.minimum(100.0 * time_s / duration_s, 100.0)}
     for name, x in values.items():
-        out[name] = np.interp(time_s, raw_t, np.asarray(x[start_sample:end_sample + 1], dtype=float))
+        out[name] = np.interp(time_s, raw_t, np.asarray(x[start_sample : end_sample + 1], dtype=float))
     return pd.DataFrame(out)
 
 
@@ -307,8 +349,9 @@ def flexor_sum(envelopes: Mapping[str, np.ndarray]) -> np.ndarray:
     """Sum of the recorded flexors' normalised envelopes (the signal of EMG-based segmentation)."""
     present = [m for m in FLEXORS if m in envelopes]
     if not present:
-        raise PreprocessingError("EMG-based segmentation needs at least one recorded elbow flexor "
-                              f"({', '.join(FLEXORS)})")
+        raise PreprocessingError(
+            f"EMG-based segmentation needs at least one recorded elbow flexor ({', '.join(FLEXORS)})"
+        )
     return np.sum([envelopes[m] for m in present], axis=0)
 
 
@@ -318,8 +361,8 @@ class TrialEnvelopes:
 
     trial: str
     sampling_rate_hz: float
-    envelopes_mv: dict[str, np.ndarray]   # linear envelopes before normalisation
-    normalised: dict[str, np.ndarray]     # divided by the participant's normalisers
+    envelopes_mv: dict[str, np.ndarray]  # linear envelopes before normalisation
+    normalised: dict[str, np.ndarray]  # divided by the participant's normalisers
     angle_deg: np.ndarray | None
     cycles: pd.DataFrame
 
@@ -329,17 +372,23 @@ class ParticipantPreprocessing:
     """Everything preprocessing produces for one participant."""
 
     participant_id: str
-    activations: pd.DataFrame             # the `activations.parquet` table (docs/DESIGN.md)
-    cycles: pd.DataFrame                  # the `cycles.tsv` table
+    activations: pd.DataFrame  # the `activations.parquet` table (docs/DESIGN.md)
+    cycles: pd.DataFrame  # the `cycles.tsv` table
     normalisers_mv: dict[str, float]
     absent_muscles: tuple[str, ...]
     trials: tuple[TrialEnvelopes, ...]
     negative_envelope_samples: dict[str, int]
 
 
-def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segmentation: SegmentationSpec,
-                           segmentation_source: Literal["angle", "emg"], dt_s: float,
-                           muscles: Sequence[str]) -> ParticipantPreprocessing:
+def preprocess_participant(
+    recordings: Sequence,
+    *,
+    filters: FilterSpec,
+    segmentation: SegmentationSpec,
+    segmentation_source: Literal["angle", "emg"],
+    dt_s: float,
+    muscles: Sequence[str],
+) -> ParticipantPreprocessing:
     """Run the §2.2 chain on all trials of one participant.
 
     Args:
@@ -359,8 +408,12 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
     pid = recordings[0].participant_id
     envelopes = []
     for rec in recordings:
-        envelopes.append({m: linear_envelope(x, sampling_rate_hz=rec.sampling_rate_hz, spec=filters)
-                          for m, x in rec.emg_mv.items()})
+        envelopes.append(
+            {
+                m: linear_envelope(x, sampling_rate_hz=rec.sampling_rate_hz, spec=filters)
+                for m, x in rec.emg_mv.items()
+            }
+        )
     norms = normalisers(envelopes)
     absent = tuple(m for m in muscles if m not in norms)
     negative = {m: int(sum(int(np.sum(env[m] < 0)) for env in envelopes if m in env)) for m in norms}
@@ -370,24 +423,35 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
         normed = {m: normalise(env[m], norms[m]) for m in env}
         if segmentation_source == "angle":
             if rec.angle_deg is None:
-                raise PreprocessingError(f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
-                                      "none (set segmentation to 'emg' in config/participants.tsv)")
-            cycles = segment_cycles_from_angle(rec.angle_deg, sampling_rate_hz=rec.sampling_rate_hz,
-                                               spec=segmentation)
+                raise PreprocessingError(
+                    f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
+                    "none (set segmentation to 'emg' in config/participants.tsv)"
+                )
+            cycles = segment_cycles_from_angle(
+                rec.angle_deg, sampling_rate_hz=rec.sampling_rate_hz, spec=segmentation
+            )
         elif segmentation_source == "emg":
-            cycles = segment_cycles_from_emg(flexor_sum(normed), sampling_rate_hz=rec.sampling_rate_hz,
-                                             spec=segmentation)
+            cycles = segment_cycles_from_emg(
+                flexor_sum(normed), sampling_rate_hz=rec.sampling_rate_hz, spec=segmentation
+            )
         else:
             raise PreprocessingError(f"segmentation must be 'angle' or 'emg', got {segmentation_source!r}")
         if cycles.empty:
-            raise PreprocessingError(f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})")
+            raise PreprocessingError(
+                f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})"
+            )
         n_samples = len(next(iter(normed.values())))
         signals = {m: normed.get(m, np.zeros(n_samples)) for m in muscles}
         if rec.angle_deg is not None:
             signals["angle_deg"] = rec.angle_deg
         for c in cycles.itertuples(index=False):
-            part = resample_cycle(signals, start_sample=c.start_sample, end_sample=c.end_sample,
-                                  sampling_rate_hz=rec.sampling_rate_hz, dt_s=dt_s)
+            part = resample_cycle(
+                signals,
+                start_sample=c.start_sample,
+                end_sample=c.end_sample,
+                sampling_rate_hz=rec.sampling_rate_hz,
+                dt_s=dt_s,
+            )
             part.insert(0, "cycle", int(c.cycle))
             part.insert(0, "trial", rec.trial)
             act_parts.append(part)
@@ -395,9 +459,23 @@ def preprocess_participant(recordings: Sequence, *, filters: FilterSpec, segment
         cyc.insert(0, "trial", rec.trial)
         cyc.insert(0, "participant_id", pid)
         cycle_parts.append(cyc)
-        trials.append(TrialEnvelopes(trial=rec.trial, sampling_rate_hz=rec.sampling_rate_hz, envelopes_mv=env,
-                                     normalised=normed, angle_deg=rec.angle_deg, cycles=cycles))
+        trials.append(
+            TrialEnvelopes(
+                trial=rec.trial,
+                sampling_rate_hz=rec.sampling_rate_hz,
+                envelopes_mv=env,
+                normalised=normed,
+                angle_deg=rec.angle_deg,
+                cycles=cycles,
+            )
+        )
     activations = pd.concat(act_parts, ignore_index=True)
     return ParticipantPreprocessing(
-        participant_id=pid, activations=activations, cycles=pd.concat(cycle_parts, ignore_index=True),
-        normalisers_mv=norms, absent_muscles=absent, trials=tuple(trials), negative_envelope_samples=negative)
+        participant_id=pid,
+        activations=activations,
+        cycles=pd.concat(cycle_parts, ignore_index=True),
+        normalisers_mv=norms,
+        absent_muscles=absent,
+        trials=tuple(trials),
+        negative_envelope_samples=negative,
+    )

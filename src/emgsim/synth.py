@@ -4,15 +4,15 @@ Every participant performs 2–3 trials of self-paced cyclic elbow flexion–ext
 (paper §2.2). Per cycle, a hidden *neural drive* in [0, 1] is defined for each muscle as a sum of smooth
 bursts placed on the movement phase:
 
-* flexors (BIClong, BRA, BRD): a concentric burst that starts just before movement onset and lifts the forearm,
-  and a smaller eccentric burst that lowers it against gravity;
+* flexors (BIClong, BRA, BRD): a concentric burst that starts just before movement onset and lifts the
+  forearm, and a smaller eccentric burst that lowers it against gravity;
 * triceps (TRIlong): a braking burst around peak flexion and a small burst at the start of extension;
 * every muscle: a low tonic co-contraction level.
 
 Timing, amplitude and cycle duration are participant-specific and vary from cycle to cycle. The recorded
-surface EMG is ``gain * drive(t) * carrier(t)``, with the carrier a unit-variance band-limited Gaussian process
-(the interference pattern of motor-unit action potentials), plus sensor noise, 50 Hz mains with a harmonic,
-a DC offset, slow baseline drift, motion-artefact transients at the movement reversals, and a little
+surface EMG is ``gain * drive(t) * carrier(t)``, with the carrier a unit-variance band-limited Gaussian
+process (the interference pattern of motor-unit action potentials), plus sensor noise, 50 Hz mains with a
+harmonic, a DC offset, slow baseline drift, motion-artefact transients at the movement reversals, and a little
 crosstalk between neighbouring muscles. The goniometer angle is a smooth flexion–extension trajectory
 consistent with the drive timing, plus sensor noise.
 
@@ -33,8 +33,12 @@ from scipy import signal
 from emgsim import MUSCLES
 
 #: Pairs (target, source, fraction): the target channel also picks up ``fraction`` of the source's EMG.
-CROSSTALK_PAIRS: tuple[tuple[str, str], ...] = (("BIClong", "BRA"), ("BRA", "BIClong"), ("BRD", "BIClong"),
-                                                ("TRIlong", "BIClong"))
+CROSSTALK_PAIRS: tuple[tuple[str, str], ...] = (
+    ("BIClong", "BRA"),
+    ("BRA", "BIClong"),
+    ("BRD", "BIClong"),
+    ("TRIlong", "BIClong"),
+)
 
 
 @dataclass(frozen=True)
@@ -45,11 +49,11 @@ class ParticipantSynthSpec:
     sex: str
     age_years: int
     n_trials: int
-    file_format: str               # csv | tsv | delimited | c3d
-    recorded: tuple[str, ...]      # muscles with an EMG channel
-    emg_counts_per_mv: float       # 1.0: file in mV; 1000.0: integer counts of 1 µV
-    angle_unit: str                # deg | rad
-    angle_sign: int                # the goniometer's sign: file value = sign * flexion angle
+    file_format: str  # csv | tsv | delimited | c3d
+    recorded: tuple[str, ...]  # muscles with an EMG channel
+    emg_counts_per_mv: float  # 1.0: file in mV; 1000.0: integer counts of 1 µV
+    angle_unit: str  # deg | rad
+    angle_sign: int  # the goniometer's sign: file value = sign * flexion angle
 
 
 @dataclass(frozen=True)
@@ -57,11 +61,11 @@ class SynthTrial:
     """One synthetic trial: the recorded signals and the hidden truth, both at the raw sampling rate."""
 
     time_s: np.ndarray
-    emg_mv: dict[str, np.ndarray]        # recorded muscles only
-    angle_deg: np.ndarray                # goniometer reading (flexion positive, noise included)
-    drive: dict[str, np.ndarray]         # hidden neural drive of all model muscles
+    emg_mv: dict[str, np.ndarray]  # recorded muscles only
+    angle_deg: np.ndarray  # goniometer reading (flexion positive, noise included)
+    drive: dict[str, np.ndarray]  # hidden neural drive of all model muscles
     angle_clean_deg: np.ndarray
-    cycles: pd.DataFrame                 # cycle, start_s, end_s, peak_s of the generator
+    cycles: pd.DataFrame  # cycle, start_s, end_s, peak_s of the generator
 
 
 def _bump(phase: np.ndarray, *, centre: float, width: float) -> np.ndarray:
@@ -70,7 +74,9 @@ def _bump(phase: np.ndarray, *, centre: float, width: float) -> np.ndarray:
     return np.where(np.abs(z) < 0.5, 0.5 * (1.0 + np.cos(2.0 * np.pi * z)), 0.0)
 
 
-def angle_profile(phase: np.ndarray, *, start_deg: float, excursion_deg: float, peak_phase: float) -> np.ndarray:
+def angle_profile(
+    phase: np.ndarray, *, start_deg: float, excursion_deg: float, peak_phase: float
+) -> np.ndarray:
     """Flexion–extension trajectory over one cycle (phase 0–1): sine-squared rise to the peak, then return."""
     up = np.sin(0.5 * np.pi * np.clip(phase / peak_phase, 0.0, 1.0)) ** 2
     down = np.cos(0.5 * np.pi * np.clip((phase - peak_phase) / (1.0 - peak_phase), 0.0, 1.0)) ** 2
@@ -85,15 +91,19 @@ def drive_profile(phase: np.ndarray, *, muscle: str, params: Mapping[str, float]
     shift = params[f"{muscle}_shift"]
     amp = params[f"{muscle}_amp"]
     if muscle == "TRIlong":
-        shape = (_bump(phase, centre=params["peak_phase"] - 0.02 + shift, width=0.30)
-                 + 0.5 * _bump(phase, centre=params["peak_phase"] + 0.12 + shift, width=0.20))
+        shape = _bump(phase, centre=params["peak_phase"] - 0.02 + shift, width=0.30) + 0.5 * _bump(
+            phase, centre=params["peak_phase"] + 0.12 + shift, width=0.20
+        )
     else:
-        shape = (_bump(phase, centre=0.16 + shift, width=0.42)
-                 + params["eccentric_ratio"] * _bump(phase, centre=params["peak_phase"] + 0.22 + shift, width=0.32))
+        shape = _bump(phase, centre=0.16 + shift, width=0.42) + params["eccentric_ratio"] * _bump(
+            phase, centre=params["peak_phase"] + 0.22 + shift, width=0.32
+        )
     return amp * shape
 
 
-def _carrier(rng: np.random.Generator, n: int, *, sampling_rate_hz: float, band_hz: tuple[float, float]) -> np.ndarray:
+def _carrier(
+    rng: np.random.Generator, n: int, *, sampling_rate_hz: float, band_hz: tuple[float, float]
+) -> np.ndarray:
     """Unit-variance band-limited Gaussian noise: the interference pattern of surface EMG."""
     sos = signal.butter(2, band_hz, btype="bandpass", fs=sampling_rate_hz, output="sos")
     x = signal.sosfilt(sos, rng.standard_normal(n + 2000))[2000:]
@@ -121,7 +131,9 @@ def _participant_params(rng: np.random.Generator, cfg: Mapping) -> dict[str, flo
     for m in MUSCLES:
         out[f"{m}_amp"] = d["peak"][m] * float(np.exp(p["amplitude_log_sd"] * rng.standard_normal()))
         out[f"{m}_shift"] = p["timing_sd"] * rng.standard_normal()
-        out[f"{m}_gain_mv"] = cfg["emg"]["gain_mv"][m] * float(np.exp(p["gain_log_sd"] * rng.standard_normal()))
+        out[f"{m}_gain_mv"] = cfg["emg"]["gain_mv"][m] * float(
+            np.exp(p["gain_log_sd"] * rng.standard_normal())
+        )
     out["duration_s"] = cfg["movement"]["cycle_duration_s"] + p["duration_sd_s"] * rng.standard_normal()
     out["excursion_deg"] = cfg["movement"]["excursion_deg"] + p["excursion_sd_deg"] * rng.standard_normal()
     out["start_deg"] = cfg["movement"]["start_deg"] + p["start_sd_deg"] * rng.standard_normal()
@@ -131,8 +143,9 @@ def _participant_params(rng: np.random.Generator, cfg: Mapping) -> dict[str, flo
     return out
 
 
-def synth_trial(rng: np.random.Generator, *, base: Mapping[str, float], spec: ParticipantSynthSpec,
-                cfg: Mapping) -> SynthTrial:
+def synth_trial(
+    rng: np.random.Generator, *, base: Mapping[str, float], spec: ParticipantSynthSpec, cfg: Mapping
+) -> SynthTrial:
     """Generate one trial: rest, ``n`` cycles separated by short pauses, rest."""
     fs = float(cfg["sampling_rate_hz"])
     mv = cfg["movement"]
@@ -154,8 +167,12 @@ def synth_trial(rng: np.random.Generator, *, base: Mapping[str, float], spec: Pa
     for k, (c, t0) in enumerate(zip(cycles, starts, strict=True)):
         phase = (time_s - t0) / c["duration_s"]
         inside = (phase >= 0.0) & (phase <= 1.0)
-        angle[inside] = angle_profile(phase[inside], start_deg=base["start_deg"], excursion_deg=c["excursion_deg"],
-                                      peak_phase=c["peak_phase"])
+        angle[inside] = angle_profile(
+            phase[inside],
+            start_deg=base["start_deg"],
+            excursion_deg=c["excursion_deg"],
+            peak_phase=c["peak_phase"],
+        )
         # bursts may begin slightly before movement onset (electromechanical delay), so evaluate them widely
         near = (phase >= -0.3) & (phase <= 1.3)
         for m in MUSCLES:
@@ -164,8 +181,12 @@ def synth_trial(rng: np.random.Generator, *, base: Mapping[str, float], spec: Pa
     drive = {m: np.clip(x, 0.0, 1.0) for m, x in drive.items()}
 
     emg_cfg = cfg["emg"]
-    sources = {m: base[f"{m}_gain_mv"] * drive[m]
-               * _carrier(rng, n, sampling_rate_hz=fs, band_hz=tuple(emg_cfg["carrier_band_hz"])) for m in MUSCLES}
+    sources = {
+        m: base[f"{m}_gain_mv"]
+        * drive[m]
+        * _carrier(rng, n, sampling_rate_hz=fs, band_hz=tuple(emg_cfg["carrier_band_hz"]))
+        for m in MUSCLES
+    }
     emg = {}
     for m in spec.recorded:
         x = sources[m].copy()
@@ -176,37 +197,49 @@ def synth_trial(rng: np.random.Generator, *, base: Mapping[str, float], spec: Pa
         emg[m] = x
     goniometer = angle + cfg["goniometer"]["noise_deg"] * rng.standard_normal(n)
     cyc = pd.DataFrame(rows, columns=["cycle", "start_s", "end_s", "peak_s"])
-    return SynthTrial(time_s=time_s, emg_mv=emg, angle_deg=goniometer, drive=drive, angle_clean_deg=angle,
-                      cycles=cyc)
+    return SynthTrial(
+        time_s=time_s, emg_mv=emg, angle_deg=goniometer, drive=drive, angle_clean_deg=angle, cycles=cyc
+    )
 
 
-def _contamination(rng: np.random.Generator, time_s: np.ndarray, *, reversals_s: list[float],
-                   cfg: Mapping) -> np.ndarray:
-    """Sensor noise, DC offset, baseline drift, 50 Hz mains (+ 3rd harmonic) and motion-artefact transients."""
+def _contamination(
+    rng: np.random.Generator, time_s: np.ndarray, *, reversals_s: list[float], cfg: Mapping
+) -> np.ndarray:
+    """Sensor noise, DC offset, baseline drift, 50 Hz mains (+ 3rd harmonic), motion-artefact transients."""
     n = len(time_s)
     noise = cfg["noise_mv"] * rng.standard_normal(n)
     offset = cfg["offset_mv"] * rng.standard_normal()
     drift_f = rng.uniform(*cfg["drift_hz"])
     drift = cfg["drift_mv"] * np.sin(2 * np.pi * drift_f * time_s + rng.uniform(0, 2 * np.pi))
     mains_phase = rng.uniform(0, 2 * np.pi)
-    mains = cfg["mains_mv"] * (np.sin(2 * np.pi * cfg["mains_hz"] * time_s + mains_phase)
-                               + 0.3 * np.sin(2 * np.pi * 3 * cfg["mains_hz"] * time_s + 3 * mains_phase))
+    mains = cfg["mains_mv"] * (
+        np.sin(2 * np.pi * cfg["mains_hz"] * time_s + mains_phase)
+        + 0.3 * np.sin(2 * np.pi * 3 * cfg["mains_hz"] * time_s + 3 * mains_phase)
+    )
     artefacts = np.zeros(n)
     for t0 in reversals_s:
         if rng.uniform() < cfg["artefact_probability"]:
             f = rng.uniform(*cfg["artefact_hz"])
             dt = time_s - t0
             win = (dt >= 0) & (dt < 0.4)
-            artefacts[win] += (cfg["artefact_mv"] * rng.uniform(0.5, 1.0) * np.sin(2 * np.pi * f * dt[win])
-                               * np.exp(-dt[win] / 0.08))
+            artefacts[win] += (
+                cfg["artefact_mv"]
+                * rng.uniform(0.5, 1.0)
+                * np.sin(2 * np.pi * f * dt[win])
+                * np.exp(-dt[win] / 0.08)
+            )
     return noise + offset + drift + mains + artefacts
 
 
 #: Channel labels written to the synthetic files (Delsys-like sensor names), by model muscle.
-CHANNEL_LABELS: dict[str, str] = {"BIClong": "Biceps_EMG", "TRIlong": "Triceps_EMG", "BRA": "Brachialis_EMG",
-                                  "BRD": "Brachioradialis_EMG"}
+CHANNEL_LABELS: dict[str, str] = {
+    "BIClong": "Biceps_EMG",
+    "TRIlong": "Triceps_EMG",
+    "BRA": "Brachialis_EMG",
+    "BRD": "Brachioradialis_EMG",
+}
 ANGLE_LABEL = "Goniometer"
-TRUTH_DECIMATION = 10   # truth files hold every 10th raw sample (200 Hz at 2000 Hz): the drive is < 5 Hz
+TRUTH_DECIMATION = 10  # truth files hold every 10th raw sample (200 Hz at 2000 Hz): the drive is < 5 Hz
 
 
 def participant_specs(cfg: Mapping) -> list[ParticipantSynthSpec]:
@@ -214,10 +247,19 @@ def participant_specs(cfg: Mapping) -> list[ParticipantSynthSpec]:
     specs = []
     for p in cfg["participants"]:
         recorded = tuple(m for m in MUSCLES if m not in p.get("absent", []))
-        specs.append(ParticipantSynthSpec(
-            participant_id=p["id"], sex=p["sex"], age_years=int(p["age_years"]), n_trials=int(p["n_trials"]),
-            file_format=p["format"], recorded=recorded, emg_counts_per_mv=float(p.get("emg_counts_per_mv", 1.0)),
-            angle_unit=p.get("angle_unit", "deg"), angle_sign=int(p.get("angle_sign", 1))))
+        specs.append(
+            ParticipantSynthSpec(
+                participant_id=p["id"],
+                sex=p["sex"],
+                age_years=int(p["age_years"]),
+                n_trials=int(p["n_trials"]),
+                file_format=p["format"],
+                recorded=recorded,
+                emg_counts_per_mv=float(p.get("emg_counts_per_mv", 1.0)),
+                angle_unit=p.get("angle_unit", "deg"),
+                angle_sign=int(p.get("angle_sign", 1)),
+            )
+        )
     return specs
 
 
@@ -241,8 +283,14 @@ def _formats(spec: ParticipantSynthSpec) -> list[str]:
     return ["%.4f"] + [emg_fmt] * len(spec.recorded) + [angle_fmt]
 
 
-def write_trial_file(path: Path, trial: SynthTrial, spec: ParticipantSynthSpec, *, sampling_rate_hz: float,
-                     dropouts: list[tuple[int, int]]) -> None:
+def write_trial_file(
+    path: Path,
+    trial: SynthTrial,
+    spec: ParticipantSynthSpec,
+    *,
+    sampling_rate_hz: float,
+    dropouts: list[tuple[int, int]],
+) -> None:
     """Write one trial in the participant's file format.
 
     ``dropouts`` are (first sample, length) runs of the EMG channels left empty, as a wireless sensor drops
@@ -254,34 +302,44 @@ def write_trial_file(path: Path, trial: SynthTrial, spec: ParticipantSynthSpec, 
     if spec.file_format == "c3d":
         from emgsim.io import write_c3d
 
-        write_c3d(path, sampling_rate_hz=sampling_rate_hz,
-                  analogs={c: values[:, j] for j, c in enumerate(cols) if c != "time_s"},
-                  units={c: ("deg" if c == ANGLE_LABEL else "mV") for c in cols if c != "time_s"})
+        write_c3d(
+            path,
+            sampling_rate_hz=sampling_rate_hz,
+            analogs={c: values[:, j] for j, c in enumerate(cols) if c != "time_s"},
+            units={c: ("deg" if c == ANGLE_LABEL else "mV") for c in cols if c != "time_s"},
+        )
         return
     delimiter = {"csv": ",", "tsv": "\t", "delimited": ";"}[spec.file_format]
     formats = _formats(spec)
     text_cols = [np.char.mod(f, values[:, j]) for j, f in enumerate(formats)]
     for start, length in dropouts:
         for j in range(1, 1 + len(spec.recorded)):
-            text_cols[j][start:start + length] = ""
+            text_cols[j][start : start + length] = ""
     lines = [delimiter.join(row) for row in zip(*text_cols, strict=True)]
     newline = "\r\n" if spec.file_format == "delimited" else "\n"
     header = [] if spec.file_format == "delimited" else [delimiter.join(cols)]
     path.write_bytes((newline.join(header + lines) + newline).encode("ascii"))
 
 
-def sheet_row(spec: ParticipantSynthSpec, trial_paths: list[str], *, sampling_rate_hz: float) -> dict[str, str]:
+def sheet_row(
+    spec: ParticipantSynthSpec, trial_paths: list[str], *, sampling_rate_hz: float
+) -> dict[str, str]:
     """The ``config/participants.tsv`` row that describes this synthetic participant's files."""
     fmt = spec.file_format
     return {
-        "participant_id": spec.participant_id, "sex": spec.sex, "age_years": str(spec.age_years),
-        "trials": ";".join(trial_paths), "format": fmt,
+        "participant_id": spec.participant_id,
+        "sex": spec.sex,
+        "age_years": str(spec.age_years),
+        "trials": ";".join(trial_paths),
+        "format": fmt,
         "delimiter": ";" if fmt == "delimited" else "",
         "columns": ",".join(_columns(spec)) if fmt == "delimited" else "",
         "sampling_rate_hz": f"{sampling_rate_hz:g}",
         "channels": ";".join(f"{m}={CHANNEL_LABELS[m]}" for m in spec.recorded),
         "emg_scale_to_mv": f"{1.0 / spec.emg_counts_per_mv:g}",
-        "angle_channel": ANGLE_LABEL, "angle_unit": spec.angle_unit, "angle_sign": str(spec.angle_sign),
+        "angle_channel": ANGLE_LABEL,
+        "angle_unit": spec.angle_unit,
+        "angle_sign": str(spec.angle_sign),
         "segmentation": "angle",
     }
 
@@ -313,7 +371,9 @@ def write_cohort(cfg: Mapping, out_dir: Path, *, repo_root: Path) -> pd.DataFram
             cyc.insert(0, "trial", name)
             cyc["dropout_samples"] = sum(length for _, length in dropouts)
             truth_cycles.append(cyc)
-        pd.concat(truth_cycles).to_csv(pdir / "truth" / "cycles.tsv", sep="\t", index=False, float_format="%.4f")
+        pd.concat(truth_cycles).to_csv(
+            pdir / "truth" / "cycles.tsv", sep="\t", index=False, float_format="%.4f"
+        )
         rows.append(sheet_row(spec, trial_paths, sampling_rate_hz=fs))
     sheet = pd.DataFrame(rows)
     sheet.to_csv(out_dir / "participants.tsv", sep="\t", index=False)
@@ -329,7 +389,11 @@ def _dropouts(rng: np.random.Generator, n: int, cfg: Mapping) -> list[tuple[int,
 
 def _write_truth(path: Path, trial: SynthTrial) -> None:
     sl = slice(None, None, TRUTH_DECIMATION)
-    table = pd.DataFrame({"time_s": trial.time_s[sl],
-                          **{f"drive_{m}": trial.drive[m][sl] for m in MUSCLES},
-                          "angle_deg": trial.angle_clean_deg[sl]})
+    table = pd.DataFrame(
+        {
+            "time_s": trial.time_s[sl],
+            **{f"drive_{m}": trial.drive[m][sl] for m in MUSCLES},
+            "angle_deg": trial.angle_clean_deg[sl],
+        }
+    )
     table.to_csv(path, index=False, float_format="%.6f")

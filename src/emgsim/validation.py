@@ -22,10 +22,11 @@ def envelope_recovery(results: Mapping[str, tuple], *, truth_root: Path) -> pd.D
         truth_root: folder holding ``<participant>/truth/<trial>.csv``.
 
     Returns:
-        One row per participant and recorded muscle: ``participant_id, muscle, n_samples, pearson_r``, with the
-        envelope taken at the truth file's samples (every :data:`~emgsim.synth.TRUTH_DECIMATION`-th raw sample)
-        over all trials, rest segments included. Both signals are divided by their maximum across trials
-        (the same normalisation); Pearson's r does not depend on it.
+        One row per participant and recorded muscle: ``participant_id, muscle, n_samples, pearson_r``,
+        with the envelope taken at the truth file's samples (every
+        :data:`~emgsim.synth.TRUTH_DECIMATION`-th raw sample) over all trials, rest segments included.
+        Both signals are divided by their maximum across trials (the same normalisation); Pearson's r
+        does not depend on it.
     """
     rows = []
     for pid, (_, result) in results.items():

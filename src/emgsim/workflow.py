@@ -20,8 +20,9 @@ def run_step(main: Callable[[Any], None], smk: Any) -> None:
         raise SystemExit("this script is run by Snakemake (snakemake --cores 2)")
     log_path = smk.log[0] if len(smk.log) else None
     stream = open(log_path, "w") if log_path else sys.stderr  # noqa: SIM115
-    logging.basicConfig(stream=stream, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s",
-                        force=True)
+    logging.basicConfig(
+        stream=stream, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", force=True
+    )
     sys.stderr = stream
     try:
         main(smk)

@@ -7,9 +7,15 @@ from emgsim.workflow import run_step
 
 
 def main(smk) -> None:
-    preprocess_step(row=smk.params.row, config=smk.config, root=Path(smk.params.root),
-                    activations=Path(smk.output.activations), cycles=Path(smk.output.cycles),
-                    qc=Path(smk.output.qc), report=Path(smk.output.report))
+    preprocess_step(
+        row=smk.params.row,
+        config=smk.config,
+        root=Path(smk.params.root),
+        activations=Path(smk.output.activations),
+        cycles=Path(smk.output.cycles),
+        qc=Path(smk.output.qc),
+        report=Path(smk.output.report),
+    )
 
 
 if __name__ == "__main__" or "snakemake" in globals():
