@@ -318,7 +318,7 @@ def _schema_error(error: jsonschema.ValidationError, schema: Mapping[str, Any], 
     if error.validator == "required" and column is None:
         missing = [name for name in error.validator_value if name not in error.instance]
         column = missing[0] if missing else None
-        problem = f"is empty or missing but {rule}" if rule else "is required but empty or missing"
+        problem = f"empty or missing, but {rule}" if rule else "required, but empty or missing"
     elif rule is not None:
         offending = [name for name in ("delimiter", "columns") if name in error.instance]
         column = column or (offending[0] if offending else None)
