@@ -8,6 +8,7 @@ rounding of what was written.
 
 from __future__ import annotations
 
+import doctest
 import math
 import pickle
 from collections.abc import Iterator
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 
 import emgsim
+import emgsim.errors
 from emgsim import io
 from emgsim.errors import ConfigError, EmgsimError, InputError
 
@@ -530,6 +532,26 @@ def test_sheet_header_problems(sheet_root):
         io.load_participants(sheet_root / "config" / "absent.tsv")
 
 
+def test_sheet_line_with_wrong_field_count_and_absolute_trial_path(sheet_root):
+    path = write_sheet(sheet_root, [sheet_row(), sheet_row(participant_id="P02")])
+    lines = path.read_text().splitlines()
+    lines[2] = lines[2].rsplit("\t", 1)[0]  # drop the last field of line 3
+    path.write_text("\n\n".join(lines) + "\n")  # blank lines between rows are skipped
+    with raises_input_error("participants.tsv", "line 5", "expected 14 tab-separated fields", "found 13"):
+        io.load_participants(path)
+    absolute = str(sheet_root / "data/raw/P01/trial01.csv")
+    path = write_sheet(sheet_root, [sheet_row(trials=absolute)])
+    with raises_input_error("participants.tsv", "row 1", "column 'trials'", "absolute"):
+        io.load_participants(path)
+
+
+def test_sheet_with_bom_and_crlf(sheet_root):
+    path = write_sheet(sheet_root, [sheet_row()])
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
+    sheet = io.load_participants(path)
+    assert list(sheet.columns)[0] == "participant_id" and sheet.loc["P01", "channels"].endswith("EMG3")
+
+
 def test_sheet_root_argument(tmp_path):
     write_text(tmp_path / "elsewhere/data/raw/P01/trial01.csv", table(10), delimiter=",", header=HEADER)
     path = write_sheet(tmp_path, [sheet_row()])
@@ -615,6 +637,12 @@ def test_input_error_is_value_error_and_pickles():
     assert str(err) == "x.tsv: row 3 (participant 'P01'), column 'format': bad"
     again = pickle.loads(pickle.dumps(err))
     assert str(again) == str(err) and again.column == "format" and again.row == 3
+
+
+@pytest.mark.parametrize("module", [io, emgsim.errors])
+def test_docstring_examples(module):
+    result = doctest.testmod(module, raise_on_error=False)
+    assert result.attempted > 0 and result.failed == 0
 
 
 def test_default_muscles_are_the_model_muscles():

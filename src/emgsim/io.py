@@ -33,6 +33,7 @@ from __future__ import annotations
 import csv
 import io as _stdio
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -419,6 +420,13 @@ def participant_spec(
             )
 
     trials = tuple(t.strip() for t in str(rec["trials"]).split(";"))
+    absolute = [t for t in trials if Path(t).is_absolute()]
+    if absolute:
+        raise InputError(
+            f"trial path {absolute[0]!r} is absolute; expected a path relative to the repository root",
+            column="trials",
+            **where,
+        )
     stems = [Path(t).stem for t in trials]
     repeated = sorted({s for s in stems if stems.count(s) > 1})
     if repeated or "" in trials:
@@ -449,30 +457,39 @@ def participant_spec(
 
 
 def _read_sheet_text(path: Path) -> pd.DataFrame:
-    """Read a TSV sheet with every cell as stripped text (no NA conversion)."""
+    """Read a tab-separated sheet with every cell as stripped text (no NA conversion, blank lines skipped).
+
+    The sheet is small, so it is parsed with :mod:`csv` to check the field count of every line exactly.
+    """
     if not path.is_file():
         raise InputError("participants sheet not found", file=path)
     try:
-        sheet = pd.read_csv(
-            path,
-            sep="\t",
-            dtype=str,
-            keep_default_na=False,
-            na_filter=False,
-            engine="c",
-            skip_blank_lines=True,
-        )
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot be read as a tab-separated table: {exc}", file=path) from None
-    except pd.errors.EmptyDataError:
-        raise InputError("is empty; expected a header line and one row per participant", file=path) from None
-    with path.open(encoding="utf-8-sig", newline="") as handle:
-        header = [name.strip() for name in next(csv.reader(handle, delimiter="\t"), [])]
-    repeated = [name for name in header if header.count(name) > 1]
-    if repeated:
-        raise InputError("column given twice in the header", file=path, column=repeated[0])
-    sheet.columns = header
-    return sheet.apply(lambda col: col.str.strip())
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", file=path) from None
+    reader = csv.reader(_stdio.StringIO(text, newline=""), delimiter="\t")
+    header: list[str] | None = None
+    rows: list[list[str]] = []
+    for fields in reader:
+        if not any(field.strip() for field in fields):
+            continue
+        cells = [field.strip() for field in fields]
+        if header is None:
+            header = cells
+            repeated = [name for name in header if header.count(name) > 1]
+            if repeated:
+                raise InputError("column given twice in the header", file=path, column=repeated[0])
+            continue
+        if len(cells) != len(header):
+            raise InputError(
+                f"expected {len(header)} tab-separated fields (as in the header), found {len(cells)}",
+                file=path,
+                line=reader.line_num,
+            )
+        rows.append(cells)
+    if header is None:
+        raise InputError("is empty; expected a header line and one row per participant", file=path)
+    return pd.DataFrame(rows, columns=header, dtype=str)
 
 
 def load_participants(
@@ -911,7 +928,10 @@ def write_c3d(
     if path.suffix != ".c3d":
         raise ValueError(f"write_c3d: path must end in '.c3d', got {str(path)!r}")
     if not (
-        isinstance(sampling_rate_hz, int | float) and math.isfinite(sampling_rate_hz) and sampling_rate_hz > 0
+        isinstance(sampling_rate_hz, numbers.Real)
+        and not isinstance(sampling_rate_hz, bool)
+        and math.isfinite(sampling_rate_hz)
+        and sampling_rate_hz > 0
     ):
         raise ValueError(f"write_c3d: sampling_rate_hz must be a finite number > 0, got {sampling_rate_hz!r}")
     if not analogs:
