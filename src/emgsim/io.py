@@ -527,6 +527,12 @@ def load_participants(
     missing = [c for c in schema["required"] if c not in sheet.columns]
     if missing:
         raise InputError("required column is missing from the header", file=path, column=missing[0])
+    unknown = [c for c in sheet.columns if c not in schema["properties"]]
+    if unknown:
+        expected = ", ".join(schema["properties"])
+        raise InputError(
+            f"unknown column in the header (expected columns: {expected})", file=path, column=unknown[0]
+        )
 
     seen: dict[str, int] = {}
     rows: list[dict[str, str]] = []
