@@ -292,6 +292,21 @@ def test_text_in_numeric_column_names_file_line_and_column(tmp_path):
         io.read_trial(row, path, max_gap_samples=0)
 
 
+@pytest.mark.parametrize("text", ["nAn", "1_000", "µ", "null", "1.5.2"])
+def test_other_text_in_numeric_column(tmp_path, text):
+    path = write_text(tmp_path / "odd.csv", table(10), delimiter=",", header=HEADER, cells={(5, 1): text})
+    with raises_input_error("odd.csv", "line 7", "column 'EMG1'", "expected a number"):
+        io.read_trial(sheet_row(), path, max_gap_samples=0)
+
+
+def test_all_missing_tokens_are_gaps(tmp_path):
+    tokens = io.MISSING_TOKENS
+    cells = {(10 + 2 * k, 2): token for k, token in enumerate(tokens)}
+    path = write_text(tmp_path / "tok.csv", table(40), delimiter=",", header=HEADER, cells=cells)
+    rec = io.read_trial(sheet_row(), path, max_gap_samples=1)
+    assert rec.gaps.channels["TRIlong"].missing_samples == len(tokens) == 7
+
+
 def test_text_in_unused_column_is_ignored(tmp_path):
     data = table(10)
     path = write_text(tmp_path / "t.csv", data, delimiter=",", header=HEADER, cells={(3, 0): "12:00:01"})

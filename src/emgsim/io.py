@@ -76,7 +76,7 @@ FORMATS: tuple[str, ...] = ("csv", "tsv", "delimited", "c3d")
 #: Names allowed in the ``delimiter`` column and the character each stands for.
 DELIMITERS: Mapping[str, str] = {";": ";", ",": ",", "tab": "\t", "space": " "}
 #: Text fields that mean "missing sample" (matched exactly, case-sensitive).
-MISSING_TOKENS: tuple[str, ...] = ("", "NaN", "nan", "NA")
+MISSING_TOKENS: tuple[str, ...] = ("", "NaN", "nan", "NAN", "-nan", "-NaN", "NA")
 #: Key of the elbow-angle channel in a :class:`GapReport`.
 ANGLE: str = "angle"
 
@@ -724,6 +724,16 @@ def _check_field_counts(body: bytes, *, delimiter: str, n_fields: int, file: Pat
     return n_lines
 
 
+def _is_number_text(cell: str) -> bool:
+    """True if pandas' float parser accepts ``cell`` as a number (NaN spellings other than the missing tokens
+    and Python-only forms such as ``1_000`` are rejected by pandas, so they are rejected here too)."""
+    try:
+        value = float(cell)
+    except ValueError:
+        return False
+    return not math.isnan(value) and "_" not in cell
+
+
 def _locate_bad_cell(
     body: bytes,
     *,
@@ -746,6 +756,7 @@ def _locate_bad_cell(
         na_filter=False,
         skip_blank_lines=False,
         engine="c",
+        encoding="latin-1",  # numbers are ASCII; any other byte is reported as text in a numeric column
     )
     best: tuple[int, int, str] | None = None
     for position, col in enumerate(usecols):
@@ -754,9 +765,7 @@ def _locate_bad_cell(
                 break
             if cell in MISSING_TOKENS:
                 continue
-            try:
-                float(cell)
-            except ValueError:
+            if not _is_number_text(cell):
                 if best is None or (i, position) < best[:2]:
                     best = (i, position, cell)
                 break
@@ -821,6 +830,7 @@ def _read_text_table(
             keep_default_na=False,
             skip_blank_lines=False,
             engine="c",
+            encoding="latin-1",  # see _locate_bad_cell
         )
     except ValueError as exc:  # includes pandas ParserError
         raise _locate_bad_cell(
