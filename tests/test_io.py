@@ -235,6 +235,35 @@ def test_c3d_round_trip(tmp_path):
     np.testing.assert_allclose(rec.angle_deg, np.degrees(data[:, 4]), rtol=2**-22, atol=0)
 
 
+def test_c3d_with_markers_and_analog_subframes(tmp_path):
+    """A motion-capture style C3D (one marker at 100 Hz, analogs at 2000 Hz), written with ezc3d directly."""
+    import ezc3d
+
+    n_frames, ratio = 50, 20
+    emg = np.random.default_rng(4).standard_normal(n_frames * ratio)
+    c3d = ezc3d.c3d()
+    del c3d["data"]["rotations"]
+    c3d["parameters"]["POINT"]["RATE"]["value"] = [100.0]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = ("MARKER",)
+    c3d["parameters"]["ANALOG"]["RATE"]["value"] = [2000.0]
+    c3d["parameters"]["ANALOG"]["LABELS"]["value"] = ("Sensor 1 EMG",)
+    c3d["parameters"]["ANALOG"]["UNITS"]["value"] = ("V",)
+    c3d["data"]["points"] = np.ones((4, 1, n_frames))
+    c3d["data"]["analogs"] = emg[np.newaxis, np.newaxis, :]
+    path = tmp_path / "mocap.c3d"
+    c3d.write(str(path))
+    row = sheet_row(
+        format="c3d",
+        channels="BRD=Sensor 1 EMG",
+        emg_scale_to_mv="1000",
+        angle_channel="",
+        segmentation="emg",
+    )
+    rec = io.read_trial(row, path, max_gap_samples=0)
+    assert rec.n_samples == n_frames * ratio
+    np.testing.assert_allclose(rec.emg_mv["BRD"], emg * 1000, rtol=2**-23, atol=0)
+
+
 def test_c3d_gaps_are_interpolated(tmp_path):
     ramp = np.linspace(-1.0, 1.0, 101)  # exactly representable steps are not needed: compare to float32 ramp
     emg = ramp.copy()
