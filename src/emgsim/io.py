@@ -33,6 +33,7 @@ from __future__ import annotations
 import csv
 import io as _stdio
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -75,7 +76,7 @@ FORMATS: tuple[str, ...] = ("csv", "tsv", "delimited", "c3d")
 #: Names allowed in the ``delimiter`` column and the character each stands for.
 DELIMITERS: Mapping[str, str] = {";": ";", ",": ",", "tab": "\t", "space": " "}
 #: Text fields that mean "missing sample" (matched exactly, case-sensitive).
-MISSING_TOKENS: tuple[str, ...] = ("", "NaN", "nan", "NA")
+MISSING_TOKENS: tuple[str, ...] = ("", "NaN", "nan", "NAN", "-nan", "-NaN", "NA")
 #: Key of the elbow-angle channel in a :class:`GapReport`.
 ANGLE: str = "angle"
 
@@ -318,7 +319,7 @@ def _schema_error(error: jsonschema.ValidationError, schema: Mapping[str, Any], 
     if error.validator == "required" and column is None:
         missing = [name for name in error.validator_value if name not in error.instance]
         column = missing[0] if missing else None
-        problem = f"is empty or missing but {rule}" if rule else "is required but empty or missing"
+        problem = f"empty or missing, but {rule}" if rule else "required, but empty or missing"
     elif rule is not None:
         offending = [name for name in ("delimiter", "columns") if name in error.instance]
         column = column or (offending[0] if offending else None)
@@ -419,6 +420,13 @@ def participant_spec(
             )
 
     trials = tuple(t.strip() for t in str(rec["trials"]).split(";"))
+    absolute = [t for t in trials if Path(t).is_absolute()]
+    if absolute:
+        raise InputError(
+            f"trial path {absolute[0]!r} is absolute; expected a path relative to the repository root",
+            column="trials",
+            **where,
+        )
     stems = [Path(t).stem for t in trials]
     repeated = sorted({s for s in stems if stems.count(s) > 1})
     if repeated or "" in trials:
@@ -449,30 +457,39 @@ def participant_spec(
 
 
 def _read_sheet_text(path: Path) -> pd.DataFrame:
-    """Read a TSV sheet with every cell as stripped text (no NA conversion)."""
+    """Read a tab-separated sheet with every cell as stripped text (no NA conversion, blank lines skipped).
+
+    The sheet is small, so it is parsed with :mod:`csv` to check the field count of every line exactly.
+    """
     if not path.is_file():
         raise InputError("participants sheet not found", file=path)
     try:
-        sheet = pd.read_csv(
-            path,
-            sep="\t",
-            dtype=str,
-            keep_default_na=False,
-            na_filter=False,
-            engine="c",
-            skip_blank_lines=True,
-        )
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot be read as a tab-separated table: {exc}", file=path) from None
-    except pd.errors.EmptyDataError:
-        raise InputError("is empty; expected a header line and one row per participant", file=path) from None
-    with path.open(encoding="utf-8-sig", newline="") as handle:
-        header = [name.strip() for name in next(csv.reader(handle, delimiter="\t"), [])]
-    repeated = [name for name in header if header.count(name) > 1]
-    if repeated:
-        raise InputError("column given twice in the header", file=path, column=repeated[0])
-    sheet.columns = header
-    return sheet.apply(lambda col: col.str.strip())
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", file=path) from None
+    reader = csv.reader(_stdio.StringIO(text, newline=""), delimiter="\t")
+    header: list[str] | None = None
+    rows: list[list[str]] = []
+    for fields in reader:
+        if not any(field.strip() for field in fields):
+            continue
+        cells = [field.strip() for field in fields]
+        if header is None:
+            header = cells
+            repeated = [name for name in header if header.count(name) > 1]
+            if repeated:
+                raise InputError("column given twice in the header", file=path, column=repeated[0])
+            continue
+        if len(cells) != len(header):
+            raise InputError(
+                f"expected {len(header)} tab-separated fields (as in the header), found {len(cells)}",
+                file=path,
+                line=reader.line_num,
+            )
+        rows.append(cells)
+    if header is None:
+        raise InputError("is empty; expected a header line and one row per participant", file=path)
+    return pd.DataFrame(rows, columns=header, dtype=str)
 
 
 def load_participants(
@@ -510,6 +527,12 @@ def load_participants(
     missing = [c for c in schema["required"] if c not in sheet.columns]
     if missing:
         raise InputError("required column is missing from the header", file=path, column=missing[0])
+    unknown = [c for c in sheet.columns if c not in schema["properties"]]
+    if unknown:
+        expected = ", ".join(schema["properties"])
+        raise InputError(
+            f"unknown column in the header (expected columns: {expected})", file=path, column=unknown[0]
+        )
 
     seen: dict[str, int] = {}
     rows: list[dict[str, str]] = []
@@ -701,6 +724,16 @@ def _check_field_counts(body: bytes, *, delimiter: str, n_fields: int, file: Pat
     return n_lines
 
 
+def _is_number_text(cell: str) -> bool:
+    """True if pandas' float parser accepts ``cell`` as a number (NaN spellings other than the missing tokens
+    and Python-only forms such as ``1_000`` are rejected by pandas, so they are rejected here too)."""
+    try:
+        value = float(cell)
+    except ValueError:
+        return False
+    return not math.isnan(value) and "_" not in cell
+
+
 def _locate_bad_cell(
     body: bytes,
     *,
@@ -723,6 +756,7 @@ def _locate_bad_cell(
         na_filter=False,
         skip_blank_lines=False,
         engine="c",
+        encoding="latin-1",  # numbers are ASCII; any other byte is reported as text in a numeric column
     )
     best: tuple[int, int, str] | None = None
     for position, col in enumerate(usecols):
@@ -731,9 +765,7 @@ def _locate_bad_cell(
                 break
             if cell in MISSING_TOKENS:
                 continue
-            try:
-                float(cell)
-            except ValueError:
+            if not _is_number_text(cell):
                 if best is None or (i, position) < best[:2]:
                     best = (i, position, cell)
                 break
@@ -798,6 +830,7 @@ def _read_text_table(
             keep_default_na=False,
             skip_blank_lines=False,
             engine="c",
+            encoding="latin-1",  # see _locate_bad_cell
         )
     except ValueError as exc:  # includes pandas ParserError
         raise _locate_bad_cell(
@@ -911,7 +944,10 @@ def write_c3d(
     if path.suffix != ".c3d":
         raise ValueError(f"write_c3d: path must end in '.c3d', got {str(path)!r}")
     if not (
-        isinstance(sampling_rate_hz, int | float) and math.isfinite(sampling_rate_hz) and sampling_rate_hz > 0
+        isinstance(sampling_rate_hz, numbers.Real)
+        and not isinstance(sampling_rate_hz, bool)
+        and math.isfinite(sampling_rate_hz)
+        and sampling_rate_hz > 0
     ):
         raise ValueError(f"write_c3d: sampling_rate_hz must be a finite number > 0, got {sampling_rate_hz!r}")
     if not analogs:
