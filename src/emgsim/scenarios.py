@@ -53,6 +53,7 @@ from emgsim import MUSCLES
 
 __all__ = [
     "OPERATORS",
+    "ApplyResult",
     "DEFAULT_SCHEMA_PATH",
     "CycleGrid",
     "OperatorParameterError",
@@ -586,7 +587,7 @@ def _read_yaml(path: Path, *, what: str) -> Any:
     """Parse a YAML file, turning I/O and syntax errors into :class:`ScenarioError` naming the file."""
     try:
         with path.open(encoding="utf-8") as stream:  # a stream, so YAML error marks name the file
-            return yaml.load(stream, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+            return yaml.load(stream, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
     except OSError as err:
         raise ScenarioError(f"{path}: cannot read {what}: {err.strerror or err}") from None
     except yaml.YAMLError as err:
