@@ -500,9 +500,12 @@ def test_repeated_yaml_keys_are_an_error_not_silently_dropped(tmp_path: Path) ->
         sc.load_scenarios(bad)
 
 
-def test_missing_file_is_a_scenario_error(tmp_path: Path) -> None:
+def test_missing_or_empty_file_is_a_scenario_error(tmp_path: Path) -> None:
     with pytest.raises(sc.ScenarioError, match="nope.yaml: cannot read"):
         sc.load_scenarios(tmp_path / "nope.yaml")
+    (tmp_path / "empty.yaml").write_text("# nothing\n")
+    with pytest.raises(sc.ScenarioError, match="empty.yaml: the scenario file is empty"):
+        sc.load_scenarios(tmp_path / "empty.yaml")
 
 
 def test_muscles_argument_sets_the_allowed_muscles(tmp_path: Path) -> None:

@@ -80,7 +80,7 @@ DEFAULT_SCHEMA_PATH: Path = (
 )
 
 #: A tremor needs at least this many samples per period on the activation grid to be represented without
-#: aliasing distortion (Nyquist would be 2; 4 keeps the peak-to-peak amplitude within 30 % of the intended).
+#: gross distortion (Nyquist would be 2; with 4 the largest sample is >= cos(45 deg) = 71 % of the peak).
 MIN_SAMPLES_PER_TREMOR_PERIOD: float = 4.0
 
 #: Relative tolerance on the spacing of ``time_s`` for the grid to count as uniform (resampled grid, §2.2).
@@ -109,7 +109,7 @@ class OperatorParameterError(ValueError):
 # --------------------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CycleGrid:
     """The time base of one movement cycle, handed to every operator.
 
@@ -618,7 +618,7 @@ def _locate(data: Any, path: Sequence[Any]) -> tuple[str, str]:
             label = f"'{name}'" if isinstance(name, str) else f"#{parts[3] + 1} of family '{family}'"
             return f"scenario {label}", _format_path(parts[4:])
         return f"family '{family}'", _format_path(parts[2:])
-    return "(file)", _format_path(parts)
+    return "top level", _format_path(parts)
 
 
 def _schema_messages(data: Any, schema: Mapping[str, Any]) -> list[tuple[str, str, str]]:
@@ -679,6 +679,8 @@ def load_scenarios(
         raise ValueError(f"muscles must be distinct and non-empty, got {list(muscles)}")
     schema = _load_schema(Path(schema_path) if schema_path is not None else DEFAULT_SCHEMA_PATH, muscle_tuple)
     data = _read_yaml(path, what="the scenario file")
+    if data is None:
+        raise ScenarioError(f"{path}: the scenario file is empty (expected 'baseline' and 'families')")
 
     problems = _schema_messages(data, schema)
     if problems:
