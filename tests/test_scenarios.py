@@ -623,3 +623,16 @@ def test_metadata_is_json_and_outputs_are_deterministic(paper: sc.ScenarioSet, c
         assert muscles.min() >= 0.0 and muscles.max() <= 1.0
     _, tremor_meta = sc.apply_scenario(cycle, paper["tremor_20"])
     assert tremor_meta["parameters"][0]["merged_windows_pct"] == [[20.0, 85.0]]
+
+
+def test_every_missing_field_is_named(tmp_path: Path) -> None:
+    config = tmp_path / "scenarios.yaml"
+    config.write_text(
+        "baseline: {name: healthy, level_label: healthy}\n"
+        "families:\n  f:\n    levels:\n"
+        "      - {name: a, level_label: a, operators: [{op: spasticity, muscles: [BRA]}]}\n"
+    )
+    with pytest.raises(sc.ScenarioError) as caught:
+        sc.load_scenarios(config)
+    fields = [line.split("field '")[1].split("'")[0] for line in str(caught.value).splitlines()]
+    assert fields == [f"operators[0].{k}" for k in ("modulation_depth", "phasic_gain", "tonic_level")]

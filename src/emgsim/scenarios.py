@@ -628,8 +628,8 @@ def _schema_messages(data: Any, schema: Mapping[str, Any]) -> list[tuple[str, st
     for error in validator.iter_errors(data):
         path = list(error.absolute_path)
         if error.validator == "required" and isinstance(error.instance, dict):
-            # name the missing key itself, e.g. operators[0].factor
-            path += [k for k in error.validator_value if k not in error.instance][:1]
+            # one error per missing key; name that key, e.g. operators[0].factor
+            path += [k for k in error.validator_value if error.message.startswith(f"{k!r} ")][:1]
         where, field_name = _locate(data, path)
         found.append((where, field_name or "(entry)", error.message))
     return sorted(set(found))
