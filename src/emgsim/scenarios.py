@@ -19,6 +19,10 @@ Operators compose in order; the excitations are clipped to [0, 1] once, after th
 clipped fraction per muscle is returned in the metadata. Muscles without EMG (``absent_muscles``) are never
 driven by an operator (paper §2.1: they contribute only passively); skipped muscles are recorded.
 
+Value bounds live in the schema only; the operator dataclasses check just what their own arithmetic needs
+(finite values, a positive frequency, consistent windows), so programmatic use stays possible for tests and
+sensitivity studies.
+
 Adding an operator is one frozen dataclass (``op`` class variable, ``muscles``, ``from_config``,
 ``to_config``), one apply function, one :func:`register_operator` call and one schema entry.
 
@@ -327,8 +331,8 @@ class Tremor:
         _distinct_muscles([m for m, _ in pairs], field_name="phase_deg")
         object.__setattr__(self, "phase_deg", pairs)
         object.__setattr__(self, "windows_pct", tuple((float(s), float(e)) for s, e in self.windows_pct))
-        if not (0.0 <= self.amplitude <= 1.0):
-            raise OperatorParameterError("amplitude", f"must be in [0, 1], got {self.amplitude!r}")
+        if not math.isfinite(self.amplitude):
+            raise OperatorParameterError("amplitude", f"must be finite, got {self.amplitude!r}")
         if not (math.isfinite(self.frequency_hz) and self.frequency_hz > 0.0):
             raise OperatorParameterError("frequency_hz", f"must be finite and > 0, got {self.frequency_hz!r}")
         _check_edge_width(merge_windows(self.windows_pct), self.edge_width_pct)
