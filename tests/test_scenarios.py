@@ -636,3 +636,10 @@ def test_every_missing_field_is_named(tmp_path: Path) -> None:
         sc.load_scenarios(config)
     fields = [line.split("field '")[1].split("'")[0] for line in str(caught.value).splitlines()]
     assert fields == [f"operators[0].{k}" for k in ("modulation_depth", "phasic_gain", "tonic_level")]
+
+
+def test_module_docstring_example_runs() -> None:
+    import doctest
+
+    result = doctest.testmod(sc, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 5 and result.failed == 0
