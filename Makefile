@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: reproduce test lint lock cohort audit benchmark clean
+.PHONY: reproduce test lint lock cohort validate clean
 
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -36,6 +36,10 @@ lock:
 ## Regenerate the committed synthetic cohort in data/raw/ (not part of `reproduce`).
 cohort: $(STAMP)
 	$(BIN)/emgsim synth --config config/synth.yaml --out data/raw
+
+## Envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
+validate: $(STAMP)
+	$(BIN)/emgsim validate
 
 clean:
 	rm -rf results .snakemake

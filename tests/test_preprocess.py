@@ -131,27 +131,9 @@ def test_emg_segmentation_counts_bursts() -> None:
 
 @pytest.fixture(scope="module")
 def cohort_results(repo, study_config):
-    from emgsim import io as eio
-    from emgsim.steps import filter_spec, participants_table, segmentation_spec
+    from emgsim.validation import preprocess_cohort
 
-    sheet = participants_table(repo / study_config["participants"], root=repo)
-    results = {}
-    for row in sheet.to_dict("records"):
-        recs = eio.read_participant(
-            row, root=repo, max_gap_samples=study_config["io"]["max_gap_samples"], muscles=MUSCLES
-        )
-        results[row["participant_id"]] = (
-            recs,
-            pp.preprocess_participant(
-                recs,
-                filters=filter_spec(study_config),
-                segmentation=segmentation_spec(study_config),
-                segmentation_source=row["segmentation"],
-                dt_s=study_config["preprocess"]["resample_dt_s"],
-                muscles=MUSCLES,
-            ),
-        )
-    return results
+    return preprocess_cohort(study_config, root=repo)
 
 
 def test_envelopes_recover_the_hidden_drive(repo, cohort_results) -> None:

@@ -1,4 +1,8 @@
-"""Command line: ``emgsim synth`` regenerates the synthetic cohort (not part of the study run)."""
+"""Command line of emgsim (none of these is part of the study run ``snakemake --cores 2``).
+
+- ``emgsim synth``: regenerate the synthetic cohort in ``data/raw/`` (seeded, byte-identical).
+- ``emgsim validate``: envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
+"""
 
 from __future__ import annotations
 
@@ -20,6 +24,19 @@ def _synth(args: argparse.Namespace) -> int:
     return 0
 
 
+def _validate(args: argparse.Namespace) -> int:
+    from emgsim.tables import write_tsv
+    from emgsim.validation import envelope_recovery, preprocess_cohort
+
+    config = yaml.safe_load(Path(args.config).read_text())
+    results = preprocess_cohort(config, root=Path("."))
+    table = envelope_recovery(results, truth_root=Path(args.truth_root))
+    write_tsv(table, Path(args.out))
+    print(table.pivot(index="participant_id", columns="muscle", values="pearson_r").to_string())
+    print(f"cycles detected: {sum(len(r.cycles) for _, r in results.values())}; written to {args.out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
     parser = argparse.ArgumentParser(prog="emgsim", description=__doc__)
@@ -29,6 +46,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="data/raw")
     p.add_argument("--repo-root", default=".", help="trial paths in the sheet are relative to this folder")
     p.set_defaults(func=_synth)
+    v = sub.add_parser("validate", help="envelope recovery against the synthetic cohort's hidden drive")
+    v.add_argument("--config", default="config/config.yaml")
+    v.add_argument("--truth-root", default="data/raw")
+    v.add_argument("--out", default="results/validation/envelope_recovery.tsv")
+    v.set_defaults(func=_validate)
     args = parser.parse_args(argv)
     return args.func(args)
 

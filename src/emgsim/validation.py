@@ -11,7 +11,40 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from emgsim import MUSCLES
+from emgsim import io as eio
+from emgsim import preprocess as pp
+from emgsim.steps import filter_spec, participants_table, segmentation_spec
 from emgsim.synth import TRUTH_DECIMATION
+
+
+def preprocess_cohort(config: Mapping, *, root: Path) -> dict[str, tuple]:
+    """Read and preprocess every participant of ``config``'s sheet, in memory (no files written).
+
+    Returns:
+        participant id -> (recordings, :class:`~emgsim.preprocess.ParticipantPreprocessing`).
+    """
+    sheet = participants_table(root / config["participants"], root=root / config["raw_root"])
+    results = {}
+    for row in sheet.to_dict("records"):
+        recs = eio.read_participant(
+            row,
+            root=root / config["raw_root"],
+            max_gap_samples=int(config["io"]["max_gap_samples"]),
+            muscles=MUSCLES,
+        )
+        results[row["participant_id"]] = (
+            recs,
+            pp.preprocess_participant(
+                recs,
+                filters=filter_spec(config),
+                segmentation=segmentation_spec(config),
+                segmentation_source=row["segmentation"],
+                dt_s=float(config["preprocess"]["resample_dt_s"]),
+                muscles=MUSCLES,
+            ),
+        )
+    return results
 
 
 def envelope_recovery(results: Mapping[str, tuple], *, truth_root: Path) -> pd.DataFrame:
