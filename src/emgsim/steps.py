@@ -6,6 +6,7 @@ run and tested without Snakemake. Each function takes plain paths and the (valid
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,7 +16,10 @@ import pandas as pd
 from emgsim import MUSCLES, __version__
 from emgsim import io as eio
 from emgsim import preprocess as pp
+from emgsim.errors import ConfigError
 from emgsim.tables import config_hash, write_json, write_parquet, write_tsv
+
+log = logging.getLogger("emgsim")
 
 
 def filter_spec(config: Mapping[str, Any]) -> pp.FilterSpec:
@@ -74,6 +78,21 @@ def preprocess_step(
         muscles=MUSCLES,
     )
     pid = result.participant_id
+    for r in recordings:
+        log.info(
+            "%s: %d samples at %g Hz, %d missing samples interpolated, %d cycles",
+            r.path,
+            r.n_samples,
+            r.sampling_rate_hz,
+            r.gaps.interpolated_samples,
+            int((result.cycles["trial"] == r.trial).sum()),
+        )
+    log.info(
+        "normalisers (mV): %s; absent muscles: %s; negative envelope samples: %s",
+        result.normalisers_mv,
+        list(result.absent_muscles) or "none",
+        result.negative_envelope_samples,
+    )
     info = {
         "participant_id": pid,
         "absent_muscles": list(result.absent_muscles),
@@ -117,3 +136,90 @@ def preprocess_step(
 def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
     """The validated participants sheet (see :func:`emgsim.io.load_participants`)."""
     return eio.load_participants(path, muscles=MUSCLES, root=root)
+
+
+def selected_cycle(
+    activations: pd.DataFrame, selected: pd.DataFrame, *, participant: str
+) -> tuple[pd.DataFrame, dict]:
+    """The participant's selected cycle (from screening) as a table starting at ``time_s = 0``.
+
+    Returns the cycle's rows of ``activations`` and the selection row (``trial, cycle, initial_angle_deg``).
+    """
+    rows = selected[selected["participant_id"] == participant]
+    if len(rows) != 1:
+        raise ConfigError(
+            f"screening/selected_cycles.tsv: expected one row for participant {participant!r}, "
+            f"found {len(rows)}"
+        )
+    row = rows.iloc[0].to_dict()
+    cycle = activations[(activations["trial"] == row["trial"]) & (activations["cycle"] == int(row["cycle"]))]
+    if cycle.empty:
+        raise ConfigError(
+            f"participant {participant!r}: selected trial {row['trial']!r} cycle {row['cycle']} "
+            "is not in the preprocessed activations"
+        )
+    return cycle.reset_index(drop=True), row
+
+
+def simulate_family_step(
+    *,
+    participant: str,
+    family: str,
+    config: Mapping[str, Any],
+    activations: Path,
+    selected_cycles: Path,
+    scenarios_file: Path,
+    model_file: Path,
+    outputs: Mapping[str, Mapping[str, Path]],
+) -> None:
+    """Build and simulate every scenario of one family for one participant (paper §2.4, §2.3, §2.6).
+
+    For each scenario: apply its operators to the selected cycle's activations, write the excitations
+    (parquet and OpenSim controls ``.sto``), simulate the elbow's forward dynamics from them, and write the
+    simulation (parquet and OpenSim states ``.sto``). ``outputs`` maps scenario name to the four paths.
+    """
+    from emgsim.model import load_model
+    from emgsim.scenarios import apply_scenario, load_scenarios
+    from emgsim.simulate import simulate, simulation_options
+    from emgsim.stofile import write_sto
+    from emgsim.tables import read_parquet
+
+    act, act_meta = read_parquet(activations)
+    selected = pd.read_csv(selected_cycles, sep="\t", dtype={"participant_id": str, "trial": str})
+    cycle, selection = selected_cycle(act, selected, participant=participant)
+    scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
+    model = load_model(model_file)
+    options = simulation_options(config)
+    absent = tuple(act_meta.get("absent_muscles", ()))
+    for name, paths in outputs.items():
+        scenario = scenarios[name]
+        excitations, scen_meta = apply_scenario(
+            cycle[["time_s", "phase_pct", *MUSCLES]], scenario, muscles=MUSCLES, absent_muscles=absent
+        )
+        meta = provenance_metadata(
+            config,
+            participant_id=participant,
+            scenario=name,
+            family=family,
+            trial=selection["trial"],
+            cycle=int(selection["cycle"]),
+            screening_flag=selection.get("flag", ""),
+            scenario_metadata=scen_meta,
+        )
+        write_parquet(excitations, paths["excitations"], metadata=meta)
+        write_sto(
+            paths["controls"],
+            excitations[["time_s", *MUSCLES]],
+            name=f"{participant}_{name}_controls",
+            in_degrees=False,
+        )
+        sim = simulate(
+            model,
+            time_s=excitations["time_s"].to_numpy(),
+            excitation={m: excitations[m].to_numpy() for m in MUSCLES if m not in absent},
+            initial_angle_deg=float(selection["initial_angle_deg"]),
+            options=options,
+            label=f"{participant}/{name}",
+        )
+        write_parquet(sim, paths["simulation"], metadata=meta)
+        write_sto(paths["states"], sim, name=f"{participant}_{name}_states", in_degrees=True)

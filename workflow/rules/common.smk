@@ -2,6 +2,7 @@
 from pathlib import Path
 
 import emgsim
+from emgsim.scenarios import load_scenarios
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
 
@@ -13,6 +14,19 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+
+# The scenarios (paper §2.4): healthy baseline + families x levels, validated by load_scenarios.
+SCENARIOS = load_or_exit(load_scenarios, config["scenarios"])
+#: Simulation jobs: the baseline alone, then one job per family (its levels, without the baseline).
+JOB_FAMILIES = ["baseline", *SCENARIOS.families]
+
+
+def family_scenarios(family):
+    """Scenario names simulated by one family job ('baseline' is the healthy scenario alone)."""
+    if family == "baseline":
+        return [SCENARIOS.baseline.name]
+    return [s.name for s in SCENARIOS.family(family) if not s.is_baseline]
 
 
 wildcard_constraints:

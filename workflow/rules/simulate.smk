@@ -1,0 +1,43 @@
+# Stage 3-4: virtual-impairment scenarios (paper §2.4) and EMG-driven forward dynamics (§2.3, §2.6).
+#
+# One job per participant and scenario family: it applies the family's operators to the participant's
+# selected cycle, writes each scenario's control file, and simulates it. Grouping by family keeps Python
+# start-up from dominating the run, and adding a family (or a level to a family) in config/scenarios.yaml
+# creates (or re-runs) only that family's jobs. The healthy baseline is its own job ("baseline").
+
+
+def family_outputs(family, kind):
+    """Output patterns of one family's job (participant stays a wildcard)."""
+    pattern = {
+        "excitations": "results/scenarios/{{participant}}/{scenario}.parquet",
+        "controls": "results/scenarios/{{participant}}/{scenario}.sto",
+        "simulation": "results/simulations/{{participant}}/{scenario}.parquet",
+        "states": "results/simulations/{{participant}}/{scenario}_states.sto",
+    }[kind]
+    return expand(pattern, scenario=family_scenarios(family))
+
+
+for _family in JOB_FAMILIES:
+
+    rule:
+        name:
+            f"simulate_{_family}"
+        input:
+            activations="results/preprocessed/{participant}/activations.parquet",
+            selected="results/screening/selected_cycles.tsv",
+            scenarios=config["scenarios"],
+            model=config["model"],
+        output:
+            excitations=family_outputs(_family, "excitations"),
+            controls=family_outputs(_family, "controls"),
+            simulations=family_outputs(_family, "simulation"),
+            states=family_outputs(_family, "states"),
+        params:
+            family=_family,
+            scenarios=family_scenarios(_family),
+        log:
+            f"results/logs/simulate/{{participant}}_{_family}.log",
+        benchmark:
+            f"results/benchmarks/simulate/{{participant}}_{_family}.tsv"
+        script:
+            "../scripts/simulate.py"
