@@ -1,0 +1,238 @@
+"""Paper tables, audit of Table 4 and the claims engine, against the paper's own numbers and known cases."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from emgsim import paper
+from emgsim.mqi import fit_table4_weights
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_PAPER = ROOT.parent / "shared" / "paper"
+needs_shared = pytest.mark.skipif(
+    not SHARED_PAPER.is_dir(), reason="shared/paper (the paper capture) not present"
+)
+
+
+@pytest.fixture(scope="module")
+def t3() -> pd.DataFrame:
+    return paper.load_table3()
+
+
+@pytest.fixture(scope="module")
+def t4() -> pd.DataFrame:
+    return paper.load_table4()
+
+
+# ---- reference data ---------------------------------------------------------------------------------------
+
+
+@needs_shared
+def test_reference_tables_equal_the_shared_copies(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    for ours, name in ((t3, "table3.csv"), (t4, "table4.csv")):
+        original = pd.read_csv(SHARED_PAPER / name)
+        pd.testing.assert_frame_equal(ours, original, check_dtype=False)
+    assert (ROOT / "data/reference/table4.csv").read_text(encoding="utf-8").startswith("# Table 4")
+
+
+@needs_shared
+def test_table4_matches_the_paper_text_capture(t4: pd.DataFrame) -> None:
+    # each printed row of Table 4 in the capture ends with "<mqi><kin><mom><stab><peak><oi>" run together
+    text = (SHARED_PAPER / "cicenas2026_medicina.txt").read_text(encoding="utf-8")
+    for r in t4.itertuples():
+        cells = (
+            f"{r.mqi:.2f}{r.kinematic_score:.2f}{r.moment_score:.2f}{r.stability_score:.3f}"
+            f"{r.peak_elbow_moment_nm:.2f}{r.oscillation_index:.3f}"
+        )
+        assert cells in text, (r.family, r.condition)
+
+
+@needs_shared
+def test_literature_tables_are_verbatim_from_the_capture() -> None:
+    data = paper.load_literature_tables()
+    lines = (SHARED_PAPER / "cicenas2026_medicina.txt").read_text(encoding="utf-8").splitlines()
+    for key, table in data["tables"].items():
+        assert "".join(table["columns"]) in lines, key
+        for row in table["rows"]:
+            assert "".join(row) in lines, row[0]  # the capture runs the cells together
+    frames = paper.literature_table_frames(data)
+    assert frames["table1"].shape == (4, 5) and frames["table2"].shape == (4, 2)
+
+
+def test_literature_citations_resolve() -> None:
+    import re
+
+    data = paper.load_literature_tables()
+    cited = set()
+    for table in data["tables"].values():
+        for row in table["rows"]:
+            for group in re.findall(r"\[([\d,]+)\]", " ".join(row)):
+                cited |= {int(x) for x in group.split(",")}
+    assert cited and cited <= set(data["references"])
+
+
+def test_reference_reader_rejects_bad_files(tmp_path: Path) -> None:
+    bad = tmp_path / "t3.csv"
+    bad.write_text("# c\ncondition,peak_flexion_deg\nhealthy,1\n", encoding="utf-8")
+    with pytest.raises(paper.ReferenceDataError, match="t3.csv.*columns"):
+        paper.load_table3(bad)
+    bad.write_text("condition,peak_flexion_deg,time_to_peak_s\nhealthy,abc,1\n", encoding="utf-8")
+    with pytest.raises(paper.ReferenceDataError, match="peak_flexion_deg.*numeric"):
+        paper.load_table3(bad)
+    with pytest.raises(paper.ReferenceDataError, match="not found"):
+        paper.load_table4(tmp_path / "missing.csv")
+
+
+# ---- rendering --------------------------------------------------------------------------------------------
+
+
+def test_render_table_formats() -> None:
+    df = pd.DataFrame({"name": ["a_b", "c&d"], "x": [1.23456, np.nan], "n": [3, 4], "ok": [True, False]})
+    csv_text = paper.render_table(df, "csv", decimals={"x": 2})
+    assert csv_text == "name,x,n,ok\na_b,1.23,3,yes\nc&d,,4,no\n"
+    back = pd.read_csv(io.StringIO(csv_text))
+    assert back["x"].iloc[0] == pytest.approx(1.23)
+    md = paper.render_table(df, "md", decimals=1, na_rep="NA", caption="T")
+    assert md.splitlines()[2:4] == ["| name | x | n | ok |", "|---|---:|---:|---|"]
+    assert "| c&d | NA | 4 | no |" in md
+    tex = paper.render_table(df, "tex", decimals=3)
+    assert r"\begin{tabular}{lrrl}" in tex and r"a\_b & 1.235 & 3 & yes \\" in tex and r"c\&d" in tex
+    assert paper.render_table(df, "tex") == paper.render_table(df.copy(), "tex")  # deterministic
+    assert paper.render_table(pd.DataFrame({"v": [-0.0001]}), "csv", decimals=2) == "v\n0.00\n"
+    with pytest.raises(ValueError, match="fmt"):
+        paper.render_table(df, "html")
+
+
+# ---- audit ------------------------------------------------------------------------------------------------
+
+
+def test_audit_agrees_with_rounding_where_expected(t4: pd.DataFrame) -> None:
+    audit = paper.audit_table4(t4)
+    by = {q: g for q, g in audit.groupby("quantity")}
+    assert by["moment_score"]["consistent"].all()
+    assert by["moment_score"]["difference"].abs().max() <= 0.005
+    assert by["stability_score"]["consistent"].all()
+    assert by["stability_score"]["difference"].abs().max() <= 0.01
+    # equal weighting (the text) is contradicted by every published MQI
+    assert not by["mqi_equal_weights"]["consistent"].any()
+    assert (by["mqi_equal_weights"]["difference"] > 4.0).all()
+    fit = fit_table4_weights(t4)
+    assert by["mqi_table4_weights"]["difference"].abs().max() == pytest.approx(fit.max_abs_residual_mqi)
+
+
+def test_stability_interval_detects_an_inconsistent_value(t4: pd.DataFrame) -> None:
+    broken = t4.copy()
+    broken.loc[(broken["family"] == "tremor") & (broken["condition"] == "healthy"), "stability_score"] = 0.30
+    audit = paper.audit_table4(broken)
+    row = audit[(audit["family"] == "tremor") & (audit["condition"] == "healthy")]
+    assert not row[row["quantity"] == "stability_score"]["consistent"].item()
+
+
+def test_kinematic_column_not_reproducible_from_table3(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    cand = paper.kinematic_candidates(t3, t4)
+    per_row = cand[cand["condition"] != "rmse"]
+    # no candidate reproduces all three published weakness scores within rounding (+-0.005)
+    worst = per_row.groupby("candidate")["difference"].apply(lambda d: d.abs().max())
+    assert (worst > 0.005).all()
+    # the simple peak-flexion ratio is 64.83 / 85.18 at -20 %
+    pf = per_row[(per_row["candidate"] == "peak_flexion_ratio") & (per_row["condition"] == "weakness_20")]
+    assert pf["recomputed"].item() == pytest.approx(64.83 / 85.18)
+
+
+def test_audit_markdown_reports_the_findings(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    text = paper.audit_markdown(t4, t3)
+    assert "16 of 16 rows are consistent" in text
+    assert "(0 of 16 rows consistent)" in text
+    assert "| §3.2 | peak moment, +40 % (N m) | 104.90 | 105.02 | 0.12 | no |" in text
+    assert "no single cycle duration satisfies both" in text
+    assert "the largest is the kinematic component" in text  # contradicts §3.5.4
+    assert text == paper.audit_markdown(t4, t3)
+
+
+# ---- claims -----------------------------------------------------------------------------------------------
+
+
+def _paper_like_results(t3: pd.DataFrame, t4: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Outcomes and scores of a fictitious participant built from the paper's own published numbers."""
+    t3i = t3.set_index("condition")
+    scores = t4.rename(columns={"condition": "scenario", "peak_elbow_moment_nm": "peak_moment_nm"})
+    scores = scores.assign(participant_id="X")
+    rows = []
+    for _, r in t4.drop_duplicates("condition").iterrows():
+        c = r["condition"]
+        rows.append(
+            {
+                "participant_id": "X",
+                "scenario": c,
+                "peak_moment_nm": r["peak_elbow_moment_nm"],
+                "oscillation_index": r["oscillation_index"],
+                "peak_flexion_deg": t3i.loc[c, "peak_flexion_deg"] if c in t3i.index else np.nan,
+                "time_to_peak_flexion_s": t3i.loc[c, "time_to_peak_s"] if c in t3i.index else np.nan,
+            }
+        )
+    return pd.DataFrame(rows), scores
+
+
+def test_claims_on_the_papers_own_numbers(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    claims = paper.compare_claims(outcomes, scores, participant_id="X").set_index("claim_id")
+    assert list(claims.index) == [c.claim_id for c in paper.CLAIMS]
+    for cid in (
+        "W1",
+        "W2",
+        "W3",
+        "W7",
+        "C2",
+        "C3",
+        "S5",
+        "S6",
+        "T3",
+        "M1",
+        "M2",
+        "M3",
+        "M4",
+        "M5",
+        "M6",
+        "M7",
+        "M8",
+        "M10",
+    ):
+        assert claims.loc[cid, "reproduced"] == "yes", (cid, claims.loc[cid, "our_value"])
+    # W6: 44.43 / 74.41 is a 40.3 % reduction
+    assert claims.loc["W6", "reproduced"] == "yes" and "40.3 %" in claims.loc["W6", "our_value"]
+    # the paper's own Table 4 contradicts its claim that the tremor MQI drop is driven by stability
+    assert claims.loc["M9", "reproduced"] == "no"
+    # measures the paper does not publish cannot be evaluated
+    assert claims.loc["C1", "reproduced"] == "not evaluated" and "rom_deg" in claims.loc["C1", "our_value"]
+
+
+def test_claims_detect_a_reversed_trend_and_use_scenario_map(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    flipped = outcomes.copy()
+    weak = flipped["scenario"].str.startswith("weakness")
+    flipped.loc[weak, "peak_flexion_deg"] = [90.0, 95.0, 99.0]  # increasing with weakness
+    renamed = flipped.assign(scenario=flipped["scenario"].replace({"weakness_60": "W60"}))
+    claims = paper.compare_claims(
+        renamed, scores, participant_id="X", scenario_map={"weakness_60": "W60"}
+    ).set_index("claim_id")
+    assert claims.loc["W1", "reproduced"] == "no"
+    assert claims.loc["W2", "reproduced"] == "no"
+    md = paper.comparison_markdown(claims.reset_index(), participant_id="X")
+    assert md.startswith("# The paper's claims") and "| W1 |" in md
+
+
+def test_table_comparisons_and_cohort_summary(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    c3 = paper.table3_comparison(outcomes, t3, participant_id="X")
+    assert np.allclose(c3["peak_flexion_deg"], c3["peak_flexion_deg_paper"])
+    c4 = paper.table4_comparison(scores, t4, participant_id="X")
+    assert np.allclose(c4["mqi"], c4["mqi_paper"]) and len(c4) == 16
+    df = pd.DataFrame({"scenario": ["a", "a", "b"], "v": [1.0, 3.0, 5.0]})
+    s = paper.cohort_summary(df, group_columns=["scenario"], value_columns=["v"])
+    assert s["n"].tolist() == [2, 1]
+    assert s["v"].tolist() == ["2.00 ± 1.41", "5.00"]
