@@ -209,6 +209,9 @@ def test_claims_on_the_papers_own_numbers(t3: pd.DataFrame, t4: pd.DataFrame) ->
     assert claims.loc["M9", "reproduced"] == "no"
     # measures the paper does not publish cannot be evaluated
     assert claims.loc["C1", "reproduced"] == "not evaluated" and "rom_deg" in claims.loc["C1", "our_value"]
+    # spasticity peak flexion is not published (NaN): not evaluated, never "no"
+    assert claims.loc["S1", "reproduced"] == "not evaluated" and "not finite" in claims.loc["S1", "our_value"]
+    assert set(claims["reproduced"]) == {"yes", "no", "not evaluated"}
 
 
 def test_claims_detect_a_reversed_trend_and_use_scenario_map(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
@@ -236,3 +239,58 @@ def test_table_comparisons_and_cohort_summary(t3: pd.DataFrame, t4: pd.DataFrame
     s = paper.cohort_summary(df, group_columns=["scenario"], value_columns=["v"])
     assert s["n"].tolist() == [2, 1]
     assert s["v"].tolist() == ["2.00 ± 1.41", "5.00"]
+
+
+def _analytic_sim(
+    rom_deg: float, moment_nm: float, tremor_nm: float = 0.0, tremor_hz: float = 6.0
+) -> pd.DataFrame:
+    """One analytic cycle: angle = ROM sin^2(pi t/T), moment = M sin(2 pi t/T) + tremor in 20-85 %."""
+    t = np.arange(0.0, 2.5 + 1e-9, 0.004)
+    phase = 100.0 * t / t[-1]
+    on = (phase >= 20.0) & (phase < 85.0)
+    moment = moment_nm * np.sin(2.0 * np.pi * t / t[-1]) + np.where(
+        on, tremor_nm * np.sin(2 * np.pi * tremor_hz * t), 0
+    )
+    return pd.DataFrame(
+        {"time_s": t, "angle_deg": rom_deg * np.sin(np.pi * t / t[-1]) ** 2, "net_moment_nm": moment}
+    )
+
+
+def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
+    from emgsim.mqi import component_scores, mqi, resolve_weights
+    from emgsim.outcomes import OutcomeParams, ScenarioRun, outcomes_table
+
+    windows = ((20.0, 60.0), (60.0, 85.0))
+    spec = {  # scenario: (family, ROM deg, peak moment N m, tremor amplitude N m)
+        "healthy": ("baseline", 80.0, 70.0, 0.0),
+        "weakness_20": ("weakness", 62.0, 42.0, 0.0),
+        "weakness_40": ("weakness", 50.0, 28.0, 0.0),
+        "weakness_60": ("weakness", 40.0, 16.0, 0.0),
+        "tremor_20": ("tremor", 80.5, 70.5, 2.0),
+        "tremor_40": ("tremor", 81.0, 72.0, 4.0),
+        "tremor_60": ("tremor", 82.0, 75.0, 6.0),
+    }
+    runs = [
+        ScenarioRun(
+            "P01",
+            s,
+            fam,
+            _analytic_sim(rom, mom, trem),
+            tremor_windows_pct=windows if trem else None,
+            tremor_frequency_hz=6.0 if trem else None,
+        )
+        for s, (fam, rom, mom, trem) in spec.items()
+    ]
+    tidy = outcomes_table(runs, params=OutcomeParams())
+    scores = component_scores(tidy)
+    scores["mqi"] = mqi(scores, weights=resolve_weights("equal"))
+    weak = scores[scores["family"] == "weakness"].set_index("scenario")
+    assert weak.loc["weakness_40", "kinematic_score"] == pytest.approx(50.0 / 80.0)
+    assert weak.loc["weakness_40", "moment_score"] == pytest.approx(28.0 / 70.0, abs=1e-3)
+    claims = paper.compare_claims(tidy, scores, participant_id="P01").set_index("claim_id")
+    assert claims.loc["W1", "reproduced"] == "yes"  # 80 > 62 > 50 > 40
+    assert claims.loc["T4", "reproduced"] == "yes"  # tremor amplitude 2 < 4 < 6 N m, OI rising
+    assert claims.loc["T6", "reproduced"] == "yes"  # angle preserved (r ~ 1), OI above healthy
+    assert claims.loc["C1", "reproduced"] == "not evaluated"  # no co-activation scenario simulated
+    md = paper.render_table(paper.table3_comparison(tidy, paper.load_table3(), participant_id="P01"), "md")
+    assert "| weakness_60 | 40.000 | 43.690 |" in md

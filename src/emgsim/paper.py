@@ -664,7 +664,10 @@ class _Results:
         scenario = self.scenario_map.get(condition, condition)
         if scenario not in self.outcomes.index or measure not in self.outcomes.columns:
             raise _MissingData(f"{measure} of {scenario}")
-        return float(self.outcomes.loc[scenario, measure])
+        value = float(self.outcomes.loc[scenario, measure])
+        if not np.isfinite(value):
+            raise _MissingData(f"{measure} of {scenario} is not finite")
+        return value
 
     def values(self, conditions: Sequence[str], measure: str) -> np.ndarray:
         return np.array([self.value(c, measure) for c in conditions])
@@ -673,7 +676,10 @@ class _Results:
         key = (self.family_map.get(family, family), self.scenario_map.get(condition, condition))
         if key not in self.scores.index or column not in self.scores.columns:
             raise _MissingData(f"{column} of {key}")
-        return float(self.scores.loc[key, column])
+        value = float(self.scores.loc[key, column])
+        if not np.isfinite(value):
+            raise _MissingData(f"{column} of {key} is not finite")
+        return value
 
     def scores_of(self, family: str, conditions: Sequence[str], column: str) -> np.ndarray:
         return np.array([self.score(family, c, column) for c in conditions])
