@@ -201,3 +201,36 @@ def test_outcomes_table_rejects_missing_baseline_and_duplicates() -> None:
         outcomes_table([ScenarioRun("P01", "weakness_20", "weakness", _cycle())], params=PARAMS)
     with pytest.raises(ValueError, match="duplicate"):
         outcomes_table([ScenarioRun("P01", "healthy", "baseline", _cycle())] * 2, params=PARAMS)
+
+
+def test_excitation_and_half_peak_measures() -> None:
+    sim = _cycle(moment_peak_nm=50.0)
+    t = sim["time_s"].to_numpy()
+    # P sin(2 pi t / T) >= P / 2 for t in [T/12, 5T/12]: a duration of T / 3
+    out = cycle_outcomes(sim, params=PARAMS)
+    assert out["half_peak_moment_duration_s"] == pytest.approx(DURATION_S / 3, abs=2.0 / FS_HZ)
+    assert math.isnan(out["BIClong_peak_excitation"])  # no excitation columns: NaN, not dropped
+    sim["BIClong_excitation"] = 0.3 + 0.5 * np.sin(np.pi * t / DURATION_S) ** 8  # peak 0.8 at mid-cycle
+    sim["TRIlong_excitation"] = 0.2
+    sim["BRA_excitation"] = 0.0  # an absent (not driven) muscle
+    out = cycle_outcomes(sim, params=PARAMS)
+    assert out["BIClong_peak_excitation"] == pytest.approx(0.8)
+    assert out["BIClong_peak_excitation_phase_pct"] == pytest.approx(50.0, abs=0.1)
+    # mean of sin^8 over a half period is 35/128
+    assert out["BIClong_mean_excitation"] == pytest.approx(0.3 + 0.5 * 35 / 128, abs=1e-3)
+    assert out["TRIlong_mean_excitation"] == pytest.approx(0.2)
+    assert out["BRA_peak_excitation"] == 0.0
+    assert math.isnan(out["BRD_mean_excitation"])
+
+
+def test_angle_deviation_location() -> None:
+    base = _cycle()
+    t = base["time_s"].to_numpy()
+    # a Gaussian bump of 6 deg centred at 30 % of the cycle
+    bumped = base.assign(
+        angle_deg=base["angle_deg"] + 6.0 * np.exp(-((((t / DURATION_S) - 0.3) / 0.05) ** 2))
+    )
+    s = similarity_to_baseline(bumped, base)
+    assert s["angle_max_deviation_deg"] == pytest.approx(6.0, abs=0.01)
+    assert s["angle_max_deviation_phase_pct"] == pytest.approx(30.0, abs=0.5)
+    assert s["angle_end_deviation_deg"] < 1e-6

@@ -242,17 +242,34 @@ def test_table_comparisons_and_cohort_summary(t3: pd.DataFrame, t4: pd.DataFrame
 
 
 def _analytic_sim(
-    rom_deg: float, moment_nm: float, tremor_nm: float = 0.0, tremor_hz: float = 6.0
+    rom_deg: float,
+    moment_nm: float,
+    tremor_nm: float = 0.0,
+    tremor_hz: float = 6.0,
+    flexor_scale: float = 1.0,
+    extensor_scale: float = 1.0,
 ) -> pd.DataFrame:
-    """One analytic cycle: angle = ROM sin^2(pi t/T), moment = M sin(2 pi t/T) + tremor in 20-85 %."""
+    """One analytic cycle: angle = ROM sin^2(pi t/T), moment = M sin(2 pi t/T) + tremor in 20-85 %.
+
+    Excitations: flexors ``0.5 * flexor_scale * sin^2``, the extensor ``0.2 * extensor_scale``; BRD absent.
+    """
     t = np.arange(0.0, 2.5 + 1e-9, 0.004)
     phase = 100.0 * t / t[-1]
     on = (phase >= 20.0) & (phase < 85.0)
+    shape = np.sin(np.pi * t / t[-1]) ** 2
     moment = moment_nm * np.sin(2.0 * np.pi * t / t[-1]) + np.where(
         on, tremor_nm * np.sin(2 * np.pi * tremor_hz * t), 0
     )
     return pd.DataFrame(
-        {"time_s": t, "angle_deg": rom_deg * np.sin(np.pi * t / t[-1]) ** 2, "net_moment_nm": moment}
+        {
+            "time_s": t,
+            "angle_deg": rom_deg * shape,
+            "net_moment_nm": moment,
+            "BIClong_excitation": 0.5 * flexor_scale * shape,
+            "BRA_excitation": 0.4 * flexor_scale * shape,
+            "BRD_excitation": 0.0,
+            "TRIlong_excitation": 0.2 * extensor_scale + 0.0 * t,
+        }
     )
 
 
@@ -261,25 +278,29 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     from emgsim.outcomes import OutcomeParams, ScenarioRun, outcomes_table
 
     windows = ((20.0, 60.0), (60.0, 85.0))
-    spec = {  # scenario: (family, ROM deg, peak moment N m, tremor amplitude N m)
-        "healthy": ("baseline", 80.0, 70.0, 0.0),
-        "weakness_20": ("weakness", 62.0, 42.0, 0.0),
-        "weakness_40": ("weakness", 50.0, 28.0, 0.0),
-        "weakness_60": ("weakness", 40.0, 16.0, 0.0),
-        "tremor_20": ("tremor", 80.5, 70.5, 2.0),
-        "tremor_40": ("tremor", 81.0, 72.0, 4.0),
-        "tremor_60": ("tremor", 82.0, 75.0, 6.0),
+    # scenario: (family, ROM deg, peak moment N m, tremor amplitude N m, flexor scale, extensor scale)
+    spec = {
+        "healthy": ("baseline", 80.0, 70.0, 0.0, 1.0, 1.0),
+        "weakness_20": ("weakness", 62.0, 42.0, 0.0, 0.8, 1.0),
+        "weakness_40": ("weakness", 50.0, 28.0, 0.0, 0.6, 1.0),
+        "weakness_60": ("weakness", 40.0, 16.0, 0.0, 0.4, 1.0),
+        "coactivation_1": ("coactivation", 82.0, 66.0, 0.0, 1.0, 1.2),
+        "coactivation_2": ("coactivation", 84.0, 100.0, 0.0, 1.0, 1.4),
+        "coactivation_3": ("coactivation", 86.0, 115.0, 0.0, 1.0, 1.5),  # +50 %, not the +60 % claimed
+        "tremor_20": ("tremor", 80.5, 70.5, 2.0, 1.0, 1.0),
+        "tremor_40": ("tremor", 81.0, 72.0, 4.0, 1.0, 1.0),
+        "tremor_60": ("tremor", 82.0, 75.0, 6.0, 1.0, 1.0),
     }
     runs = [
         ScenarioRun(
             "P01",
             s,
             fam,
-            _analytic_sim(rom, mom, trem),
+            _analytic_sim(rom, mom, trem, flexor_scale=fs, extensor_scale=es),
             tremor_windows_pct=windows if trem else None,
             tremor_frequency_hz=6.0 if trem else None,
         )
-        for s, (fam, rom, mom, trem) in spec.items()
+        for s, (fam, rom, mom, trem, fs, es) in spec.items()
     ]
     tidy = outcomes_table(runs, params=OutcomeParams())
     scores = component_scores(tidy)
@@ -288,9 +309,17 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     assert weak.loc["weakness_40", "kinematic_score"] == pytest.approx(50.0 / 80.0)
     assert weak.loc["weakness_40", "moment_score"] == pytest.approx(28.0 / 70.0, abs=1e-3)
     claims = paper.compare_claims(tidy, scores, participant_id="P01").set_index("claim_id")
-    assert claims.loc["W1", "reproduced"] == "yes"  # 80 > 62 > 50 > 40
-    assert claims.loc["T4", "reproduced"] == "yes"  # tremor amplitude 2 < 4 < 6 N m, OI rising
-    assert claims.loc["T6", "reproduced"] == "yes"  # angle preserved (r ~ 1), OI above healthy
-    assert claims.loc["C1", "reproduced"] == "not evaluated"  # no co-activation scenario simulated
+    verdict = claims["reproduced"].to_dict()
+    assert verdict["A1"] == "yes"  # flexors scaled 0.8/0.6/0.4, same timing (BRD absent, skipped)
+    assert verdict["A2"] == "yes"  # extensor unchanged under weakness
+    assert verdict["A3"] == "partial"  # flexors unchanged, but the extensor is +50 % at level 3
+    assert verdict["W1"] == "yes"  # 80 > 62 > 50 > 40
+    assert verdict["C1"] == "yes"  # ROM 80 < 82 < 84 < 86
+    assert verdict["C2"] == "yes"  # 66 < 70 < 100 < 115 N m
+    assert verdict["A4"] == "yes"  # tremor leaves the mean excitation unchanged here
+    assert verdict["T4"] == "yes"  # tremor amplitude 2 < 4 < 6 N m, OI rising
+    assert verdict["T6"] == "yes"  # angle preserved (r ~ 1), OI above healthy
+    assert verdict["S1"] == "not evaluated"  # no spasticity scenario simulated
+    assert "mild" in claims.loc["S1", "our_value"]
     md = paper.render_table(paper.table3_comparison(tidy, paper.load_table3(), participant_id="P01"), "md")
     assert "| weakness_60 | 40.000 | 43.690 |" in md

@@ -25,6 +25,12 @@ Definitions (all documented here because the paper states the measures but not t
   weighted by window length. The same for the angle (``tremor_angle_*``). The configured tremor frequency is
   *not* used by the estimator; it is only compared with the estimate (``tremor_frequency_error_hz``).
 * ``return_error_deg``: final minus initial angle (§3.1.1 "full return to the starting position").
+* ``half_peak_moment_duration_s``: total time with the net moment at or above half its own peak (the
+  "duration of elevated flexion moment" of §3.3); NaN when the peak is not positive.
+* ``{m}_peak_excitation``, ``{m}_mean_excitation``, ``{m}_peak_excitation_phase_pct`` for each model muscle:
+  the prescribed neural input (what the paper's Figs. 2, 5, 10 call "activation"), to check the scenario
+  claims of §3.1, §3.2, §3.4. NaN when the table has no ``{m}_excitation`` column (the minimal tables of
+  the unit tests); an absent muscle (all zero) has peak and mean 0 and phase 0.
 
 The waveform similarity to the healthy baseline (§2.8) is :func:`similarity_to_baseline`; the tidy table
 over participants and scenarios, relative to each participant's own baseline, is :func:`outcomes_table`.
@@ -372,7 +378,8 @@ def cycle_outcomes(
     Returns:
         Mapping measure -> value: ``cycle_duration_s, rom_deg, min_angle_deg, peak_flexion_deg,
         time_to_peak_flexion_s, peak_flexion_phase_pct, peak_moment_nm, time_to_peak_moment_s,
-        peak_moment_phase_pct, min_moment_nm, oscillation_index, return_error_deg`` and the
+        peak_moment_phase_pct, min_moment_nm, oscillation_index, return_error_deg,
+        half_peak_moment_duration_s``, the excitation measures of each muscle and the
         :data:`TREMOR_MEASURES` (NaN when no tremor windows are given).
 
     Raises:
@@ -404,7 +411,25 @@ def cycle_outcomes(
             trend_filter_order=params.trend_filter_order,
         ),
         "return_error_deg": float(angle[-1] - angle[0]),
+        "half_peak_moment_duration_s": (
+            float(np.count_nonzero(moment >= 0.5 * peak_mom)) * duration / (len(t) - 1)
+            if peak_mom > 0
+            else float("nan")
+        ),
     }
+    for m in MUSCLES:
+        column = f"{m}_excitation"
+        if column in sim.columns:
+            u = sim[column].to_numpy(dtype=float)
+            if not np.all(np.isfinite(u)):
+                raise SimulationTableError(f"{name}: column {column!r} has non-finite values")
+            out[f"{m}_peak_excitation"] = float(u.max())
+            out[f"{m}_mean_excitation"] = float(u.mean())
+            out[f"{m}_peak_excitation_phase_pct"] = 100.0 * float(t[int(np.argmax(u))]) / duration
+        else:
+            out[f"{m}_peak_excitation"] = float("nan")
+            out[f"{m}_mean_excitation"] = float("nan")
+            out[f"{m}_peak_excitation_phase_pct"] = float("nan")
     out.update(dict.fromkeys(TREMOR_MEASURES, float("nan")))
     if tremor_windows_pct is None:
         if tremor_frequency_hz is not None:
@@ -489,7 +514,10 @@ def similarity_to_baseline(
 
     Returns:
         ``angle_correlation`` and ``moment_correlation`` (Pearson r; NaN if a waveform is constant),
-        ``angle_rmse_deg`` and ``moment_rmse_nm`` (RMS difference over the normalised cycle).
+        ``angle_rmse_deg`` and ``moment_rmse_nm`` (RMS difference over the normalised cycle),
+        ``angle_max_deviation_deg`` (largest |angle - baseline angle|), ``angle_max_deviation_phase_pct``
+        (where it occurs) and ``angle_end_deviation_deg`` (largest deviation within the first and last 5 % of
+        the cycle, i.e. at movement initiation and termination, §3.2).
     """
     validate_simulation(sim, name=name)
     validate_simulation(baseline, name=f"{name} (baseline)")
@@ -499,6 +527,14 @@ def similarity_to_baseline(
         y = time_normalise(baseline, column, n_points=n_points)
         out[f"{key}_correlation"] = _pearson(x, y)
         out[f"{key}_rmse_{unit}"] = float(np.sqrt(np.mean((x - y) ** 2)))
+        if key == "angle":
+            dev = np.abs(x - y)
+            phase = np.linspace(0.0, 100.0, n_points)
+            i = int(np.argmax(dev))
+            out["angle_max_deviation_deg"] = float(dev[i])
+            out["angle_max_deviation_phase_pct"] = float(phase[i])
+            ends = (phase <= 5.0) | (phase >= 95.0)
+            out["angle_end_deviation_deg"] = float(dev[ends].max())
     return out
 
 

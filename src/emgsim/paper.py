@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from emgsim import EXTENSORS, FLEXORS
 from emgsim.mqi import COMPONENTS, SCORE_COLUMNS, fit_table4_weights, ratio_score, resolve_weights
 
 __all__ = [
@@ -636,6 +637,10 @@ class ClaimTolerances:
         return_fraction_of_rom: a return error larger than this fraction of the healthy ROM means the
             starting position is "not reached".
         similar_mqi_points: two MQIs within this many points are "similar".
+        input_ratio_abs: tolerance on ratios of the prescribed excitations (scenario inputs), which should
+            follow the scenario definition exactly.
+        end_deviation_fraction: the angle deviation at movement initiation/termination counts as "minimal"
+            when below this fraction of the largest deviation.
     """
 
     ratio_abs: float = 0.10
@@ -644,6 +649,8 @@ class ClaimTolerances:
     preserved_correlation: float = 0.99
     return_fraction_of_rom: float = 0.05
     similar_mqi_points: float = 5.0
+    input_ratio_abs: float = 0.02
+    end_deviation_fraction: float = 0.25
 
 
 class _MissingData(LookupError):
@@ -932,6 +939,101 @@ def _eval_severity_differentiation(r: _Results) -> Evaluation:
     )
 
 
+def _driven(r: _Results, muscles: Sequence[str]) -> list[str]:
+    """Muscles with a non-zero healthy excitation (absent muscles are not driven, §2.1)."""
+    driven = [m for m in muscles if r.value("healthy", f"{m}_peak_excitation") > 0]
+    if not driven:
+        raise _MissingData(f"a driven muscle among {list(muscles)}")
+    return driven
+
+
+def _excitation_ratios(
+    r: _Results, muscles: Sequence[str], conditions: Sequence[str], kind: str
+) -> np.ndarray:
+    """(muscle, condition) ratios of peak or mean excitation to healthy."""
+    return np.array(
+        [
+            [
+                r.value(c, f"{m}_{kind}_excitation") / r.value("healthy", f"{m}_{kind}_excitation")
+                for c in conditions
+            ]
+            for m in muscles
+        ]
+    )
+
+
+def _eval_weakness_inputs(r: _Results) -> Evaluation:
+    flexors = _driven(r, FLEXORS)
+    ratios = _excitation_ratios(r, flexors, _W, "peak")
+    target = np.array([0.8, 0.6, 0.4])
+    phase = np.array(
+        [[r.value(c, f"{m}_peak_excitation_phase_pct") for c in ("healthy", *_W)] for m in flexors]
+    )
+    scaled = bool(np.all(np.abs(ratios - target) <= r.tol.input_ratio_abs))
+    timed = bool(np.all(np.abs(phase - phase[:, :1]) <= 1.0))
+    text = "; ".join(f"{m} peak ratios {_fmt(row)}" for m, row in zip(flexors, ratios, strict=True))
+    return text, "yes" if scaled and timed else ("partial" if scaled or timed else "no")
+
+
+def _eval_weakness_antagonist(r: _Results) -> Evaluation:
+    ext = _driven(r, EXTENSORS)
+    ratios = np.concatenate([_excitation_ratios(r, ext, _W, k).ravel() for k in ("peak", "mean")])
+    ok = bool(np.all(np.abs(ratios - 1.0) <= r.tol.input_ratio_abs))
+    return f"{', '.join(ext)} peak/mean ratios {_fmt(ratios)}", "yes" if ok else "no"
+
+
+def _eval_coact_inputs(r: _Results) -> Evaluation:
+    flexors, ext = _driven(r, FLEXORS), _driven(r, EXTENSORS)
+    f_ratios = _excitation_ratios(r, flexors, _C, "peak")
+    e_ratios = _excitation_ratios(r, ext, _C, "peak")
+    f_ok = bool(np.all(np.abs(f_ratios - 1.0) <= r.tol.input_ratio_abs))
+    e_ok = bool(np.all(np.abs(e_ratios - np.array([1.2, 1.4, 1.6])) <= r.tol.input_ratio_abs))
+    text = f"flexor peak ratios {_fmt(f_ratios.ravel())}; extensor {_fmt(e_ratios.ravel())}"
+    return text, "yes" if f_ok and e_ok else ("partial" if f_ok else "no")
+
+
+def _eval_coact_deviation_location(r: _Results) -> Evaluation:
+    peak_phase = r.value("healthy", "peak_flexion_phase_pct")
+    where = r.values(_C, "angle_max_deviation_phase_pct")
+    size = r.values(_C, "angle_max_deviation_deg")
+    ends = r.values(_C, "angle_end_deviation_deg")
+    mid = bool(np.all((where >= 10.0) & (where <= peak_phase)))
+    small_ends = bool(np.all(ends < r.tol.end_deviation_fraction * size))
+    text = (
+        f"largest deviation at {_fmt(where, 0)} % (flexion phase ends {peak_phase:.0f} %); "
+        f"ends {_fmt(ends, 1)} deg"
+    )
+    return text, "yes" if mid and small_ends else ("partial" if mid or small_ends else "no")
+
+
+def _eval_coact_moment_timing(r: _Results) -> Evaluation:
+    v = r.values(("healthy", *_C), "peak_moment_phase_pct")
+    return f"{_fmt(v, 1)} % of cycle", "yes" if abs(v[-1] - v[0]) > 1.0 else "no"
+
+
+def _eval_spasticity_duration(r: _Results) -> Evaluation:
+    v = r.values(("healthy", *_S), "half_peak_moment_duration_s")
+    ok = _monotone(v, decreasing=True)
+    return _fmt(v, 3) + " s", "yes" if ok else ("partial" if v[-1] < v[0] else "no")
+
+
+def _eval_tremor_mean_activation(r: _Results) -> Evaluation:
+    muscles = _driven(r, (*FLEXORS, *EXTENSORS))
+    ratios = _excitation_ratios(r, muscles, _T, "mean")
+    ok = bool(np.all(np.abs(ratios - 1.0) <= r.tol.ratio_abs))
+    return f"mean excitation ratios {_fmt(ratios.ravel())}", "yes" if ok else "no"
+
+
+def _eval_tremor_kinematic_oscillation(r: _Results) -> Evaluation:
+    fa = r.values(_T, "tremor_angle_frequency_hz")
+    fm = r.values(_T, "tremor_moment_frequency_hz")
+    amp = r.values(_T, "tremor_angle_amplitude_deg")
+    periodic = bool(np.all(np.abs(fa - fm) <= 0.2))
+    growing = _monotone(amp, decreasing=False)
+    text = f"angle oscillation {_fmt(amp, 3)} deg at {_fmt(fa)} Hz (moment {_fmt(fm)} Hz)"
+    return text, "yes" if periodic and growing else ("partial" if periodic else "no")
+
+
 _W = FAMILY_CONDITIONS["weakness"]
 _C = FAMILY_CONDITIONS["coactivation"]
 _S = FAMILY_CONDITIONS["spasticity"]
@@ -939,6 +1041,24 @@ _T = FAMILY_CONDITIONS["tremor"]
 
 #: Every evaluable claim of the paper's §3 Results, §4 Discussion (result statements) and §5 Conclusions.
 CLAIMS: tuple[Claim, ...] = (
+    Claim(
+        "A1",
+        "§3.1",
+        "qualitative",
+        "Weakness scaled flexor activation by -20/-40/-60 % with unchanged timing",
+        "proportional, same timing",
+        "flexor peak excitation ratios within input_ratio_abs of 0.8/0.6/0.4, peak phase within 1 %",
+        _eval_weakness_inputs,
+    ),
+    Claim(
+        "A2",
+        "§3.1",
+        "qualitative",
+        "Antagonist activation showed no relevant differences between weakness conditions",
+        "no difference",
+        "extensor peak and mean excitation ratios within input_ratio_abs of 1",
+        _eval_weakness_antagonist,
+    ),
     Claim(
         "W1",
         "§3.1.1",
@@ -1012,6 +1132,15 @@ CLAIMS: tuple[Claim, ...] = (
         _trend_claim("time_to_peak_moment_s", _W, decreasing=True),
     ),
     Claim(
+        "A3",
+        "§3.2",
+        "qualitative",
+        "Co-activation: agonist activation identical, triceps +20/+40/+60 %",
+        "flexors unchanged; triceps 1.2/1.4/1.6",
+        "ratios within input_ratio_abs (partial: flexors unchanged only)",
+        _eval_coact_inputs,
+    ),
+    Claim(
         "C1",
         "§3.2",
         "qualitative",
@@ -1037,6 +1166,25 @@ CLAIMS: tuple[Claim, ...] = (
         "ratios 1.41, 1.58",
         "ratios to healthy within ratio_abs",
         _ratio_claim("peak_moment_nm", _C[1:], (104.9 / 74.4, 117.6 / 74.4)),
+    ),
+    Claim(
+        "C4",
+        "§3.2",
+        "qualitative",
+        "Co-activation: minimal differences at initiation/termination, largest in mid-flexion",
+        "largest mid-flexion",
+        "largest angle deviation between 10 % and the healthy peak-flexion phase; "
+        "end deviation < end_deviation_fraction x largest",
+        _eval_coact_deviation_location,
+    ),
+    Claim(
+        "C5",
+        "abstract",
+        "qualitative",
+        "Increased co-activation altered joint moment timing",
+        "altered timing",
+        "|peak-moment phase shift| at +60 % > 1 % of cycle",
+        _eval_coact_moment_timing,
     ),
     Claim(
         "S1",
@@ -1093,6 +1241,24 @@ CLAIMS: tuple[Claim, ...] = (
         _ratio_claim("peak_moment_nm", _S, (67.47 / 76.48, 48.40 / 76.48, 19.41 / 76.48)),
     ),
     Claim(
+        "S7",
+        "§3.3",
+        "qualitative",
+        "Spasticity: shorter durations of elevated flexion moment",
+        "shorter",
+        "time at or above half the own peak moment strictly decreasing",
+        _eval_spasticity_duration,
+    ),
+    Claim(
+        "A4",
+        "§3.4",
+        "qualitative",
+        "Tremor: mean activation level similar in all conditions",
+        "similar",
+        "mean excitation ratios to healthy within ratio_abs of 1",
+        _eval_tremor_mean_activation,
+    ),
+    Claim(
         "T1",
         "§3.4.1",
         "qualitative",
@@ -1145,6 +1311,15 @@ CLAIMS: tuple[Claim, ...] = (
         "kinematics preserved",
         "angle r >= preserved_correlation and OI above healthy",
         _eval_tremor_dissociation,
+    ),
+    Claim(
+        "T7",
+        "abstract",
+        "qualitative",
+        "Tremor generated periodic fluctuations in joint kinematics",
+        "periodic",
+        "angle oscillates at the moment's tremor frequency (within 0.2 Hz), amplitude increasing",
+        _eval_tremor_kinematic_oscillation,
     ),
     Claim(
         "D1",
