@@ -164,3 +164,15 @@ def test_weight_sensitivity_known_cases() -> None:
     # a very concentrated Dirichlet keeps the weights near equal -> the reference order is kept
     tight = weight_sensitivity(scores, n_samples=500, seed=1, concentration=1e5)
     assert (tight["p_family_order_reference"] == 1.0).all()
+
+
+def test_ranking_stability_summary(table4: pd.DataFrame) -> None:
+    from emgsim.mqi import ranking_stability
+
+    scores = table4.rename(columns={"condition": "scenario"}).assign(participant_id="paper")
+    summary = ranking_stability(weight_sensitivity(scores, n_samples=1000, seed=5)).set_index("family")
+    # weakness: every component decreases with severity, so no weighting can reorder the family
+    assert summary.loc["weakness", "p_family_order_reference"] == 1.0
+    assert summary.loc["weakness", "reference_order"] == "healthy > weakness_20 > weakness_40 > weakness_60"
+    # co-activation: stability rises with level while kinematic/moment fall, so some weightings reorder it
+    assert summary.loc["coactivation", "p_family_order_reference"] < 1.0

@@ -234,3 +234,12 @@ def test_angle_deviation_location() -> None:
     assert s["angle_max_deviation_deg"] == pytest.approx(6.0, abs=0.01)
     assert s["angle_max_deviation_phase_pct"] == pytest.approx(30.0, abs=0.5)
     assert s["angle_end_deviation_deg"] < 1e-6
+
+
+def test_params_from_config_mapping() -> None:
+    p = OutcomeParams.from_mapping({"trend_cutoff_hz": 1.5, "tremor_band_hz": [3, 14]})
+    assert p.trend_cutoff_hz == 1.5 and p.tremor_band_hz == (3.0, 14.0)
+    with pytest.raises(ValueError, match="unknown key.*cutoff"):
+        OutcomeParams.from_mapping({"cutoff": 2.0})
+    with pytest.raises(ValueError, match="tremor_band_hz"):
+        OutcomeParams.from_mapping({"tremor_band_hz": 4.0})

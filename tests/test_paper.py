@@ -323,3 +323,18 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     assert "mild" in claims.loc["S1", "our_value"]
     md = paper.render_table(paper.table3_comparison(tidy, paper.load_table3(), participant_id="P01"), "md")
     assert "| weakness_60 | 40.000 | 43.690 |" in md
+
+
+def test_claim_tolerances_from_config() -> None:
+    tol = paper.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
+    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper.ClaimTolerances().mqi_points
+    with pytest.raises(ValueError, match="unknown key"):
+        paper.ClaimTolerances.from_mapping({"ratio": 0.05})
+    with pytest.raises(ValueError, match=">= 0"):
+        paper.ClaimTolerances.from_mapping({"ratio_abs": -1})
+
+
+def test_audit_reports_weight_sensitivity(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    text = paper.audit_markdown(t4, t3, sensitivity_samples=500, sensitivity_seed=2)
+    assert "ordering equals the published MQI ordering in every family" in text
+    assert "| weakness | 4 | healthy > weakness_20 > weakness_40 > weakness_60 | 1.000 | 1.000 |" in text

@@ -42,6 +42,7 @@ __all__ = [
     "component_scores",
     "fit_table4_weights",
     "mqi",
+    "ranking_stability",
     "ratio_score",
     "resolve_weights",
     "stability_scores",
@@ -395,3 +396,34 @@ def weight_sensitivity(
         out.loc[idx, "p_family_order_reference"] = float(same.all(axis=1).mean())
         out.loc[idx, "kendall_tau_mean"] = float(tau.mean())
     return out
+
+
+def ranking_stability(sensitivity: pd.DataFrame) -> pd.DataFrame:
+    """One row per participant x family summarising :func:`weight_sensitivity`.
+
+    Args:
+        sensitivity: output of :func:`weight_sensitivity`.
+
+    Returns:
+        ``participant_id, family, n_conditions, reference_order`` (conditions best to worst under the
+        reference weights, joined by ``" > "``), ``p_family_order_reference``, ``kendall_tau_mean``,
+        ``least_stable_condition`` (lowest share of samples keeping its reference rank) and its
+        ``p_rank_reference``.
+    """
+    rows = []
+    for (participant, family), g in sensitivity.groupby(["participant_id", "family"], sort=False):
+        ordered = g.sort_values("rank_reference", kind="stable")
+        weakest = g.sort_values("p_rank_reference", kind="stable").iloc[0]
+        rows.append(
+            {
+                "participant_id": participant,
+                "family": family,
+                "n_conditions": len(g),
+                "reference_order": " > ".join(ordered["scenario"].astype(str)),
+                "p_family_order_reference": float(g["p_family_order_reference"].iloc[0]),
+                "kendall_tau_mean": float(g["kendall_tau_mean"].iloc[0]),
+                "least_stable_condition": weakest["scenario"],
+                "p_rank_reference": float(weakest["p_rank_reference"]),
+            }
+        )
+    return pd.DataFrame(rows)

@@ -39,8 +39,8 @@ over participants and scenarios, relative to each participant's own baseline, is
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 import pandas as pd
@@ -118,6 +118,32 @@ class OutcomeParams:
     tremor_band_hz: tuple[float, float] = (3.0, 15.0)
     spectrum_resolution_hz: float = 0.05
     min_window_periods: float = 1.0
+
+    @classmethod
+    def from_mapping(cls, config: Mapping[str, object], *, where: str = "config outcomes") -> OutcomeParams:
+        """Build from a config mapping (e.g. the ``outcomes`` section of config.yaml).
+
+        Args:
+            config: keys are the attribute names; missing keys take the defaults.
+            where: label of the config section for error messages.
+
+        Returns:
+            The validated parameters.
+
+        Raises:
+            ValueError: an unknown key (named) or an invalid value.
+        """
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(config) - known)
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
+        kwargs = dict(config)
+        if "tremor_band_hz" in kwargs:
+            band = kwargs["tremor_band_hz"]
+            if not isinstance(band, Sequence) or len(band) != 2:
+                raise ValueError(f"{where}.tremor_band_hz: expected [low, high] in Hz, got {band!r}")
+            kwargs["tremor_band_hz"] = (float(band[0]), float(band[1]))
+        return cls(**kwargs)
 
     def __post_init__(self) -> None:
         lo, hi = self.tremor_band_hz

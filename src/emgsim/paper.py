@@ -21,7 +21,7 @@ import csv
 import io
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +29,15 @@ import pandas as pd
 import yaml
 
 from emgsim import EXTENSORS, FLEXORS
-from emgsim.mqi import COMPONENTS, SCORE_COLUMNS, fit_table4_weights, ratio_score, resolve_weights
+from emgsim.mqi import (
+    COMPONENTS,
+    SCORE_COLUMNS,
+    fit_table4_weights,
+    ranking_stability,
+    ratio_score,
+    resolve_weights,
+    weight_sensitivity,
+)
 
 __all__ = [
     "CLAIMS",
@@ -473,12 +481,20 @@ def _text_vs_table(table3: pd.DataFrame, table4: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def audit_markdown(table4: pd.DataFrame, table3: pd.DataFrame) -> str:
+def audit_markdown(
+    table4: pd.DataFrame,
+    table3: pd.DataFrame,
+    *,
+    sensitivity_samples: int = 2000,
+    sensitivity_seed: int = 0,
+) -> str:
     """The audit text body (Markdown) of the paper's Tables 3-4 against its formulas and text.
 
     Args:
         table4: the paper's Table 4.
         table3: the paper's Table 3.
+        sensitivity_samples: Dirichlet weight samples for the ranking stability of the published scores.
+        sensitivity_seed: seed of those samples.
 
     Returns:
         Markdown text; every number in it is computed here from the two tables.
@@ -544,6 +560,30 @@ def audit_markdown(table4: pd.DataFrame, table3: pd.DataFrame) -> str:
     )
     lines.append("")
     lines.append(render_table(kin, "md", decimals=3))
+    lines.append("## Weight sensitivity of the published scores")
+    lines.append("")
+    published_scores = table4.rename(columns={"condition": "scenario"}).assign(participant_id="paper")
+    sens = weight_sensitivity(
+        published_scores, n_samples=sensitivity_samples, seed=sensitivity_seed, reference_weights=fit.weights
+    )
+    stability = ranking_stability(sens).drop(columns="participant_id")
+    published_rank = published_scores.groupby("family", sort=False)["mqi"].rank(
+        ascending=False, method="first"
+    )
+    same_order = bool((published_rank.to_numpy() == sens["rank_reference"].to_numpy()).all())
+    lines.append(
+        f"Table 4's component scores under {sensitivity_samples} weightings drawn uniformly from the simplex "
+        f"(Dirichlet(1, 1, 1), seed {sensitivity_seed}); reference: the least-squares table4 weights, whose "
+        + (
+            "ordering equals the published MQI ordering in every family"
+            if same_order
+            else "ordering differs from the published MQI ordering in at least one family"
+        )
+        + ". `p_family_order_reference` is the share of "
+        "weightings that keep the whole within-family ordering."
+    )
+    lines.append("")
+    lines.append(render_table(stability, "md", decimals=3))
     lines.append("## Numbers in the text against the tables")
     lines.append("")
     bad = text[~text["agrees_to_printed_digits"]]
@@ -614,6 +654,10 @@ def _observations(table3: pd.DataFrame, table4: pd.DataFrame, weights: Mapping[s
         f"({co['coactivation_2']:.3f}, {co['coactivation_3']:.3f}), so their stability scores rise."
     )
     notes.append(
+        "§3.4 says tremor oscillatory activity 'was present throughout the movement cycle', while §2.4.4 "
+        "applies tremor only in 20–60 % and 60–85 % of the cycle (not computed; a contradiction in the text)."
+    )
+    notes.append(
         "The paper's oscillation index is not defined, so its OI values cannot be recomputed; our OI "
         "(`emgsim.outcomes.oscillation_index`) is a documented, different quantity."
     )
@@ -651,6 +695,19 @@ class ClaimTolerances:
     similar_mqi_points: float = 5.0
     input_ratio_abs: float = 0.02
     end_deviation_fraction: float = 0.25
+
+    @classmethod
+    def from_mapping(cls, config: Mapping[str, float], *, where: str = "config claims") -> ClaimTolerances:
+        """Build from a config mapping (the ``claims`` section); unknown keys raise ``ValueError``."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(config) - known)
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
+        values = {k: float(v) for k, v in config.items()}
+        bad = [k for k, v in values.items() if not (v >= 0 and math.isfinite(v))]
+        if bad:
+            raise ValueError(f"{where}: {bad} must be finite and >= 0")
+        return cls(**values)
 
 
 class _MissingData(LookupError):
