@@ -338,3 +338,12 @@ def test_audit_reports_weight_sensitivity(t3: pd.DataFrame, t4: pd.DataFrame) ->
     text = paper.audit_markdown(t4, t3, sensitivity_samples=500, sensitivity_seed=2)
     assert "ordering equals the published MQI ordering in every family" in text
     assert "| weakness | 4 | healthy > weakness_20 > weakness_40 > weakness_60 | 1.000 | 1.000 |" in text
+
+
+@pytest.mark.parametrize("module", ["emgsim.outcomes", "emgsim.mqi", "emgsim.paper"])
+def test_docstring_examples_run(module: str) -> None:
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted > 0

@@ -75,6 +75,12 @@ def ratio_score(value: np.ndarray | float, reference: np.ndarray | float) -> np.
 
     Returns:
         The score (dimensionless), element-wise.
+
+    Example:
+        >>> float(ratio_score(44.43, 74.41))  # Table 4, weakness -20 %: published 0.60
+        0.5970971643596291
+        >>> float(ratio_score(105.02, 74.41))  # co-activation level 2: published 0.59
+        0.5886305604085473
     """
     v = np.asarray(value, dtype=float)
     r = np.asarray(reference, dtype=float)
@@ -227,6 +233,11 @@ def mqi(scores: pd.DataFrame, *, weights: Mapping[str, float]) -> pd.Series:
 
     Returns:
         The MQI per row (0-100 when every score is in [0, 1]), named ``"mqi"``, on ``scores``' index.
+
+    Example:
+        >>> s = pd.DataFrame({"kinematic_score": [0.77], "moment_score": [0.60], "stability_score": [0.126]})
+        >>> round(float(mqi(s, weights=resolve_weights("equal")).iloc[0]), 2)  # published: 54.71
+        49.87
     """
     w = _check_weights(weights)
     missing = [c for c in SCORE_COLUMNS if c not in scores.columns]

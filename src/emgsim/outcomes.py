@@ -282,6 +282,13 @@ def oscillation_index(
 
     Returns:
         The index; NaN when the trend is identically zero (index undefined).
+
+    Example:
+        >>> t = np.arange(0.0, 2.0, 0.002)
+        >>> m = 60 * np.sin(np.pi * t / 2.0) + 3 * np.sin(2 * np.pi * 8.0 * t)  # tremor 3 N m at 8 Hz
+        >>> kw = dict(sampling_rate_hz=500.0, trend_cutoff_hz=2.0, trend_filter_order=4)
+        >>> round(oscillation_index(m, **kw), 3)  # 3 / (sqrt(2) * 60) = 0.035
+        0.035
     """
     m = np.asarray(moment_nm, dtype=float)
     trend = low_frequency_trend(

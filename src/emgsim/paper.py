@@ -212,6 +212,13 @@ def render_table(
 
     Returns:
         The rendered table, ending with a newline.
+
+    Example:
+        >>> df = pd.DataFrame({"condition": ["healthy"], "peak_flexion_deg": [85.18]})
+        >>> print(render_table(df, "md", decimals=1), end="")
+        | condition | peak_flexion_deg |
+        |---|---:|
+        | healthy | 85.2 |
     """
     if fmt not in ("csv", "md", "tex"):
         raise ValueError(f"render_table: fmt must be 'csv', 'md' or 'tex', got {fmt!r}")
