@@ -347,3 +347,27 @@ def test_docstring_examples_run(module: str) -> None:
 
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_build_and_write_tables(tmp_path: Path, t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    # a second participant identical to the first: cohort SD 0, mean = the value
+    outcomes2 = pd.concat([outcomes, outcomes.assign(participant_id="Y")], ignore_index=True)
+    scores2 = pd.concat([scores, scores.assign(participant_id="Y")], ignore_index=True)
+    frames = paper.build_tables(
+        outcomes2,
+        scores2,
+        participant_id="X",
+        table3=t3,
+        table4=t4,
+        literature=paper.load_literature_tables(),
+    )
+    assert set(frames) == {"table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"}
+    cohort = frames["table3_cohort"].set_index("scenario")
+    assert cohort.loc["weakness_20", "peak_flexion_deg"] == "64.83 ± 0.00"
+    assert cohort.loc["weakness_20", "n"] == 2
+    paths = paper.write_table_files(frames, tmp_path / "tables")
+    assert len(paths) == 18 and all(p.stat().st_size > 0 for p in paths)
+    first = {p.name: p.read_bytes() for p in paths}
+    paper.write_table_files(frames, tmp_path / "tables")
+    assert first == {p.name: p.read_bytes() for p in paths}  # byte-identical on rewrite

@@ -46,6 +46,7 @@ __all__ = [
     "ReferenceDataError",
     "audit_markdown",
     "audit_table4",
+    "build_tables",
     "cohort_summary",
     "compare_claims",
     "comparison_markdown",
@@ -59,6 +60,7 @@ __all__ = [
     "render_table",
     "table3_comparison",
     "table4_comparison",
+    "write_table_files",
 ]
 
 #: Families of the paper, in its order, and the conditions of each (Table 4).
@@ -1707,3 +1709,78 @@ def cohort_summary(
             for m, s in zip(mean, sd, strict=True)
         ]
     return out
+
+
+def build_tables(
+    outcomes: pd.DataFrame,
+    scores: pd.DataFrame,
+    *,
+    participant_id: str,
+    table3: pd.DataFrame,
+    table4: pd.DataFrame,
+    literature: Mapping,
+    scenario_map: Mapping[str, str] | None = None,
+    family_map: Mapping[str, str] | None = None,
+) -> dict[str, pd.DataFrame]:
+    """Every table of the paper from our results, beside the paper's values where it has them.
+
+    Args:
+        outcomes: tidy or wide outcomes of all participants (``emgsim.outcomes``).
+        scores: component scores with ``mqi`` of all participants (``emgsim.mqi``).
+        participant_id: the representative participant (§3.1) for Tables 3-4.
+        table3: the paper's Table 3.
+        table4: the paper's Table 4.
+        literature: :func:`load_literature_tables` output (Tables 1-2).
+        scenario_map: paper condition -> our scenario id.
+        family_map: paper family -> our family label.
+
+    Returns:
+        ``table1``, ``table2`` (literature), ``table3``, ``table4`` (representative participant beside the
+        paper), ``table3_cohort``, ``table4_cohort`` (mean ± SD over participants).
+    """
+    if "measure" in outcomes.columns:
+        from emgsim.outcomes import outcomes_wide
+
+        outcomes = outcomes_wide(outcomes)
+    frames = literature_table_frames(literature)
+    frames["table3"] = table3_comparison(
+        outcomes, table3, participant_id=participant_id, scenario_map=scenario_map
+    )
+    frames["table4"] = table4_comparison(
+        scores, table4, participant_id=participant_id, scenario_map=scenario_map, family_map=family_map
+    )
+    smap = dict(scenario_map or {})
+    weak = [smap.get(c, c) for c in table3["condition"]]
+    t3_rows = outcomes[outcomes["scenario"].isin(weak)]
+    frames["table3_cohort"] = cohort_summary(
+        t3_rows, group_columns=["scenario"], value_columns=["peak_flexion_deg", "time_to_peak_flexion_s"]
+    )
+    frames["table4_cohort"] = cohort_summary(
+        scores,
+        group_columns=["family", "scenario"],
+        value_columns=["mqi", *SCORE_COLUMNS, "peak_moment_nm", "oscillation_index"],
+        decimals=3,
+    )
+    return frames
+
+
+def write_table_files(frames: Mapping[str, pd.DataFrame], out_dir: Path, *, decimals: int = 3) -> list[Path]:
+    """Write each table as ``<name>.csv``, ``<name>.md`` and ``<name>.tex`` (UTF-8, ``\\n`` line ends).
+
+    Args:
+        frames: name -> table (e.g. from :func:`build_tables`).
+        out_dir: output folder (created if missing).
+        decimals: decimals of float cells.
+
+    Returns:
+        The written paths, in order.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, frame in frames.items():
+        for fmt in ("csv", "md", "tex"):
+            path = out_dir / f"{name}.{fmt}"
+            path.write_text(render_table(frame, fmt, decimals=decimals), encoding="utf-8", newline="\n")
+            written.append(path)
+    return written
