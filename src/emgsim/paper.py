@@ -1437,7 +1437,7 @@ CLAIMS: tuple[Claim, ...] = (
         "§3.5.2",
         "qualitative",
         "Co-activation MQI decline less steep than weakness",
-        "24.8 vs 45.6",
+        "24.8 vs 45.5 points (Table 4)",
         "MQI drop (healthy - level 3) smaller than weakness (healthy - 60 %)",
         _eval_coact_less_steep,
     ),
@@ -1515,7 +1515,7 @@ def compare_claims(
     scenario_map: Mapping[str, str] | None = None,
     family_map: Mapping[str, str] | None = None,
     tolerances: ClaimTolerances | None = None,
-    claims: Sequence[Claim] = CLAIMS,
+    claims: Sequence[Claim] | None = None,
 ) -> pd.DataFrame:
     """Evaluate the paper's claims on one participant's results (the representative one, as in the paper).
 
@@ -1557,7 +1557,7 @@ def compare_claims(
         tol=tolerances or ClaimTolerances(),
     )
     rows = []
-    for claim in claims:
+    for claim in CLAIMS if claims is None else claims:
         try:
             our_value, verdict = claim.evaluate(results)
         except _MissingData as exc:
