@@ -243,3 +243,20 @@ def test_params_from_config_mapping() -> None:
         OutcomeParams.from_mapping({"cutoff": 2.0})
     with pytest.raises(ValueError, match="tremor_band_hz"):
         OutcomeParams.from_mapping({"tremor_band_hz": 4.0})
+
+
+def test_tremor_frequency_under_amplitude_modulation_and_harmonics() -> None:
+    # tremor scaled by the movement envelope (modulation relative to baseline activation, §2.4.4) plus a
+    # second harmonic: the dominant (fundamental) frequency must still be recovered
+    base = _cycle()
+    t = base["time_s"].to_numpy()
+    envelope = np.sin(np.pi * t / DURATION_S) ** 2
+    tremor = 6.0 * envelope * (np.sin(2 * np.pi * 7.5 * t) + 0.4 * np.sin(2 * np.pi * 15.0 * t + 1.0))
+    phase = 100.0 * t / t[-1]
+    on = (phase >= 20.0) & (phase < 85.0)
+    sim = base.assign(net_moment_nm=base["net_moment_nm"] + np.where(on, tremor, 0.0))
+    out = cycle_outcomes(sim, tremor_windows_pct=[(20, 60), (60, 85)], tremor_frequency_hz=7.5, params=PARAMS)
+    assert abs(out["tremor_frequency_error_hz"]) < 0.05
+    # the amplitude lies between the envelope's smallest and largest value inside the windows, times 6
+    inside = envelope[on]
+    assert 6.0 * inside.min() < out["tremor_moment_amplitude_nm"] < 6.0 * inside.max()

@@ -371,3 +371,12 @@ def test_build_and_write_tables(tmp_path: Path, t3: pd.DataFrame, t4: pd.DataFra
     first = {p.name: p.read_bytes() for p in paths}
     paper.write_table_files(frames, tmp_path / "tables")
     assert first == {p.name: p.read_bytes() for p in paths}  # byte-identical on rewrite
+
+
+def test_duplicate_scenario_rows_are_rejected(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    doubled = pd.concat([outcomes, outcomes.iloc[[1]]], ignore_index=True)
+    with pytest.raises(ValueError, match="more than one row"):
+        paper.compare_claims(doubled, scores, participant_id="X")
+    with pytest.raises(ValueError, match="more than one row"):
+        paper.table3_comparison(doubled, t3, participant_id="X")

@@ -1507,6 +1507,17 @@ CLAIMS: tuple[Claim, ...] = (
 )
 
 
+def _one_row_per_scenario(outcomes: pd.DataFrame, participant_id: str) -> pd.DataFrame:
+    """A participant's wide outcomes indexed by scenario; a scenario occurring twice is an error."""
+    own = outcomes[outcomes["participant_id"] == participant_id]
+    dup = own["scenario"][own["scenario"].duplicated()].unique().tolist()
+    if dup:
+        raise ValueError(
+            f"outcomes: participant {participant_id!r} has more than one row for scenario(s) {dup}"
+        )
+    return own.set_index("scenario")
+
+
 def compare_claims(
     outcomes: pd.DataFrame,
     scores: pd.DataFrame,
@@ -1550,7 +1561,7 @@ def compare_claims(
         raise ValueError(f"compare_claims: no outcomes for participant {participant_id!r}")
     own_scores = scores[scores["participant_id"] == participant_id]
     results = _Results(
-        outcomes=own.drop_duplicates("scenario").set_index("scenario"),
+        outcomes=_one_row_per_scenario(own, participant_id),
         scores=own_scores.set_index(["family", "scenario"]),
         scenario_map=dict(scenario_map or {}),
         family_map=dict(family_map or {}),
@@ -1614,11 +1625,7 @@ def table3_comparison(
         from emgsim.outcomes import outcomes_wide
 
         outcomes = outcomes_wide(outcomes)
-    own = (
-        outcomes[outcomes["participant_id"] == participant_id]
-        .drop_duplicates("scenario")
-        .set_index("scenario")
-    )
+    own = _one_row_per_scenario(outcomes, participant_id)
     smap = dict(scenario_map or {})
     rows = []
     for _, r in table3.iterrows():
