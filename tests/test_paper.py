@@ -1,0 +1,382 @@
+"""Paper tables, audit of Table 4 and the claims engine, against the paper's own numbers and known cases."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from emgsim import paper
+from emgsim.mqi import fit_table4_weights
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_PAPER = ROOT.parent / "shared" / "paper"
+needs_shared = pytest.mark.skipif(
+    not SHARED_PAPER.is_dir(), reason="shared/paper (the paper capture) not present"
+)
+
+
+@pytest.fixture(scope="module")
+def t3() -> pd.DataFrame:
+    return paper.load_table3()
+
+
+@pytest.fixture(scope="module")
+def t4() -> pd.DataFrame:
+    return paper.load_table4()
+
+
+# ---- reference data ---------------------------------------------------------------------------------------
+
+
+@needs_shared
+def test_reference_tables_equal_the_shared_copies(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    for ours, name in ((t3, "table3.csv"), (t4, "table4.csv")):
+        original = pd.read_csv(SHARED_PAPER / name)
+        pd.testing.assert_frame_equal(ours, original, check_dtype=False)
+    assert (ROOT / "data/reference/table4.csv").read_text(encoding="utf-8").startswith("# Table 4")
+
+
+@needs_shared
+def test_table4_matches_the_paper_text_capture(t4: pd.DataFrame) -> None:
+    # each printed row of Table 4 in the capture ends with "<mqi><kin><mom><stab><peak><oi>" run together
+    text = (SHARED_PAPER / "cicenas2026_medicina.txt").read_text(encoding="utf-8")
+    for r in t4.itertuples():
+        cells = (
+            f"{r.mqi:.2f}{r.kinematic_score:.2f}{r.moment_score:.2f}{r.stability_score:.3f}"
+            f"{r.peak_elbow_moment_nm:.2f}{r.oscillation_index:.3f}"
+        )
+        assert cells in text, (r.family, r.condition)
+
+
+@needs_shared
+def test_literature_tables_are_verbatim_from_the_capture() -> None:
+    data = paper.load_literature_tables()
+    lines = (SHARED_PAPER / "cicenas2026_medicina.txt").read_text(encoding="utf-8").splitlines()
+    for key, table in data["tables"].items():
+        assert "".join(table["columns"]) in lines, key
+        for row in table["rows"]:
+            assert "".join(row) in lines, row[0]  # the capture runs the cells together
+    frames = paper.literature_table_frames(data)
+    assert frames["table1"].shape == (4, 5) and frames["table2"].shape == (4, 2)
+
+
+def test_literature_citations_resolve() -> None:
+    import re
+
+    data = paper.load_literature_tables()
+    cited = set()
+    for table in data["tables"].values():
+        for row in table["rows"]:
+            for group in re.findall(r"\[([\d,]+)\]", " ".join(row)):
+                cited |= {int(x) for x in group.split(",")}
+    assert cited and cited <= set(data["references"])
+
+
+def test_reference_reader_rejects_bad_files(tmp_path: Path) -> None:
+    bad = tmp_path / "t3.csv"
+    bad.write_text("# c\ncondition,peak_flexion_deg\nhealthy,1\n", encoding="utf-8")
+    with pytest.raises(paper.ReferenceDataError, match="t3.csv.*columns"):
+        paper.load_table3(bad)
+    bad.write_text("condition,peak_flexion_deg,time_to_peak_s\nhealthy,abc,1\n", encoding="utf-8")
+    with pytest.raises(paper.ReferenceDataError, match="peak_flexion_deg.*numeric"):
+        paper.load_table3(bad)
+    with pytest.raises(paper.ReferenceDataError, match="not found"):
+        paper.load_table4(tmp_path / "missing.csv")
+
+
+# ---- rendering --------------------------------------------------------------------------------------------
+
+
+def test_render_table_formats() -> None:
+    df = pd.DataFrame({"name": ["a_b", "c&d"], "x": [1.23456, np.nan], "n": [3, 4], "ok": [True, False]})
+    csv_text = paper.render_table(df, "csv", decimals={"x": 2})
+    assert csv_text == "name,x,n,ok\na_b,1.23,3,yes\nc&d,,4,no\n"
+    back = pd.read_csv(io.StringIO(csv_text))
+    assert back["x"].iloc[0] == pytest.approx(1.23)
+    md = paper.render_table(df, "md", decimals=1, na_rep="NA", caption="T")
+    assert md.splitlines()[2:4] == ["| name | x | n | ok |", "|---|---:|---:|---|"]
+    assert "| c&d | NA | 4 | no |" in md
+    tex = paper.render_table(df, "tex", decimals=3)
+    assert r"\begin{tabular}{lrrl}" in tex and r"a\_b & 1.235 & 3 & yes \\" in tex and r"c\&d" in tex
+    assert paper.render_table(df, "tex") == paper.render_table(df.copy(), "tex")  # deterministic
+    assert paper.render_table(pd.DataFrame({"v": [-0.0001]}), "csv", decimals=2) == "v\n0.00\n"
+    with pytest.raises(ValueError, match="fmt"):
+        paper.render_table(df, "html")
+
+
+# ---- audit ------------------------------------------------------------------------------------------------
+
+
+def test_audit_agrees_with_rounding_where_expected(t4: pd.DataFrame) -> None:
+    audit = paper.audit_table4(t4)
+    by = {q: g for q, g in audit.groupby("quantity")}
+    assert by["moment_score"]["consistent"].all()
+    assert by["moment_score"]["difference"].abs().max() <= 0.005
+    assert by["stability_score"]["consistent"].all()
+    assert by["stability_score"]["difference"].abs().max() <= 0.01
+    # equal weighting (the text) is contradicted by every published MQI
+    assert not by["mqi_equal_weights"]["consistent"].any()
+    assert (by["mqi_equal_weights"]["difference"] > 4.0).all()
+    fit = fit_table4_weights(t4)
+    assert by["mqi_table4_weights"]["difference"].abs().max() == pytest.approx(fit.max_abs_residual_mqi)
+
+
+def test_stability_interval_detects_an_inconsistent_value(t4: pd.DataFrame) -> None:
+    broken = t4.copy()
+    broken.loc[(broken["family"] == "tremor") & (broken["condition"] == "healthy"), "stability_score"] = 0.30
+    audit = paper.audit_table4(broken)
+    row = audit[(audit["family"] == "tremor") & (audit["condition"] == "healthy")]
+    assert not row[row["quantity"] == "stability_score"]["consistent"].item()
+
+
+def test_kinematic_column_not_reproducible_from_table3(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    cand = paper.kinematic_candidates(t3, t4)
+    per_row = cand[cand["condition"] != "rmse"]
+    # no candidate reproduces all three published weakness scores within rounding (+-0.005)
+    worst = per_row.groupby("candidate")["difference"].apply(lambda d: d.abs().max())
+    assert (worst > 0.005).all()
+    # the simple peak-flexion ratio is 64.83 / 85.18 at -20 %
+    pf = per_row[(per_row["candidate"] == "peak_flexion_ratio") & (per_row["condition"] == "weakness_20")]
+    assert pf["recomputed"].item() == pytest.approx(64.83 / 85.18)
+
+
+def test_audit_markdown_reports_the_findings(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    text = paper.audit_markdown(t4, t3)
+    assert "16 of 16 rows are consistent" in text
+    assert "(0 of 16 rows consistent)" in text
+    assert "| §3.2 | peak moment, +40 % (N m) | 104.90 | 105.02 | 0.12 | no |" in text
+    assert "no single cycle duration satisfies both" in text
+    assert "the largest is the kinematic component" in text  # contradicts §3.5.4
+    assert text == paper.audit_markdown(t4, t3)
+
+
+# ---- claims -----------------------------------------------------------------------------------------------
+
+
+def _paper_like_results(t3: pd.DataFrame, t4: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Outcomes and scores of a fictitious participant built from the paper's own published numbers."""
+    t3i = t3.set_index("condition")
+    scores = t4.rename(columns={"condition": "scenario", "peak_elbow_moment_nm": "peak_moment_nm"})
+    scores = scores.assign(participant_id="X")
+    rows = []
+    for _, r in t4.drop_duplicates("condition").iterrows():
+        c = r["condition"]
+        rows.append(
+            {
+                "participant_id": "X",
+                "scenario": c,
+                "peak_moment_nm": r["peak_elbow_moment_nm"],
+                "oscillation_index": r["oscillation_index"],
+                "peak_flexion_deg": t3i.loc[c, "peak_flexion_deg"] if c in t3i.index else np.nan,
+                "time_to_peak_flexion_s": t3i.loc[c, "time_to_peak_s"] if c in t3i.index else np.nan,
+            }
+        )
+    return pd.DataFrame(rows), scores
+
+
+def test_claims_on_the_papers_own_numbers(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    claims = paper.compare_claims(outcomes, scores, participant_id="X").set_index("claim_id")
+    assert list(claims.index) == [c.claim_id for c in paper.CLAIMS]
+    for cid in (
+        "W1",
+        "W2",
+        "W3",
+        "W7",
+        "C2",
+        "C3",
+        "S5",
+        "S6",
+        "T3",
+        "M1",
+        "M2",
+        "M3",
+        "M4",
+        "M5",
+        "M6",
+        "M7",
+        "M8",
+        "M10",
+    ):
+        assert claims.loc[cid, "reproduced"] == "yes", (cid, claims.loc[cid, "our_value"])
+    # W6: 44.43 / 74.41 is a 40.3 % reduction
+    assert claims.loc["W6", "reproduced"] == "yes" and "40.3 %" in claims.loc["W6", "our_value"]
+    # the paper's own Table 4 contradicts its claim that the tremor MQI drop is driven by stability
+    assert claims.loc["M9", "reproduced"] == "no"
+    # measures the paper does not publish cannot be evaluated
+    assert claims.loc["C1", "reproduced"] == "not evaluated" and "rom_deg" in claims.loc["C1", "our_value"]
+    # spasticity peak flexion is not published (NaN): not evaluated, never "no"
+    assert claims.loc["S1", "reproduced"] == "not evaluated" and "not finite" in claims.loc["S1", "our_value"]
+    assert set(claims["reproduced"]) == {"yes", "no", "not evaluated"}
+
+
+def test_claims_detect_a_reversed_trend_and_use_scenario_map(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    flipped = outcomes.copy()
+    weak = flipped["scenario"].str.startswith("weakness")
+    flipped.loc[weak, "peak_flexion_deg"] = [90.0, 95.0, 99.0]  # increasing with weakness
+    renamed = flipped.assign(scenario=flipped["scenario"].replace({"weakness_60": "W60"}))
+    claims = paper.compare_claims(
+        renamed, scores, participant_id="X", scenario_map={"weakness_60": "W60"}
+    ).set_index("claim_id")
+    assert claims.loc["W1", "reproduced"] == "no"
+    assert claims.loc["W2", "reproduced"] == "no"
+    md = paper.comparison_markdown(claims.reset_index(), participant_id="X")
+    assert md.startswith("# The paper's claims") and "| W1 |" in md
+
+
+def test_table_comparisons_and_cohort_summary(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    c3 = paper.table3_comparison(outcomes, t3, participant_id="X")
+    assert np.allclose(c3["peak_flexion_deg"], c3["peak_flexion_deg_paper"])
+    c4 = paper.table4_comparison(scores, t4, participant_id="X")
+    assert np.allclose(c4["mqi"], c4["mqi_paper"]) and len(c4) == 16
+    df = pd.DataFrame({"scenario": ["a", "a", "b"], "v": [1.0, 3.0, 5.0]})
+    s = paper.cohort_summary(df, group_columns=["scenario"], value_columns=["v"])
+    assert s["n"].tolist() == [2, 1]
+    assert s["v"].tolist() == ["2.00 ± 1.41", "5.00"]
+
+
+def _analytic_sim(
+    rom_deg: float,
+    moment_nm: float,
+    tremor_nm: float = 0.0,
+    tremor_hz: float = 6.0,
+    flexor_scale: float = 1.0,
+    extensor_scale: float = 1.0,
+) -> pd.DataFrame:
+    """One analytic cycle: angle = ROM sin^2(pi t/T), moment = M sin(2 pi t/T) + tremor in 20-85 %.
+
+    Excitations: flexors ``0.5 * flexor_scale * sin^2``, the extensor ``0.2 * extensor_scale``; BRD absent.
+    """
+    t = np.arange(0.0, 2.5 + 1e-9, 0.004)
+    phase = 100.0 * t / t[-1]
+    on = (phase >= 20.0) & (phase < 85.0)
+    shape = np.sin(np.pi * t / t[-1]) ** 2
+    moment = moment_nm * np.sin(2.0 * np.pi * t / t[-1]) + np.where(
+        on, tremor_nm * np.sin(2 * np.pi * tremor_hz * t), 0
+    )
+    return pd.DataFrame(
+        {
+            "time_s": t,
+            "angle_deg": rom_deg * shape,
+            "net_moment_nm": moment,
+            "BIClong_excitation": 0.5 * flexor_scale * shape,
+            "BRA_excitation": 0.4 * flexor_scale * shape,
+            "BRD_excitation": 0.0,
+            "TRIlong_excitation": 0.2 * extensor_scale + 0.0 * t,
+        }
+    )
+
+
+def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
+    from emgsim.mqi import component_scores, mqi, resolve_weights
+    from emgsim.outcomes import OutcomeParams, ScenarioRun, outcomes_table
+
+    windows = ((20.0, 60.0), (60.0, 85.0))
+    # scenario: (family, ROM deg, peak moment N m, tremor amplitude N m, flexor scale, extensor scale)
+    spec = {
+        "healthy": ("baseline", 80.0, 70.0, 0.0, 1.0, 1.0),
+        "weakness_20": ("weakness", 62.0, 42.0, 0.0, 0.8, 1.0),
+        "weakness_40": ("weakness", 50.0, 28.0, 0.0, 0.6, 1.0),
+        "weakness_60": ("weakness", 40.0, 16.0, 0.0, 0.4, 1.0),
+        "coactivation_1": ("coactivation", 82.0, 66.0, 0.0, 1.0, 1.2),
+        "coactivation_2": ("coactivation", 84.0, 100.0, 0.0, 1.0, 1.4),
+        "coactivation_3": ("coactivation", 86.0, 115.0, 0.0, 1.0, 1.5),  # +50 %, not the +60 % claimed
+        "tremor_20": ("tremor", 80.5, 70.5, 2.0, 1.0, 1.0),
+        "tremor_40": ("tremor", 81.0, 72.0, 4.0, 1.0, 1.0),
+        "tremor_60": ("tremor", 82.0, 75.0, 6.0, 1.0, 1.0),
+    }
+    runs = [
+        ScenarioRun(
+            "P01",
+            s,
+            fam,
+            _analytic_sim(rom, mom, trem, flexor_scale=fs, extensor_scale=es),
+            tremor_windows_pct=windows if trem else None,
+            tremor_frequency_hz=6.0 if trem else None,
+        )
+        for s, (fam, rom, mom, trem, fs, es) in spec.items()
+    ]
+    tidy = outcomes_table(runs, params=OutcomeParams())
+    scores = component_scores(tidy)
+    scores["mqi"] = mqi(scores, weights=resolve_weights("equal"))
+    weak = scores[scores["family"] == "weakness"].set_index("scenario")
+    assert weak.loc["weakness_40", "kinematic_score"] == pytest.approx(50.0 / 80.0)
+    assert weak.loc["weakness_40", "moment_score"] == pytest.approx(28.0 / 70.0, abs=1e-3)
+    claims = paper.compare_claims(tidy, scores, participant_id="P01").set_index("claim_id")
+    verdict = claims["reproduced"].to_dict()
+    assert verdict["A1"] == "yes"  # flexors scaled 0.8/0.6/0.4, same timing (BRD absent, skipped)
+    assert verdict["A2"] == "yes"  # extensor unchanged under weakness
+    assert verdict["A3"] == "partial"  # flexors unchanged, but the extensor is +50 % at level 3
+    assert verdict["W1"] == "yes"  # 80 > 62 > 50 > 40
+    assert verdict["C1"] == "yes"  # ROM 80 < 82 < 84 < 86
+    assert verdict["C2"] == "yes"  # 66 < 70 < 100 < 115 N m
+    assert verdict["A4"] == "yes"  # tremor leaves the mean excitation unchanged here
+    assert verdict["T4"] == "yes"  # tremor amplitude 2 < 4 < 6 N m, OI rising
+    assert verdict["T6"] == "yes"  # angle preserved (r ~ 1), OI above healthy
+    assert verdict["S1"] == "not evaluated"  # no spasticity scenario simulated
+    assert "mild" in claims.loc["S1", "our_value"]
+    md = paper.render_table(paper.table3_comparison(tidy, paper.load_table3(), participant_id="P01"), "md")
+    assert "| weakness_60 | 40.000 | 43.690 |" in md
+
+
+def test_claim_tolerances_from_config() -> None:
+    tol = paper.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
+    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper.ClaimTolerances().mqi_points
+    with pytest.raises(ValueError, match="unknown key"):
+        paper.ClaimTolerances.from_mapping({"ratio": 0.05})
+    with pytest.raises(ValueError, match=">= 0"):
+        paper.ClaimTolerances.from_mapping({"ratio_abs": -1})
+
+
+def test_audit_reports_weight_sensitivity(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    text = paper.audit_markdown(t4, t3, sensitivity_samples=500, sensitivity_seed=2)
+    assert "ordering equals the published MQI ordering in every family" in text
+    assert "| weakness | 4 | healthy > weakness_20 > weakness_40 > weakness_60 | 1.000 | 1.000 |" in text
+
+
+@pytest.mark.parametrize("module", ["emgsim.outcomes", "emgsim.mqi", "emgsim.paper"])
+def test_docstring_examples_run(module: str) -> None:
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0 and result.attempted > 0
+
+
+def test_build_and_write_tables(tmp_path: Path, t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    # a second participant identical to the first: cohort SD 0, mean = the value
+    outcomes2 = pd.concat([outcomes, outcomes.assign(participant_id="Y")], ignore_index=True)
+    scores2 = pd.concat([scores, scores.assign(participant_id="Y")], ignore_index=True)
+    frames = paper.build_tables(
+        outcomes2,
+        scores2,
+        participant_id="X",
+        table3=t3,
+        table4=t4,
+        literature=paper.load_literature_tables(),
+    )
+    assert set(frames) == {"table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"}
+    cohort = frames["table3_cohort"].set_index("scenario")
+    assert cohort.loc["weakness_20", "peak_flexion_deg"] == "64.83 ± 0.00"
+    assert cohort.loc["weakness_20", "n"] == 2
+    paths = paper.write_table_files(frames, tmp_path / "tables")
+    assert len(paths) == 18 and all(p.stat().st_size > 0 for p in paths)
+    first = {p.name: p.read_bytes() for p in paths}
+    paper.write_table_files(frames, tmp_path / "tables")
+    assert first == {p.name: p.read_bytes() for p in paths}  # byte-identical on rewrite
+
+
+def test_duplicate_scenario_rows_are_rejected(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    outcomes, scores = _paper_like_results(t3, t4)
+    doubled = pd.concat([outcomes, outcomes.iloc[[1]]], ignore_index=True)
+    with pytest.raises(ValueError, match="more than one row"):
+        paper.compare_claims(doubled, scores, participant_id="X")
+    with pytest.raises(ValueError, match="more than one row"):
+        paper.table3_comparison(doubled, t3, participant_id="X")
