@@ -3,6 +3,9 @@
 
 # Participants sheet: one row per participant (see config/README.md and docs/DESIGN.md).
 participants: config/participants.tsv
+# Virtual-impairment scenarios (paper §2.4): healthy baseline + families x levels, each an ordered list of
+# activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.scenarios.load_scenarios.
+scenarios: config/scenarios.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)
 

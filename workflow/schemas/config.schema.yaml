@@ -5,6 +5,9 @@ properties:
   participants:
     type: string
     description: path of the participants sheet (TSV)
+  scenarios:
+    type: string
+    description: path of the scenario definitions (config/scenarios.yaml)
   raw_root:
     type: string
     description: folder the sheet's trial paths are relative to
@@ -43,4 +46,4 @@ properties:
                       description: EMG burst threshold as a fraction of the flexor envelope range}
     required: [angle_lowpass_hz, min_excursion_deg, onset_threshold_deg, min_cycle_s, emg_threshold]
     additionalProperties: false
-required: [participants, raw_root, io, preprocess, segmentation]
+required: [participants, scenarios, raw_root, io, preprocess, segmentation]
