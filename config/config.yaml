@@ -34,3 +34,36 @@ segmentation:                 # cycle = movement onset to completion of one flex
   onset_threshold_deg: 1.0    # onset/completion: angle within this of the trough (deg), our choice
   min_cycle_s: 1.0            # shortest plausible cycle (s); self-paced cycles last ~2.5-3 s
   emg_threshold: 0.3          # EMG segmentation: burst threshold, fraction of the flexor envelope range
+
+outcomes:                     # outcome measures, paper §2.5 and §2.8 (formulas ours: docs/notes/outcomes.md)
+  # Low-pass cut-off (Hz) defining the smooth trend of the net moment; the residual above it feeds the
+  # oscillation index and the tremor estimate. Between the movement (one cycle of ~1-3 s, §2.2) and the
+  # tremor band (4-12 Hz, §2.4.4, refs [17,18]). Our choice.
+  trend_cutoff_hz: 2.0
+  trend_filter_order: 4       # Butterworth order per pass (zero-phase: effective order 8)
+  tremor_band_hz: [3.0, 15.0] # band searched for the dominant tremor component: 4-12 Hz (§2.4.4) with a margin
+  spectrum_resolution_hz: 0.05  # coarse periodogram bin (Hz); refined by least squares afterwards
+  min_window_periods: 1.0     # a tremor window must hold >= this many periods of the band's low edge
+similarity_points: 101        # time normalisation of waveforms to the 100 % cycle in 1 % steps (§2.5, §2.8)
+
+mqi:                          # Movement Quality Index, paper §2.7
+  # equal = the paper's stated equal weighting (§2.7, §4); table4 = the weights implied by the published
+  # Table 4 (least squares, see results/paper/audit.md); or {kinematic: w, moment: w, stability: w}.
+  # Default equal: it is the method the paper states; the table4-weighted MQI is reported beside it.
+  weights: equal
+  kinematic_method: rom_ratio # rom_ratio | peak_flexion_ratio | angle_correlation (paper gives no formula)
+  stability_method: family_max  # family_max (reproduces Table 4: 1 - OI / max OI in the family) | baseline_ratio
+  sensitivity:                # weight sensitivity, the paper's stated future work (§2.7, §4)
+    n_samples: 2000           # Dirichlet weight samples
+    seed: 0
+    concentration: 1.0        # Dirichlet concentration; 1 = uniform on the weight simplex
+
+claims:                       # decision rules of results/paper/comparison.md (emgsim.paper.ClaimTolerances)
+  ratio_abs: 0.10             # |our ratio to healthy - paper's ratio| for a quantitative "yes"
+  mqi_points: 5.0             # MQI values within this many points count as reproduced
+  phase_pct: 5.0              # "similar phase" within this share of the cycle (%)
+  preserved_correlation: 0.99 # angle r to healthy counted as "kinematics preserved"
+  return_fraction_of_rom: 0.05  # |return error| above this x healthy ROM = "no full return"
+  similar_mqi_points: 5.0     # two MQIs "similar"
+  input_ratio_abs: 0.02       # excitation (scenario input) ratios must follow the scenario definition
+  end_deviation_fraction: 0.25  # "minimal" deviation at movement start/end, as a share of the largest

@@ -47,6 +47,7 @@ import pandas as pd
 from scipy import optimize, signal
 
 from emgsim import MUSCLES
+from emgsim.errors import EmgsimError
 
 __all__ = [
     "OutcomeParams",
@@ -92,7 +93,7 @@ TREMOR_MEASURES: tuple[str, ...] = (
 )
 
 
-class SimulationTableError(ValueError):
+class SimulationTableError(EmgsimError):
     """A simulation table does not meet the contract of docs/DESIGN.md (message names the field)."""
 
 

@@ -29,6 +29,7 @@ import pandas as pd
 import yaml
 
 from emgsim import EXTENSORS, FLEXORS
+from emgsim.errors import EmgsimError
 from emgsim.mqi import (
     COMPONENTS,
     SCORE_COLUMNS,
@@ -83,7 +84,7 @@ TABLE4_COLUMNS: tuple[str, ...] = (
 )
 
 
-class ReferenceDataError(ValueError):
+class ReferenceDataError(EmgsimError):
     """A reference data file is missing a column or holds an invalid value (message names file and field)."""
 
 

@@ -54,6 +54,7 @@ import pandas as pd
 import yaml
 
 from emgsim import MUSCLES
+from emgsim.errors import ConfigError
 
 __all__ = [
     "OPERATORS",
@@ -91,7 +92,7 @@ MIN_SAMPLES_PER_TREMOR_PERIOD: float = 4.0
 _UNIFORM_GRID_RTOL: float = 1e-6
 
 
-class ScenarioError(ValueError):
+class ScenarioError(ConfigError):
     """A scenario file or scenario is invalid; ``str(err)`` names the file, the scenario and the field."""
 
 

@@ -223,3 +223,92 @@ def simulate_family_step(
         )
         write_parquet(sim, paths["simulation"], metadata=meta)
         write_sto(paths["states"], sim, name=f"{participant}_{name}_states", in_degrees=True)
+
+
+def _tremor_of(scenario: Any) -> tuple[list[tuple[float, float]] | None, float | None]:
+    """Tremor windows (% cycle) and frequency (Hz) of a scenario's first tremor operator, if any."""
+    from emgsim.scenarios import Tremor, merge_windows
+
+    for op in scenario.operators:
+        if isinstance(op, Tremor):
+            return [tuple(w) for w in merge_windows(op.windows_pct)], float(op.frequency_hz)
+    return None, None
+
+
+def outcomes_step(
+    *,
+    config: Mapping[str, Any],
+    simulations: Mapping[tuple[str, str], Path],
+    scenarios_file: Path,
+    outcomes_parquet: Path,
+    outcomes_tsv: Path,
+    scores_tsv: Path,
+    sensitivity_tsv: Path,
+    ranking_tsv: Path,
+) -> None:
+    """Outcome measures of every participant x scenario, MQI components and MQI, weight sensitivity.
+
+    ``simulations`` maps (participant, scenario) to its simulation parquet. Writes the tidy outcomes table
+    (parquet + TSV), the MQI scores per participant x family x scenario (with the configured weights as
+    ``mqi`` and the Table 4-implied weights as ``mqi_table4``), and the Dirichlet weight-sensitivity summary.
+    """
+    from emgsim import mqi as mq
+    from emgsim import outcomes as oc
+    from emgsim import paper
+    from emgsim.scenarios import load_scenarios
+    from emgsim.tables import read_parquet
+
+    scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
+    params = _config_value(oc.OutcomeParams.from_mapping, config["outcomes"], where="config.yaml outcomes")
+    runs = []
+    for (participant, name), path in simulations.items():
+        sim, _ = read_parquet(path)
+        scenario = scenarios[name]
+        windows, frequency = _tremor_of(scenario)
+        runs.append(
+            oc.ScenarioRun(
+                participant_id=participant,
+                scenario=name,
+                family=scenario.family or "baseline",
+                sim=sim,
+                tremor_windows_pct=windows,
+                tremor_frequency_hz=frequency,
+            )
+        )
+    outcomes = oc.outcomes_table(
+        runs,
+        params=params,
+        baseline_scenario=scenarios.baseline.name,
+        n_points=int(config["similarity_points"]),
+    )
+    c = config["mqi"]
+    scores = mq.component_scores(
+        outcomes,
+        baseline_scenario=scenarios.baseline.name,
+        kinematic_method=c["kinematic_method"],
+        stability_method=c["stability_method"],
+    )
+    table4 = paper.load_table4()
+    scores["mqi"] = mq.mqi(scores, weights=mq.resolve_weights(c["weights"], table4=table4))
+    scores["mqi_table4"] = mq.mqi(scores, weights=mq.resolve_weights("table4", table4=table4))
+    s = c["sensitivity"]
+    sensitivity = mq.weight_sensitivity(
+        scores, n_samples=int(s["n_samples"]), seed=int(s["seed"]), concentration=float(s["concentration"])
+    )
+    meta = provenance_metadata(
+        config, participants=sorted({p for p, _ in simulations}), scenarios=list(scenarios.names)
+    )
+    write_parquet(outcomes, outcomes_parquet, metadata=meta)
+    write_tsv(outcomes, outcomes_tsv)
+    write_tsv(scores, scores_tsv)
+    write_tsv(sensitivity, sensitivity_tsv)
+    write_tsv(mq.ranking_stability(sensitivity), ranking_tsv)
+    log.info("outcomes of %d simulations, %d participants", len(runs), len({p for p, _ in simulations}))
+
+
+def _config_value(build: Any, section: Mapping[str, Any], *, where: str) -> Any:
+    """Build a parameter object from a config section; its ValueError becomes a ConfigError naming it."""
+    try:
+        return build(section, where=where)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None

@@ -52,6 +52,16 @@ def preprocessed_outputs():
     )
 
 
+def simulation_keys():
+    """'participant/scenario' of every simulation, in a fixed order (participants, then scenarios)."""
+    return [f"{p}/{s}" for p in PARTICIPANTS for s in SCENARIOS.names]
+
+
+def all_simulations():
+    """Simulation tables of every participant x scenario, in the order of simulation_keys()."""
+    return [f"results/simulations/{key}.parquet" for key in simulation_keys()]
+
+
 def all_outputs():
     """Every final output of the study (the target of `rule all`)."""
     return preprocessed_outputs()

@@ -46,4 +46,49 @@ properties:
                       description: EMG burst threshold as a fraction of the flexor envelope range}
     required: [angle_lowpass_hz, min_excursion_deg, onset_threshold_deg, min_cycle_s, emg_threshold]
     additionalProperties: false
-required: [participants, scenarios, raw_root, io, preprocess, segmentation]
+  outcomes:
+    type: object
+    description: outcome-measure parameters (emgsim.outcomes.OutcomeParams); unknown keys are errors
+    properties:
+      trend_cutoff_hz: {type: number, exclusiveMinimum: 0}
+      trend_filter_order: {type: integer, minimum: 1, maximum: 10}
+      tremor_band_hz: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      spectrum_resolution_hz: {type: number, exclusiveMinimum: 0}
+      min_window_periods: {type: number, exclusiveMinimum: 0}
+    additionalProperties: false
+  similarity_points:
+    type: integer
+    minimum: 11
+    description: points of the time-normalised waveform comparison (101 = 1 % steps)
+  mqi:
+    type: object
+    properties:
+      weights:
+        description: equal | table4 | explicit component weights
+        oneOf:
+          - enum: [equal, table4]
+          - type: object
+            properties:
+              kinematic: {type: number, minimum: 0}
+              moment: {type: number, minimum: 0}
+              stability: {type: number, minimum: 0}
+            required: [kinematic, moment, stability]
+            additionalProperties: false
+      kinematic_method: {enum: [rom_ratio, peak_flexion_ratio, angle_correlation]}
+      stability_method: {enum: [family_max, baseline_ratio]}
+      sensitivity:
+        type: object
+        properties:
+          n_samples: {type: integer, minimum: 10}
+          seed: {type: integer, minimum: 0}
+          concentration: {type: number, exclusiveMinimum: 0}
+        required: [n_samples, seed, concentration]
+        additionalProperties: false
+    required: [weights, kinematic_method, stability_method, sensitivity]
+    additionalProperties: false
+  claims:
+    type: object
+    description: decision thresholds of the claim-by-claim comparison (emgsim.paper.ClaimTolerances)
+    additionalProperties: {type: number, minimum: 0}
+required: [participants, scenarios, raw_root, io, preprocess, segmentation, outcomes, similarity_points, mqi,
+           claims]

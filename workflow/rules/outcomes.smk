@@ -1,0 +1,21 @@
+# Stage 5: outcome measures, MQI and weight sensitivity over every participant x scenario (paper §2.5-2.8).
+
+
+rule outcomes:
+    input:
+        simulations=all_simulations(),
+        scenarios=config["scenarios"],
+    output:
+        outcomes="results/outcomes/outcomes.parquet",
+        outcomes_tsv="results/outcomes/outcomes.tsv",
+        scores="results/outcomes/mqi.tsv",
+        sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
+        ranking="results/outcomes/mqi_ranking_stability.tsv",
+    params:
+        keys=simulation_keys(),
+    log:
+        "results/logs/outcomes.log",
+    benchmark:
+        "results/benchmarks/outcomes.tsv"
+    script:
+        "../scripts/outcomes.py"

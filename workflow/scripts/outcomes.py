@@ -1,0 +1,27 @@
+"""Snakemake adapter: outcomes and MQI of every participant x scenario (emgsim.steps.outcomes_step)."""
+
+from pathlib import Path
+
+from emgsim.steps import outcomes_step
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    simulations = {
+        tuple(key.split("/")): Path(path)
+        for key, path in zip(smk.params.keys, smk.input.simulations, strict=True)
+    }
+    outcomes_step(
+        config=smk.config,
+        simulations=simulations,
+        scenarios_file=Path(smk.input.scenarios),
+        outcomes_parquet=Path(smk.output.outcomes),
+        outcomes_tsv=Path(smk.output.outcomes_tsv),
+        scores_tsv=Path(smk.output.scores),
+        sensitivity_tsv=Path(smk.output.sensitivity),
+        ranking_tsv=Path(smk.output.ranking),
+    )
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))
