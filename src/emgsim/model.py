@@ -1,0 +1,575 @@
+"""Elbow musculoskeletal model: configuration, Pinocchio skeleton and muscle-path geometry (paper §2.3).
+
+The model is defined by ``config/model.yaml`` (schema ``workflow/schemas/model.schema.yaml``). Pinocchio is
+the source of truth for the skeleton: path-point positions come from its forward kinematics, moment arms
+from its frame Jacobians, and the elbow equation-of-motion terms (inertia about the axis, gravity torque)
+from its CRBA/RNEA. For use inside CasADi, musculotendon lengths are fitted by Chebyshev polynomials in the
+elbow angle (:func:`surrogate_errors` reports their accuracy).
+
+Conventions: elbow angle ``q`` in radians internally, flexion positive, 0 = full extension (OpenSim Arm26
+``r_elbow_flex``). The humerus frame is the ground frame (humerus fixed, hanging along -y).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import numpy as np
+import pinocchio as pin
+import yaml
+from numpy.polynomial import chebyshev as cheb
+
+#: Repository root (``src/emgsim/model.py`` -> repository); used to find the schema next to the config.
+_REPO_ROOT = Path(__file__).resolve().parents[2]
+SCHEMA_PATH = _REPO_ROOT / "workflow" / "schemas" / "model.schema.yaml"
+DEFAULT_MODEL_PATH = _REPO_ROOT / "config" / "model.yaml"
+
+FRAMES = ("humerus", "forearm")
+
+
+class ModelConfigError(ValueError):
+    """Invalid ``model.yaml``: the message names the file and the offending key."""
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """A muscle path point fixed in a segment frame.
+
+    Attributes:
+        frame: ``"humerus"`` (fixed to ground) or ``"forearm"`` (moves with the elbow).
+        location_m: position in that frame (m).
+    """
+
+    frame: str
+    location_m: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class MuscleParameters:
+    """Hill-type (DeGrooteFregly2016Muscle) parameters of one muscle; lengths in m, forces in N."""
+
+    name: str
+    max_isometric_force_n: float
+    optimal_fiber_length_m: float
+    tendon_slack_length_m: float
+    pennation_at_optimal_rad: float
+    max_contraction_velocity_lopt_per_s: float
+    tendon_strain_at_one_norm_force: float
+    passive_fiber_strain_at_one_norm_force: float
+    active_force_width_scale: float
+    fiber_damping: float
+    activation_time_constant_s: float
+    deactivation_time_constant_s: float
+    activation_smoothing: float
+    path: tuple[PathPoint, ...]
+
+
+@dataclass(frozen=True)
+class Body:
+    """Rigid body: mass (kg), centre of mass (m, body frame), principal inertia about the COM (kg m^2)."""
+
+    mass_kg: float
+    com_m: tuple[float, float, float]
+    inertia_kgm2: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class PassiveJoint:
+    """Passive elbow moment: exponential range-limit torques plus viscous damping (see model.yaml)."""
+
+    limit_stiffness_nm: float
+    limit_width_deg: float
+    damping_nm_s_per_rad: float
+
+
+@dataclass(frozen=True)
+class Surrogate:
+    """Chebyshev fit of a musculotendon length on ``[lo_rad, hi_rad]`` (``x = (2q - lo - hi)/(hi - lo)``)."""
+
+    lo_rad: float
+    hi_rad: float
+    coefficients: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ElbowModel:
+    """The elbow model as loaded from ``model.yaml`` (immutable).
+
+    Attributes:
+        muscles: ordered muscle names (the order of ``model.yaml``; ``emgsim.MUSCLES`` for the default file).
+        parameters: per-muscle parameters.
+        humerus, forearm: inertial parameters.
+        elbow_name: OpenSim coordinate name.
+        elbow_location_m: elbow joint centre in the humerus frame.
+        elbow_axis: unit rotation axis in the humerus frame.
+        range_deg: joint range (lower, upper) in degrees.
+        passive: passive joint parameters.
+        gravity_m_s2: gravity in ground.
+        surrogates: per-muscle Chebyshev fits of the musculotendon length.
+        simulation: the ``simulation`` block of ``model.yaml`` (options; see ``emgsim.simulate``).
+        source: the file the model was loaded from.
+    """
+
+    muscles: tuple[str, ...]
+    parameters: Mapping[str, MuscleParameters]
+    humerus: Body
+    forearm: Body
+    elbow_name: str
+    elbow_location_m: tuple[float, float, float]
+    elbow_axis: tuple[float, float, float]
+    range_deg: tuple[float, float]
+    passive: PassiveJoint
+    gravity_m_s2: tuple[float, float, float]
+    surrogates: Mapping[str, Surrogate] = field(repr=False)
+    simulation: Mapping[str, Any] = field(repr=False)
+    source: str = ""
+
+    def pinocchio_model(self) -> pin.Model:
+        """Build the Pinocchio model (see :func:`build_pinocchio_model`)."""
+        return build_pinocchio_model(self)
+
+
+def _vec3(values: Any) -> tuple[float, float, float]:
+    return (float(values[0]), float(values[1]), float(values[2]))
+
+
+def load_model(path: Path | str = DEFAULT_MODEL_PATH) -> ElbowModel:
+    """Load and validate ``model.yaml``.
+
+    Args:
+        path: the model YAML file.
+
+    Returns:
+        The :class:`ElbowModel`, with musculotendon-length surrogates fitted.
+
+    Raises:
+        ModelConfigError: the file is missing, is not YAML, or violates the schema (the message names the
+            file and the key path), or the joint range / surrogate range is inconsistent.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ModelConfigError(f"{path}: model file not found")
+    try:
+        config = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ModelConfigError(f"{path}: not valid YAML ({exc})") from exc
+    schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        err = errors[0]
+        key = ".".join(str(p) for p in err.absolute_path) or "<top level>"
+        raise ModelConfigError(f"{path}: key '{key}': {err.message}")
+    return model_from_config(config, source=str(path))
+
+
+def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> ElbowModel:
+    """Build an :class:`ElbowModel` from an already schema-valid configuration mapping.
+
+    Args:
+        config: the parsed ``model.yaml`` content.
+        source: description of where it came from (for error messages).
+
+    Returns:
+        The model.
+
+    Raises:
+        ModelConfigError: inconsistent ranges or a zero axis.
+    """
+    elbow = config["elbow"]
+    lo_deg, hi_deg = (float(v) for v in elbow["range_deg"])
+    if not lo_deg < hi_deg:
+        raise ModelConfigError(f"{source}: key 'elbow.range_deg': lower {lo_deg} must be < upper {hi_deg}")
+    axis = np.asarray(elbow["axis"], dtype=float)
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-12:
+        raise ModelConfigError(f"{source}: key 'elbow.axis': must be a non-zero vector")
+    axis = axis / norm
+    shoulder = np.asarray(config["humerus"].get("shoulder_in_base_m", [0.0, 0.0, 0.0]), dtype=float)
+    radius = np.asarray(config["forearm"].get("radius_in_ulna_m", [0.0, 0.0, 0.0]), dtype=float)
+    defaults = config["muscle_defaults"]
+    parameters: dict[str, MuscleParameters] = {}
+    for name, m in config["muscles"].items():
+        points = []
+        for i, point in enumerate(m["path"]):
+            loc = np.asarray(point["location_m"], dtype=float)
+            frame = point["frame"]
+            if frame == "base":
+                if "shoulder_in_base_m" not in config["humerus"]:
+                    raise ModelConfigError(
+                        f"{source}: key 'muscles.{name}.path.{i}.frame': 'base' needs "
+                        "humerus.shoulder_in_base_m"
+                    )
+                loc, frame = loc - shoulder, "humerus"
+            elif frame == "radius":
+                if "radius_in_ulna_m" not in config["forearm"]:
+                    raise ModelConfigError(
+                        f"{source}: key 'muscles.{name}.path.{i}.frame': 'radius' needs "
+                        "forearm.radius_in_ulna_m"
+                    )
+                loc, frame = loc + radius, "forearm"
+            points.append(PathPoint(frame=frame, location_m=_vec3(loc)))
+        frames = {p.frame for p in points}
+        if frames != {"humerus", "forearm"}:
+            raise ModelConfigError(
+                f"{source}: key 'muscles.{name}.path': the path must have points on both the humerus and the "
+                f"forearm to cross the elbow (got frames {sorted(frames)})"
+            )
+        parameters[name] = MuscleParameters(
+            name=name,
+            max_isometric_force_n=float(m["max_isometric_force_n"]),
+            optimal_fiber_length_m=float(m["optimal_fiber_length_m"]),
+            tendon_slack_length_m=float(m["tendon_slack_length_m"]),
+            pennation_at_optimal_rad=float(m["pennation_at_optimal_rad"]),
+            max_contraction_velocity_lopt_per_s=float(defaults["max_contraction_velocity_lopt_per_s"]),
+            tendon_strain_at_one_norm_force=float(defaults["tendon_strain_at_one_norm_force"]),
+            passive_fiber_strain_at_one_norm_force=float(defaults["passive_fiber_strain_at_one_norm_force"]),
+            active_force_width_scale=float(defaults["active_force_width_scale"]),
+            fiber_damping=float(defaults["fiber_damping"]),
+            activation_time_constant_s=float(defaults["activation_time_constant_s"]),
+            deactivation_time_constant_s=float(defaults["deactivation_time_constant_s"]),
+            activation_smoothing=float(defaults["activation_smoothing"]),
+            path=tuple(points),
+        )
+    sur = config["surrogate"]
+    fit_lo, fit_hi = (float(v) for v in sur["fit_range_deg"])
+    if not (fit_lo <= lo_deg and fit_hi >= hi_deg):
+        raise ModelConfigError(
+            f"{source}: key 'surrogate.fit_range_deg': [{fit_lo}, {fit_hi}] must contain the joint range "
+            f"[{lo_deg}, {hi_deg}]"
+        )
+    passive = elbow["passive"]
+    model = ElbowModel(
+        muscles=tuple(config["muscles"].keys()),
+        parameters=parameters,
+        humerus=Body(
+            float(config["humerus"]["mass_kg"]),
+            _vec3(config["humerus"]["com_m"]),
+            _vec3(config["humerus"]["inertia_kgm2"]),
+        ),
+        forearm=Body(
+            float(config["forearm"]["mass_kg"]),
+            _vec3(config["forearm"]["com_m"]),
+            _vec3(config["forearm"]["inertia_kgm2"]),
+        ),
+        elbow_name=str(elbow["name"]),
+        elbow_location_m=_vec3(elbow["location_in_humerus_m"]),
+        elbow_axis=_vec3(axis),
+        range_deg=(lo_deg, hi_deg),
+        passive=PassiveJoint(
+            limit_stiffness_nm=float(passive["limit_stiffness_nm"]),
+            limit_width_deg=float(passive["limit_width_deg"]),
+            damping_nm_s_per_rad=float(passive["damping_nm_s_per_rad"]),
+        ),
+        gravity_m_s2=_vec3(config["gravity_m_s2"]),
+        surrogates={},
+        simulation=dict(config["simulation"]),
+        source=source,
+    )
+    surrogates = fit_length_surrogates(
+        model, fit_range_deg=(fit_lo, fit_hi), degree=int(sur["degree"]), n_points=int(sur["n_fit_points"])
+    )
+    object.__setattr__(model, "surrogates", surrogates)
+    return model
+
+
+# --------------------------------------------------------------------------------------------------------
+# Pinocchio skeleton
+# --------------------------------------------------------------------------------------------------------
+def build_pinocchio_model(model: ElbowModel) -> pin.Model:
+    """Pinocchio model: the humerus is the universe (fixed), the forearm hangs on one revolute elbow joint.
+
+    The joint is ``JointModelRevoluteUnaligned`` about ``model.elbow_axis`` placed at
+    ``model.elbow_location_m`` with identity orientation, so at q = 0 the forearm frame is the humerus frame
+    translated to the elbow (as in OpenSim Arm26). Every forearm path point is added as an operational frame
+    named ``"{muscle}_{index}"``.
+
+    Args:
+        model: the elbow model.
+
+    Returns:
+        A ``pinocchio.Model`` with ``nq = nv = 1`` and gravity ``model.gravity_m_s2``.
+    """
+    pm = pin.Model()
+    pm.name = "emgsim_elbow"
+    placement = pin.SE3(np.eye(3), np.asarray(model.elbow_location_m))
+    joint = pin.JointModelRevoluteUnaligned(np.asarray(model.elbow_axis))
+    jid = pm.addJoint(0, joint, placement, model.elbow_name)
+    fa = model.forearm
+    inertia = pin.Inertia(fa.mass_kg, np.asarray(fa.com_m), np.diag(fa.inertia_kgm2))
+    pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+    pm.addBodyFrame("forearm", jid, pin.SE3.Identity(), 0)
+    pm.lowerPositionLimit[:] = np.deg2rad(model.range_deg[0])
+    pm.upperPositionLimit[:] = np.deg2rad(model.range_deg[1])
+    for name in model.muscles:
+        for i, p in enumerate(model.parameters[name].path):
+            if p.frame == "forearm":
+                frame = pin.Frame(
+                    f"{name}_{i}",
+                    jid,
+                    0,
+                    pin.SE3(np.eye(3), np.asarray(p.location_m)),
+                    pin.FrameType.OP_FRAME,
+                )
+                pm.addFrame(frame)
+    pm.gravity = pin.Motion(np.asarray(model.gravity_m_s2), np.zeros(3))
+    return pm
+
+
+def _as_angles_rad(angle_deg: np.ndarray | float) -> np.ndarray:
+    q = np.atleast_1d(np.asarray(angle_deg, dtype=float))
+    if q.ndim != 1:
+        raise ValueError(f"angle_deg must be a scalar or 1-D array, got shape {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ValueError("angle_deg contains non-finite values")
+    return np.deg2rad(q)
+
+
+def _path_geometry(
+    model: ElbowModel, pm: pin.Model, q_rad: float
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """World positions and d(position)/dq of every path point at one angle (Pinocchio FK + Jacobians)."""
+    data = pm.createData()
+    q = np.array([q_rad])
+    pin.forwardKinematics(pm, data, q)
+    pin.computeJointJacobians(pm, data, q)
+    pin.updateFramePlacements(pm, data)
+    positions: dict[str, np.ndarray] = {}
+    derivatives: dict[str, np.ndarray] = {}
+    for name in model.muscles:
+        pos, der = [], []
+        for i, p in enumerate(model.parameters[name].path):
+            if p.frame == "humerus":
+                pos.append(np.asarray(p.location_m))
+                der.append(np.zeros(3))
+            else:
+                fid = pm.getFrameId(f"{name}_{i}")
+                pos.append(data.oMf[fid].translation.copy())
+                jac = pin.getFrameJacobian(pm, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                der.append(np.asarray(jac).reshape(6, -1)[:3, 0].copy())
+        positions[name] = np.array(pos)
+        derivatives[name] = np.array(der)
+    return positions, derivatives
+
+
+def path_points_m(model: ElbowModel, angle_deg: float) -> dict[str, np.ndarray]:
+    """Path-point positions in the humerus (= ground) frame at one elbow angle.
+
+    Args:
+        model: the elbow model.
+        angle_deg: elbow flexion angle (deg).
+
+    Returns:
+        Per muscle an ``(n_points, 3)`` array (m).
+    """
+    pm = build_pinocchio_model(model)
+    return _path_geometry(model, pm, float(_as_angles_rad(angle_deg)[0]))[0]
+
+
+def _length_and_derivative(model: ElbowModel, q_rad: np.ndarray) -> tuple[dict, dict]:
+    pm = build_pinocchio_model(model)
+    lengths = {m: np.empty(q_rad.size) for m in model.muscles}
+    dl_dq = {m: np.empty(q_rad.size) for m in model.muscles}
+    for k, q in enumerate(q_rad):
+        positions, derivatives = _path_geometry(model, pm, float(q))
+        for m in model.muscles:
+            seg = np.diff(positions[m], axis=0)
+            seg_len = np.linalg.norm(seg, axis=1)
+            unit = seg / seg_len[:, None]
+            dseg = np.diff(derivatives[m], axis=0)
+            lengths[m][k] = seg_len.sum()
+            dl_dq[m][k] = float(np.sum(unit * dseg))
+    return lengths, dl_dq
+
+
+def musculotendon_length_m(model: ElbowModel, angle_deg: np.ndarray) -> dict[str, np.ndarray]:
+    """Musculotendon (path) length of every muscle, exact from Pinocchio forward kinematics.
+
+    Args:
+        model: the elbow model.
+        angle_deg: elbow flexion angles (deg), scalar or 1-D.
+
+    Returns:
+        Per muscle, path length (m) at each angle.
+    """
+    return _length_and_derivative(model, _as_angles_rad(angle_deg))[0]
+
+
+def moment_arm_m(model: ElbowModel, angle_deg: np.ndarray) -> dict[str, np.ndarray]:
+    """Elbow-flexion moment arm ``r = -dL/dq`` of every muscle (positive = flexor), from Pinocchio Jacobians.
+
+    Args:
+        model: the elbow model.
+        angle_deg: elbow flexion angles (deg), scalar or 1-D.
+
+    Returns:
+        Per muscle, moment arm (m) at each angle.
+    """
+    dl = _length_and_derivative(model, _as_angles_rad(angle_deg))[1]
+    return {m: -v for m, v in dl.items()}
+
+
+# --------------------------------------------------------------------------------------------------------
+# Surrogates
+# --------------------------------------------------------------------------------------------------------
+def fit_length_surrogates(
+    model: ElbowModel, *, fit_range_deg: tuple[float, float], degree: int, n_points: int
+) -> dict[str, Surrogate]:
+    """Least-squares Chebyshev fits of every musculotendon length on a uniform angle grid (deterministic).
+
+    Args:
+        model: the elbow model (its surrogates are not used).
+        fit_range_deg: fit interval (deg).
+        degree: polynomial degree.
+        n_points: number of uniformly spaced fit angles.
+
+    Returns:
+        Per muscle the fitted :class:`Surrogate`.
+    """
+    lo, hi = np.deg2rad(fit_range_deg[0]), np.deg2rad(fit_range_deg[1])
+    q = np.linspace(lo, hi, n_points)
+    lengths = _length_and_derivative(model, q)[0]
+    x = (2.0 * q - lo - hi) / (hi - lo)
+    out = {}
+    for muscle in model.muscles:
+        coef = cheb.chebfit(x, lengths[muscle], degree)
+        out[muscle] = Surrogate(
+            lo_rad=float(lo), hi_rad=float(hi), coefficients=tuple(float(c) for c in coef)
+        )
+    return out
+
+
+def surrogate_length_m(model: ElbowModel, muscle: str, angle_rad: np.ndarray) -> np.ndarray:
+    """Musculotendon length from the Chebyshev surrogate (numpy).
+
+    Args:
+        model: the elbow model.
+        muscle: muscle name.
+        angle_rad: elbow angles (rad).
+
+    Returns:
+        Length (m).
+    """
+    s = model.surrogates[muscle]
+    x = (2.0 * np.asarray(angle_rad, dtype=float) - s.lo_rad - s.hi_rad) / (s.hi_rad - s.lo_rad)
+    return cheb.chebval(x, np.asarray(s.coefficients))
+
+
+def surrogate_moment_arm_m(model: ElbowModel, muscle: str, angle_rad: np.ndarray) -> np.ndarray:
+    """Moment arm ``-dL/dq`` of the Chebyshev surrogate (numpy).
+
+    Args:
+        model: the elbow model.
+        muscle: muscle name.
+        angle_rad: elbow angles (rad).
+
+    Returns:
+        Moment arm (m).
+    """
+    s = model.surrogates[muscle]
+    x = (2.0 * np.asarray(angle_rad, dtype=float) - s.lo_rad - s.hi_rad) / (s.hi_rad - s.lo_rad)
+    d = cheb.chebder(np.asarray(s.coefficients))
+    return -cheb.chebval(x, d) * 2.0 / (s.hi_rad - s.lo_rad)
+
+
+def surrogate_errors(model: ElbowModel, *, n_points: int = 261) -> dict[str, dict[str, float]]:
+    """Maximum surrogate error over the joint range, against exact Pinocchio geometry.
+
+    Args:
+        model: the elbow model.
+        n_points: number of check angles over ``model.range_deg`` (not the fit grid).
+
+    Returns:
+        Per muscle: ``length_mm`` (max |error|, mm), ``moment_arm_mm`` (max |error|, mm) and
+        ``moment_arm_pct`` (max |error| as % of the muscle's peak |moment arm|).
+    """
+    angle_deg = np.linspace(model.range_deg[0], model.range_deg[1], n_points)
+    q = np.deg2rad(angle_deg)
+    lengths, dl = _length_and_derivative(model, q)
+    out = {}
+    for m in model.muscles:
+        el = np.abs(surrogate_length_m(model, m, q) - lengths[m]).max()
+        er = np.abs(surrogate_moment_arm_m(model, m, q) + dl[m]).max()
+        out[m] = {
+            "length_mm": float(el * 1e3),
+            "moment_arm_mm": float(er * 1e3),
+            "moment_arm_pct": float(100.0 * er / np.abs(dl[m]).max()),
+        }
+    return out
+
+
+# --------------------------------------------------------------------------------------------------------
+# Equation-of-motion terms from Pinocchio
+# --------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ElbowDynamicsTerms:
+    """Single-revolute-joint equation of motion ``I qdd = tau - (g0 + gc cos q + gs sin q)``.
+
+    For one revolute joint about an axis fixed in ground the joint-space inertia is constant and there are
+    no velocity-product terms; the generalised gravity is exactly ``g0 + gc cos q + gs sin q``.
+    """
+
+    inertia_kgm2: float
+    gravity_const_nm: float
+    gravity_cos_nm: float
+    gravity_sin_nm: float
+
+
+def dynamics_terms(model: ElbowModel) -> ElbowDynamicsTerms:
+    """Equation-of-motion terms taken from Pinocchio (CRBA for inertia, RNEA at rest for gravity).
+
+    Args:
+        model: the elbow model.
+
+    Returns:
+        The :class:`ElbowDynamicsTerms`; tests check them against ``pin.aba`` at random states.
+    """
+    pm = build_pinocchio_model(model)
+    data = pm.createData()
+    inertia = float(pin.crba(pm, data, np.zeros(1))[0, 0])
+    zero = np.zeros(1)
+    g = [float(pin.rnea(pm, data, np.array([q]), zero, zero)[0]) for q in (0.0, np.pi / 2, np.pi)]
+    g0 = 0.5 * (g[0] + g[2])
+    gc = 0.5 * (g[0] - g[2])
+    gs = g[1] - g0
+    return ElbowDynamicsTerms(inertia, g0, gc, gs)
+
+
+def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any) -> Any:
+    """Passive elbow moment (N m): ``k exp((lo - q)/w) - k exp((q - hi)/w) - c qdot``.
+
+    Works on numpy arrays and CasADi expressions (uses only ``exp`` via the argument's type).
+
+    Args:
+        model: the elbow model.
+        angle_rad: elbow angle (rad).
+        velocity_rad_s: elbow angular velocity (rad/s).
+
+    Returns:
+        Passive moment (N m, flexion positive).
+    """
+    p = model.passive
+    lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
+    w = np.deg2rad(p.limit_width_deg)
+    k = p.limit_stiffness_nm
+    try:
+        import casadi as ca  # local: numpy callers need not pay for it
+
+        if isinstance(angle_rad, ca.SX | ca.MX | ca.DM):
+            return (
+                k * ca.exp((lo - angle_rad) / w)
+                - k * ca.exp((angle_rad - hi) / w)
+                - (p.damping_nm_s_per_rad * velocity_rad_s)
+            )
+    except ImportError:  # pragma: no cover - casadi is a hard dependency of the engine
+        pass
+    q = np.asarray(angle_rad, dtype=float)
+    return (
+        k * np.exp((lo - q) / w)
+        - k * np.exp((q - hi) / w)
+        - p.damping_nm_s_per_rad * np.asarray(velocity_rad_s, dtype=float)
+    )

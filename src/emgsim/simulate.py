@@ -1,0 +1,433 @@
+"""EMG-driven forward dynamics of the elbow model (paper §2.3, §2.6): excitations in, motion and moments out.
+
+No tracking, feedback or optimisation: prescribed excitations (linear between grid samples) drive
+activation dynamics, Hill muscles (``emgsim.muscle``) and the elbow's rigid-body dynamics, integrated with
+CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint moment.
+
+Two engines compute the elbow acceleration:
+
+* ``"symbolic"``: ``qdd = (tau - g(q)) / I`` with ``I`` and ``g(q) = g0 + gc cos q + gs sin q`` taken from
+  Pinocchio's CRBA/RNEA (``emgsim.model.dynamics_terms``; exact for one revolute joint, tested against
+  ``pin.aba``); the whole right-hand side is one compiled CasADi graph.
+* ``"callback"``: ``pin.aba`` inside the graph as a ``casadi.Callback`` with the Jacobian from
+  ``pin.computeABADerivatives`` (for models with more joints; slower, Python call per evaluation).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+
+from emgsim import muscle as mus
+from emgsim.model import ElbowModel, build_pinocchio_model, dynamics_terms, passive_moment_nm
+
+
+class SimulationError(RuntimeError):
+    """A forward simulation failed; the message names the input and the simulated time of failure."""
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Integration options (``simulation`` block of ``config/model.yaml``).
+
+    Attributes:
+        engine: ``"symbolic"`` or ``"callback"`` (see module docstring).
+        tendon: ``"compliant"`` (state: normalised tendon force) or ``"rigid"``.
+        rtol: CVODES relative tolerance.
+        atol: CVODES absolute tolerance.
+        max_num_steps: CVODES step limit.
+        label: description of the input used in error messages (e.g. ``"P03 healthy"``).
+    """
+
+    engine: str = "symbolic"
+    tendon: str = "compliant"
+    rtol: float = 1e-8
+    atol: float = 1e-8
+    max_num_steps: int = 100000
+    label: str = "simulation"
+
+    def __post_init__(self) -> None:
+        if self.engine not in ("symbolic", "callback"):
+            raise ValueError(
+                f"SimulationOptions.engine: expected 'symbolic' or 'callback', got {self.engine!r}"
+            )
+        if self.tendon not in ("compliant", "rigid"):
+            raise ValueError(
+                f"SimulationOptions.tendon: expected 'compliant' or 'rigid', got {self.tendon!r}"
+            )
+        if not (self.rtol > 0 and self.atol > 0):
+            raise ValueError(f"SimulationOptions: rtol and atol must be > 0, got {self.rtol}, {self.atol}")
+
+    @classmethod
+    def from_model(cls, model: ElbowModel, **overrides: Any) -> SimulationOptions:
+        """Options from ``model.simulation`` (the model.yaml block), with keyword overrides."""
+        values = {k: model.simulation[k] for k in ("engine", "tendon", "rtol", "atol", "max_num_steps")}
+        values.update(overrides)
+        return cls(**values)
+
+
+class PinocchioAbaCallback(ca.Callback):
+    """``qdd = pin.aba(q, v, tau)`` as a CasADi callback with the analytical Jacobian of Pinocchio."""
+
+    def __init__(self, name: str, pmodel: pin.Model, opts: dict | None = None) -> None:
+        ca.Callback.__init__(self)
+        self._pm = pmodel
+        self._data = pmodel.createData()
+        self._jac: ca.Callback | None = None
+        self.n_eval = 0
+        self.construct(name, opts or {})
+
+    def get_n_in(self) -> int:
+        return 3
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ("q", "v", "tau")[i]
+
+    def get_name_out(self, i: int) -> str:
+        return "qdd"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._pm.nv, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._pm.nv, 1)
+
+    def eval(self, arg: list) -> list:
+        self.n_eval += 1
+        q, v, tau = (np.asarray(a, dtype=float).reshape(-1) for a in arg)
+        return [pin.aba(self._pm, self._data, q, v, tau).copy()]
+
+    def has_jacobian(self) -> bool:
+        return True
+
+    def get_jacobian(self, name: str, inames: list, onames: list, opts: dict) -> ca.Function:
+        self._jac = _AbaJacobianCallback(name, self._pm, inames, onames, opts)
+        return self._jac
+
+
+class _AbaJacobianCallback(ca.Callback):
+    """Jacobian of :class:`PinocchioAbaCallback` from ``pin.computeABADerivatives``."""
+
+    def __init__(self, name: str, pmodel: pin.Model, inames: list, onames: list, opts: dict) -> None:
+        ca.Callback.__init__(self)
+        self._pm = pmodel
+        self._data = pmodel.createData()
+        self._inames = list(inames)
+        self._onames = list(onames)
+        self.construct(name, opts)
+
+    def get_n_in(self) -> int:
+        return 4  # q, v, tau, nominal output qdd
+
+    def get_n_out(self) -> int:
+        return 3  # d qdd / d q, d qdd / d v, d qdd / d tau
+
+    def get_name_in(self, i: int) -> str:
+        return self._inames[i]
+
+    def get_name_out(self, i: int) -> str:
+        return self._onames[i]
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._pm.nv, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._pm.nv, self._pm.nv)
+
+    def eval(self, arg: list) -> list:
+        q, v, tau = (np.asarray(a, dtype=float).reshape(-1) for a in arg[:3])
+        ddq_dq, ddq_dv, minv = pin.computeABADerivatives(self._pm, self._data, q, v, tau)
+        return [np.asarray(ddq_dq).copy(), np.asarray(ddq_dv).copy(), np.asarray(minv).copy()]
+
+
+def _surrogate_expr(model: ElbowModel, muscle: str, q: ca.SX) -> ca.SX:
+    """Chebyshev surrogate of the musculotendon length as a CasADi expression (Clenshaw recurrence)."""
+    s = model.surrogates[muscle]
+    x = (2.0 * q - s.lo_rad - s.hi_rad) / (s.hi_rad - s.lo_rad)
+    coef = s.coefficients
+    b1 = 0
+    b2 = 0
+    for c in reversed(coef[1:]):
+        b1, b2 = 2 * x * b1 - b2 + c, b1
+    return x * b1 - b2 + coef[0]
+
+
+@dataclass
+class _Built:
+    ode: ca.Function
+    outputs: ca.Function
+    n_state: int
+    callback: PinocchioAbaCallback | None
+
+
+def _build(model: ElbowModel, options: SimulationOptions) -> _Built:
+    """Symbolic right-hand side and output functions of the model."""
+    n = len(model.muscles)
+    compliant = options.tendon == "compliant"
+    q = ca.SX.sym("q")
+    qd = ca.SX.sym("qd")
+    act = ca.SX.sym("activation", n)
+    ftn = ca.SX.sym("norm_tendon_force", n) if compliant else ca.SX.sym("norm_tendon_force", 0)
+    exc = ca.SX.sym("excitation", n)
+    moments, forces, fibers, dact, dft = [], [], [], [], []
+    for i, name in enumerate(model.muscles):
+        p = model.parameters[name]
+        length = _surrogate_expr(model, name, q)
+        arm = -ca.jacobian(length, q)
+        velocity = -arm * qd
+        if compliant:
+            out = mus.compliant_muscle(
+                p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i], norm_tendon_force=ftn[i]
+            )
+            dft.append(out.norm_tendon_force_derivative)
+        else:
+            out = mus.rigid_muscle(p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i])
+        dact.append(
+            mus.activation_derivative(
+                exc[i],
+                act[i],
+                tau_act_s=p.activation_time_constant_s,
+                tau_deact_s=p.deactivation_time_constant_s,
+                smoothing=p.activation_smoothing,
+            )
+        )
+        forces.append(out.tendon_force_n)
+        fibers.append(out.fiber_length_m)
+        moments.append(out.tendon_force_n * arm)
+    muscle_moment = ca.sum1(ca.vertcat(*moments))
+    passive = passive_moment_nm(model, angle_rad=q, velocity_rad_s=qd)
+    tau = muscle_moment + passive
+    callback = None
+    if options.engine == "symbolic":
+        terms = dynamics_terms(model)
+        gravity = terms.gravity_const_nm + terms.gravity_cos_nm * ca.cos(q) + terms.gravity_sin_nm * ca.sin(q)
+        qdd = (tau - gravity) / terms.inertia_kgm2
+    else:
+        callback = PinocchioAbaCallback("pinocchio_aba", build_pinocchio_model(model))
+        qm, qdm, taum = ca.MX.sym("q"), ca.MX.sym("qd"), ca.MX.sym("tau")
+        aba = ca.Function("aba", [qm, qdm, taum], [callback(qm, qdm, taum)], ["q", "qd", "tau"], ["qdd"])
+        qdd = None
+    x = ca.vertcat(q, qd, act, ftn)
+    if callback is None:
+        rhs = ca.vertcat(qd, qdd, *dact, *dft)
+        ode = ca.Function("elbow_ode", [x, exc], [rhs], ["x", "excitation"], ["xdot"])
+    else:
+        # Muscle part stays SX; the callback enters through an MX wrapper.
+        muscle_part = ca.Function(
+            "muscle_part",
+            [x, exc],
+            [tau, ca.vertcat(*dact, *dft)],
+            ["x", "excitation"],
+            ["tau", "muscle_xdot"],
+        )
+        xm, em = ca.MX.sym("x", x.shape[0]), ca.MX.sym("excitation", n)
+        taum_, mdot = muscle_part(xm, em)
+        qdd_m = aba(xm[0], xm[1], taum_)
+        ode = ca.Function(
+            "elbow_ode", [xm, em], [ca.vertcat(xm[1], qdd_m, mdot)], ["x", "excitation"], ["xdot"]
+        )
+    outputs = ca.Function(
+        "elbow_outputs",
+        [x],
+        [ca.vertcat(*fibers), ca.vertcat(*forces), ca.vertcat(*moments), passive, muscle_moment],
+        ["x"],
+        ["fiber_length_m", "force_n", "moment_nm", "passive_moment_nm", "net_muscle_moment_nm"],
+    )
+    return _Built(ode=ode, outputs=outputs, n_state=int(x.shape[0]), callback=callback)
+
+
+def _validate_inputs(
+    model: ElbowModel,
+    time_s: np.ndarray,
+    excitation: Mapping[str, np.ndarray],
+    initial_angle_deg: float,
+    label: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(time_s, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"{label}: time_s must be a 1-D array with at least 2 samples, got shape {t.shape}")
+    if not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+        raise ValueError(f"{label}: time_s must be finite and strictly increasing")
+    unknown = sorted(set(excitation) - set(model.muscles))
+    if unknown:
+        raise ValueError(
+            f"{label}: excitation for unknown muscle(s) {unknown}; model muscles {list(model.muscles)}"
+        )
+    e = np.zeros((len(model.muscles), t.size))
+    for i, name in enumerate(model.muscles):
+        if name not in excitation:
+            continue  # no EMG: zero excitation, passive only (paper §2.3)
+        values = np.asarray(excitation[name], dtype=float)
+        if values.shape != t.shape:
+            raise ValueError(f"{label}: excitation[{name!r}] has shape {values.shape}, time_s has {t.shape}")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{label}: excitation[{name!r}] contains non-finite values")
+        if values.min() < 0.0 or values.max() > 1.0:
+            raise ValueError(
+                f"{label}: excitation[{name!r}] must lie in [0, 1], got range "
+                f"[{values.min():.4g}, {values.max():.4g}]"
+            )
+        e[i] = values
+    if not np.isfinite(initial_angle_deg):
+        raise ValueError(f"{label}: initial_angle_deg must be finite, got {initial_angle_deg}")
+    return t, e
+
+
+def initial_state(
+    model: ElbowModel, *, initial_angle_deg: float, excitation0: np.ndarray, tendon: str
+) -> np.ndarray:
+    """Initial state: given angle, zero velocity, activation = excitation, muscles in static equilibrium.
+
+    Args:
+        model: the elbow model.
+        initial_angle_deg: elbow angle at t0 (deg).
+        excitation0: excitation of every muscle at t0 (model order).
+        tendon: ``"compliant"`` or ``"rigid"``.
+
+    Returns:
+        State vector ``[q, qd, activations..., normalised tendon forces...]``.
+    """
+    q0 = np.deg2rad(initial_angle_deg)
+    from emgsim.model import surrogate_length_m
+
+    state = [q0, 0.0, *excitation0]
+    if tendon == "compliant":
+        for i, name in enumerate(model.muscles):
+            length = float(surrogate_length_m(model, name, np.array(q0)))
+            state.append(
+                mus.equilibrium_norm_tendon_force(
+                    model.parameters[name], mt_length_m=length, activation=float(excitation0[i])
+                )
+            )
+    return np.array(state, dtype=float)
+
+
+class Simulator:
+    """Reusable forward simulator: builds the CasADi graph once per (model, options)."""
+
+    def __init__(self, model: ElbowModel, options: SimulationOptions) -> None:
+        self.model = model
+        self.options = options
+        self._built = _build(model, options)
+        n = len(model.muscles)
+        x = ca.MX.sym("x", self._built.n_state)
+        u = ca.MX.sym("u", 2 * n + 1)  # excitation at interval start, slope, interval start time
+        t = ca.MX.sym("t")
+        e = u[:n] + u[n : 2 * n] * (t - u[2 * n])
+        self._dae = {"x": x, "u": u, "t": t, "ode": self._built.ode(x, e)}
+        self._integrators: dict[bytes, ca.Function] = {}
+        self.last_stats: dict[str, Any] = {}
+
+    def _integrator(self, t: np.ndarray) -> ca.Function:
+        key = t.tobytes()
+        if key not in self._integrators:
+            opts = {
+                "abstol": self.options.atol,
+                "reltol": self.options.rtol,
+                "max_num_steps": self.options.max_num_steps,
+                "linear_multistep_method": "bdf",
+                "newton_scheme": "direct",
+            }
+            self._integrators = {key: ca.integrator("cvodes", "cvodes", self._dae, float(t[0]), t[1:], opts)}
+        return self._integrators[key]
+
+    def run(
+        self, *, time_s: np.ndarray, excitation: Mapping[str, np.ndarray], initial_angle_deg: float
+    ) -> pd.DataFrame:
+        """Simulate; see :func:`simulate`."""
+        label = self.options.label
+        model = self.model
+        t, e = _validate_inputs(model, time_s, excitation, initial_angle_deg, label)
+        n = len(model.muscles)
+        x0 = initial_state(
+            model, initial_angle_deg=initial_angle_deg, excitation0=e[:, 0], tendon=self.options.tendon
+        )
+        slope = np.diff(e, axis=1) / np.diff(t)
+        u = np.vstack([e[:, :-1], slope, t[None, :-1]])
+        integ = self._integrator(t)
+        try:
+            xf = np.asarray(integ(x0=x0, u=u)["xf"])
+        except RuntimeError as exc:
+            stats = integ.stats()
+            t_fail = stats.get("tcur", float("nan"))
+            raise SimulationError(f"{label}: integration failed at t = {t_fail:.6g} s ({exc})") from exc
+        stats = integ.stats()
+        self.last_stats = {
+            "n_rhs": int(stats.get("nfevals", 0)),
+            "n_steps": int(stats.get("nsteps", 0)),
+            "n_jac": int(stats.get("n_call_jacF", 0)),
+        }
+        states = np.hstack([x0[:, None], xf])
+        bad = ~np.all(np.isfinite(states), axis=0)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SimulationError(f"{label}: non-finite state at t = {t[k]:.6g} s")
+        fib, force, moment, passive, net_muscle = (
+            np.asarray(v) for v in self._built.outputs.map(t.size)(states)
+        )
+        data: dict[str, np.ndarray] = {
+            "time_s": t,
+            "angle_deg": np.rad2deg(states[0]),
+            "velocity_deg_s": np.rad2deg(states[1]),
+        }
+        for i, name in enumerate(model.muscles):
+            data[f"{name}_excitation"] = e[i]
+            data[f"{name}_activation"] = states[2 + i]
+            data[f"{name}_fiber_length_m"] = fib[i]
+            data[f"{name}_force_n"] = force[i]
+            data[f"{name}_moment_nm"] = moment[i]
+        data["passive_moment_nm"] = passive.reshape(-1)
+        data["net_muscle_moment_nm"] = net_muscle.reshape(-1)
+        data["net_moment_nm"] = data["net_muscle_moment_nm"] + data["passive_moment_nm"]
+        df = pd.DataFrame(data)
+        if not np.all(np.isfinite(df.to_numpy())):
+            k = int(np.argmax(~np.all(np.isfinite(df.to_numpy()), axis=1)))
+            raise SimulationError(f"{label}: non-finite output at t = {t[k]:.6g} s")
+        if self.options.tendon == "compliant":
+            df.attrs["norm_tendon_force"] = {
+                m: states[2 + n + i].tolist() for i, m in enumerate(model.muscles)
+            }
+        df.attrs["solver_stats"] = dict(self.last_stats)
+        return df
+
+
+def simulate(
+    model: ElbowModel,
+    *,
+    time_s: np.ndarray,
+    excitation: Mapping[str, np.ndarray],
+    initial_angle_deg: float,
+    options: SimulationOptions,
+) -> pd.DataFrame:
+    """Forward-simulate the elbow driven by prescribed excitations.
+
+    Args:
+        model: the elbow model.
+        time_s: excitation grid (s), strictly increasing; the outputs are on this grid.
+        excitation: per muscle, excitation in [0, 1] on ``time_s`` (linear in between). Muscles missing
+            from the mapping get zero excitation (passive only, paper §2.3).
+        initial_angle_deg: elbow angle at ``time_s[0]`` (deg); velocity 0, activation = excitation,
+            muscles in static equilibrium.
+        options: integration options.
+
+    Returns:
+        Table with ``time_s, angle_deg, velocity_deg_s``, per muscle ``{m}_excitation, {m}_activation,
+        {m}_fiber_length_m, {m}_force_n, {m}_moment_nm``, then ``passive_moment_nm, net_muscle_moment_nm,
+        net_moment_nm`` (docs/DESIGN.md). ``attrs["solver_stats"]`` holds RHS evaluations and steps.
+
+    Raises:
+        ValueError: invalid inputs (names ``options.label`` and the field).
+        SimulationError: integrator failure or non-finite state (names ``options.label`` and the time).
+    """
+    return Simulator(model, options).run(
+        time_s=time_s, excitation=excitation, initial_angle_deg=initial_angle_deg
+    )

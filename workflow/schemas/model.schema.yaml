@@ -1,0 +1,112 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: emgsim elbow model (config/model.yaml)
+description: Elbow musculoskeletal model of emgsim (paper §2.3). Units are in the key names.
+type: object
+additionalProperties: false
+required: [gravity_m_s2, humerus, forearm, elbow, muscle_defaults, muscles, surrogate, simulation]
+$defs:
+  vec3:
+    type: array
+    items: {type: number}
+    minItems: 3
+    maxItems: 3
+  positive_vec3:
+    type: array
+    items: {type: number, exclusiveMinimum: 0}
+    minItems: 3
+    maxItems: 3
+  body:
+    type: object
+    additionalProperties: false
+    required: [mass_kg, com_m, inertia_kgm2]
+    properties:
+      mass_kg: {type: number, exclusiveMinimum: 0, description: body mass (kg)}
+      com_m: {$ref: "#/$defs/vec3", description: centre of mass in the body frame (m)}
+      inertia_kgm2: {$ref: "#/$defs/positive_vec3", description: principal inertia Ixx Iyy Izz about the COM (kg m^2)}
+      shoulder_in_base_m: {$ref: "#/$defs/vec3", description: humerus origin in the arm26 scapula frame (m)}
+      radius_in_ulna_m: {$ref: "#/$defs/vec3", description: MoBL-ARMS radius origin in the forearm frame (m)}
+  muscle:
+    type: object
+    additionalProperties: false
+    required: [max_isometric_force_n, optimal_fiber_length_m, tendon_slack_length_m, pennation_at_optimal_rad, path]
+    properties:
+      max_isometric_force_n: {type: number, exclusiveMinimum: 0}
+      optimal_fiber_length_m: {type: number, exclusiveMinimum: 0}
+      tendon_slack_length_m: {type: number, exclusiveMinimum: 0}
+      pennation_at_optimal_rad: {type: number, minimum: 0, exclusiveMaximum: 1.5707963}
+      path:
+        type: array
+        minItems: 2
+        items:
+          type: object
+          additionalProperties: false
+          required: [frame, location_m]
+          properties:
+            frame: {enum: [base, humerus, forearm, radius], description: frame of the path point}
+            location_m: {$ref: "#/$defs/vec3"}
+properties:
+  gravity_m_s2: {$ref: "#/$defs/vec3", description: gravity in the ground (= humerus) frame (m/s^2)}
+  humerus: {$ref: "#/$defs/body"}
+  forearm: {$ref: "#/$defs/body"}
+  elbow:
+    type: object
+    additionalProperties: false
+    required: [name, location_in_humerus_m, axis, range_deg, passive]
+    properties:
+      name: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+      location_in_humerus_m: {$ref: "#/$defs/vec3"}
+      axis: {$ref: "#/$defs/vec3", description: rotation axis in the humerus frame (normalised on load)}
+      range_deg:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+      passive:
+        type: object
+        additionalProperties: false
+        required: [limit_stiffness_nm, limit_width_deg, damping_nm_s_per_rad]
+        properties:
+          limit_stiffness_nm: {type: number, minimum: 0}
+          limit_width_deg: {type: number, exclusiveMinimum: 0}
+          damping_nm_s_per_rad: {type: number, minimum: 0}
+  muscle_defaults:
+    type: object
+    additionalProperties: false
+    required: [max_contraction_velocity_lopt_per_s, tendon_strain_at_one_norm_force,
+               passive_fiber_strain_at_one_norm_force, active_force_width_scale, fiber_damping,
+               activation_time_constant_s, deactivation_time_constant_s, activation_smoothing]
+    properties:
+      max_contraction_velocity_lopt_per_s: {type: number, exclusiveMinimum: 0}
+      tendon_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0}
+      passive_fiber_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0}
+      active_force_width_scale: {type: number, minimum: 1}
+      fiber_damping: {type: number, minimum: 0}
+      activation_time_constant_s: {type: number, exclusiveMinimum: 0}
+      deactivation_time_constant_s: {type: number, exclusiveMinimum: 0}
+      activation_smoothing: {type: number, exclusiveMinimum: 0}
+  muscles:
+    type: object
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/muscle"}
+  surrogate:
+    type: object
+    additionalProperties: false
+    required: [degree, fit_range_deg, n_fit_points]
+    properties:
+      degree: {type: integer, minimum: 1, maximum: 30}
+      fit_range_deg:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+      n_fit_points: {type: integer, minimum: 10}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [engine, tendon, rtol, atol, max_num_steps]
+    properties:
+      engine: {enum: [symbolic, callback]}
+      tendon: {enum: [compliant, rigid]}
+      rtol: {type: number, exclusiveMinimum: 0}
+      atol: {type: number, exclusiveMinimum: 0}
+      max_num_steps: {type: integer, minimum: 1}
