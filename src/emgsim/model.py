@@ -573,3 +573,30 @@ def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any)
         - k * np.exp((q - hi) / w)
         - p.damping_nm_s_per_rad * np.asarray(velocity_rad_s, dtype=float)
     )
+
+
+def with_muscle_parameters(model: ElbowModel, **changes: float) -> ElbowModel:
+    """A copy of the model with the same change applied to every muscle (e.g. ``fiber_damping=0.0``).
+
+    Surrogates are kept (the path geometry does not change).
+
+    Args:
+        model: the elbow model.
+        **changes: :class:`MuscleParameters` field values (not ``name`` or ``path``).
+
+    Returns:
+        The modified model.
+
+    Raises:
+        ValueError: an unknown or geometric field is named.
+    """
+    import dataclasses
+
+    allowed = {f.name for f in dataclasses.fields(MuscleParameters)} - {"name", "path"}
+    bad = sorted(set(changes) - allowed)
+    if bad:
+        raise ValueError(
+            f"with_muscle_parameters: unknown or non-scalar field(s) {bad}; allowed {sorted(allowed)}"
+        )
+    params = {m: dataclasses.replace(p, **changes) for m, p in model.parameters.items()}
+    return dataclasses.replace(model, parameters=params)

@@ -1,0 +1,209 @@
+"""OpenSim 4.6 reference computations, run in their own process: ``python -m emgsim.opensim_reference``.
+
+This is the ONLY module of emgsim that imports ``opensim``; it imports neither ``casadi`` nor any emgsim
+module that does (the ``opensim`` wheel bundles its own CasADi libraries, and both in one process fail
+with undefined symbols). Everything is exchanged through files:
+
+* ``curves --out curves.csv``: OpenSim's own DeGrooteFregly2016Muscle curve functions on fixed grids.
+* ``geometry --osim M --out g.csv [--angles-deg a,b,...]``: musculotendon length and moment arm of every
+  muscle versus elbow angle (``GeometryPath.getLength``, ``computeMomentArm``).
+* ``forward --osim M --controls c.sto --initial-angle-deg A --out states.csv [--accuracy 1e-8]
+  [--repeats N] [--timing timing.json]``: forward dynamics (``Manager``, RK-Merson with the given
+  accuracy) driven by piecewise-linear excitations from ``c.sto``; one configuration per process (OpenSim
+  keeps the activation time constants of the first muscle evaluated).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _opensim():
+    import opensim  # noqa: PLC0415 - only here, never at emgsim import time
+
+    return opensim
+
+
+def _read_sto(path: Path) -> tuple[list[str], np.ndarray]:
+    """Minimal .sto reader (kept local so this module imports nothing else from emgsim)."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
+    columns = lines[end + 1].split("\t")
+    rows = [[float(v) for v in line.split("\t")] for line in lines[end + 2 :] if line.strip()]
+    return columns, np.array(rows, dtype=float)
+
+
+def curves(out: Path) -> None:
+    """Write OpenSim's curve values on fixed grids: columns ``curve, x, value``."""
+    osim = _opensim()
+    m = osim.DeGrooteFregly2016Muscle()
+    m.finalizeFromProperties()
+    grids = {
+        "active_force_length": np.linspace(0.2, 1.8, 161),
+        "passive_force_length": np.linspace(0.2, 1.8, 161),
+        "force_velocity": np.linspace(-1.0, 1.0, 201),
+        "force_velocity_inverse": np.linspace(0.01, 1.79, 179),
+        "tendon_force_length": np.linspace(0.98, 1.06, 161),
+        "tendon_force_length_inverse": np.linspace(0.0, 1.6, 161),
+    }
+    funcs = {
+        "active_force_length": m.calcActiveForceLengthMultiplier,
+        "passive_force_length": m.calcPassiveForceMultiplier,
+        "force_velocity": m.calcForceVelocityMultiplier,
+        "force_velocity_inverse": m.calcForceVelocityInverseCurve,
+        "tendon_force_length": m.calcTendonForceMultiplier,
+        "tendon_force_length_inverse": m.calcTendonForceLengthInverseCurve,
+    }
+    lines = ["curve,x,value"]
+    for name, grid in grids.items():
+        for x in grid:
+            lines.append(f"{name},{float(x)!r},{float(funcs[name](float(x)))!r}")
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def geometry(osim_path: Path, out: Path, angles_deg: list[float]) -> None:
+    """Write ``angle_deg, {m}_length_m, {m}_moment_arm_m`` for every muscle of the model."""
+    osim = _opensim()
+    model = osim.Model(str(osim_path))
+    state = model.initSystem()
+    coord = model.getCoordinateSet().get(0)
+    muscles = model.getMuscles()
+    names = [muscles.get(i).getName() for i in range(muscles.getSize())]
+    header = ["angle_deg"] + [f"{n}_length_m" for n in names] + [f"{n}_moment_arm_m" for n in names]
+    lines = [",".join(header)]
+    for a in angles_deg:
+        coord.setValue(state, float(np.deg2rad(a)))
+        model.realizePosition(state)
+        lengths = [muscles.get(i).getGeometryPath().getLength(state) for i in range(len(names))]
+        arms = [muscles.get(i).getGeometryPath().computeMomentArm(state, coord) for i in range(len(names))]
+        lines.append(",".join(repr(float(v)) for v in [a, *lengths, *arms]))
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def forward(
+    osim_path: Path,
+    controls: Path,
+    initial_angle_deg: float,
+    out: Path,
+    *,
+    accuracy: float,
+    repeats: int,
+    timing: Path | None,
+) -> None:
+    """Forward simulation; writes time, angle, speed and per-muscle activation, tendon force and moment."""
+    osim = _opensim()
+    columns, values = _read_sto(controls)
+    t = values[:, 0]
+    model = osim.Model(str(osim_path))
+    muscles = model.getMuscles()
+    names = [muscles.get(i).getName() for i in range(muscles.getSize())]
+    controller = osim.PrescribedController()
+    controller.setName("excitations")
+    for name in names:
+        if name not in columns:
+            raise SystemExit(f"{controls}: no column for muscle {name}")
+        fn = osim.PiecewiseLinearFunction()
+        col = values[:, columns.index(name)]
+        for ti, ei in zip(t, col, strict=True):
+            fn.addPoint(float(ti), float(ei))
+        controller.addActuator(muscles.get(name))
+        controller.prescribeControlForActuator(name, fn)
+    model.addController(controller)
+    model.finalizeConnections()
+    coord_name = model.getCoordinateSet().get(0).getName()
+    elapsed = []
+    rows = []
+    for rep in range(max(1, repeats)):
+        state = model.initSystem()
+        coord = model.getCoordinateSet().get(coord_name)
+        coord.setValue(state, float(np.deg2rad(initial_angle_deg)))
+        coord.setSpeedValue(state, 0.0)
+        for i, name in enumerate(names):
+            muscles.get(name).setActivation(state, float(values[0, columns.index(name)]))
+            del i
+        state.setTime(float(t[0]))
+        model.equilibrateMuscles(state)
+        manager = osim.Manager(model)
+        manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
+        manager.setIntegratorAccuracy(accuracy)
+        manager.initialize(state)
+        record = rep == 0
+        tic = time.perf_counter()
+        out_rows = []
+        for k, tk in enumerate(t):
+            if k > 0:
+                state = manager.integrate(float(tk))
+            if record:
+                model.realizeDynamics(state)
+                row = [float(tk), coord.getValue(state), coord.getSpeedValue(state)]
+                net = 0.0
+                for name in names:
+                    mu = muscles.get(name)
+                    force = mu.getTendonForce(state)
+                    arm = mu.getGeometryPath().computeMomentArm(state, coord)
+                    net += force * arm
+                    row += [mu.getActivation(state), force, force * arm, mu.getFiberLength(state)]
+                row.append(net)
+                out_rows.append(row)
+        elapsed.append(time.perf_counter() - tic)
+        if record:
+            rows = out_rows
+    header = ["time_s", "angle_rad", "speed_rad_s"]
+    for name in names:
+        header += [f"{name}_activation", f"{name}_force_n", f"{name}_moment_nm", f"{name}_fiber_length_m"]
+    header.append("net_muscle_moment_nm")
+    lines = [",".join(header)] + [",".join(repr(float(v)) for v in r) for r in rows]
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    if timing is not None:
+        timing.write_text(
+            json.dumps({"seconds": elapsed, "accuracy": accuracy, "opensim": osim.__version__}),
+            encoding="utf-8",
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point (see module docstring)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m emgsim.opensim_reference", description=__doc__.split("\n")[0]
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_curves = sub.add_parser("curves")
+    p_curves.add_argument("--out", type=Path, required=True)
+    p_geo = sub.add_parser("geometry")
+    p_geo.add_argument("--osim", type=Path, required=True)
+    p_geo.add_argument("--out", type=Path, required=True)
+    p_geo.add_argument("--angles-deg", default=",".join(str(a) for a in range(0, 131, 5)))
+    p_fwd = sub.add_parser("forward")
+    p_fwd.add_argument("--osim", type=Path, required=True)
+    p_fwd.add_argument("--controls", type=Path, required=True)
+    p_fwd.add_argument("--initial-angle-deg", type=float, required=True)
+    p_fwd.add_argument("--out", type=Path, required=True)
+    p_fwd.add_argument("--accuracy", type=float, default=1e-8)
+    p_fwd.add_argument("--repeats", type=int, default=1)
+    p_fwd.add_argument("--timing", type=Path, default=None)
+    args = parser.parse_args(argv)
+    if args.command == "curves":
+        curves(args.out)
+    elif args.command == "geometry":
+        geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")])
+    else:
+        forward(
+            args.osim,
+            args.controls,
+            args.initial_angle_deg,
+            args.out,
+            accuracy=args.accuracy,
+            repeats=args.repeats,
+            timing=args.timing,
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

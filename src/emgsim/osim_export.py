@@ -1,0 +1,220 @@
+"""Export the elbow model as an OpenSim 4.6 ``.osim`` file (``DeGrooteFregly2016Muscle``).
+
+The file is written as XML text (this module does not import ``opensim``): humerus welded to ground, the
+forearm on a ``PinJoint`` whose offset frames align their z axis with the elbow axis, the same fixed path
+points, ``DeGrooteFregly2016Muscle`` with the same parameters, and the passive joint moment as an
+``ExpressionBasedCoordinateForce`` with the same expression. Output is deterministic (fixed ``repr``
+number format).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from emgsim.model import ElbowModel
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(v) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def pin_frame_orientation(axis: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Body-fixed X-Y-Z Euler angles (rad) of a frame whose z axis is ``axis`` (OpenSim ``orientation``).
+
+    ``Rx(a) Ry(b) e_z = (sin b, -sin a cos b, cos a cos b)``, hence ``b = asin(ax)``, ``a = atan2(-ay, az)``.
+
+    Args:
+        axis: unit vector in the parent frame.
+
+    Returns:
+        ``(a, b, 0)``.
+    """
+    ax = np.asarray(axis, dtype=float)
+    ax = ax / np.linalg.norm(ax)
+    return (float(np.arctan2(-ax[1], ax[2])), float(np.arcsin(ax[0])), 0.0)
+
+
+def passive_expression(model: ElbowModel) -> str:
+    """Lepton expression (variables ``q``, ``qdot``) of the passive elbow moment of ``emgsim.model``."""
+    p = model.passive
+    lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
+    w = np.deg2rad(p.limit_width_deg)
+    k = p.limit_stiffness_nm
+    c = p.damping_nm_s_per_rad
+    return f"{_num(k)}*exp(({_num(lo)}-q)/{_num(w)})-{_num(k)}*exp((q-{_num(hi)})/{_num(w)})-{_num(c)}*qdot"
+
+
+def _body(name: str, body) -> str:
+    return (
+        f'        <Body name="{name}">\n'
+        f"          <mass>{_num(body.mass_kg)}</mass>\n"
+        f"          <mass_center>{_vec(body.com_m)}</mass_center>\n"
+        f"          <inertia>{_vec(body.inertia_kgm2)} 0 0 0</inertia>\n"
+        f"        </Body>\n"
+    )
+
+
+def osim_xml(
+    model: ElbowModel,
+    *,
+    tendon: str = "compliant",
+    initial_angle_deg: float = 0.0,
+    default_activation: float = 0.05,
+) -> str:
+    """The ``.osim`` XML text of the model.
+
+    Args:
+        model: the elbow model.
+        tendon: ``"compliant"`` or ``"rigid"`` (``ignore_tendon_compliance``).
+        initial_angle_deg: default value of the elbow coordinate (deg).
+        default_activation: ``default_activation`` of every muscle (OpenSim requires > 0).
+
+    Returns:
+        The XML document.
+
+    Raises:
+        ValueError: unknown ``tendon`` or non-positive ``default_activation``.
+    """
+    if tendon not in ("compliant", "rigid"):
+        raise ValueError(f"osim_xml: tendon must be 'compliant' or 'rigid', got {tendon!r}")
+    if not default_activation > 0:
+        raise ValueError(f"osim_xml: default_activation must be > 0, got {default_activation}")
+    orient = pin_frame_orientation(model.elbow_axis)
+    coord = escape(model.elbow_name)
+    lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
+    muscles = []
+    for name in model.muscles:
+        p = model.parameters[name]
+        points = []
+        for i, pt in enumerate(p.path):
+            frame = "/bodyset/r_humerus" if pt.frame == "humerus" else "/bodyset/r_ulna_radius_hand"
+            points.append(
+                f'                <PathPoint name="{escape(name)}-P{i + 1}">\n'
+                f"                  <socket_parent_frame>{frame}</socket_parent_frame>\n"
+                f"                  <location>{_vec(pt.location_m)}</location>\n"
+                f"                </PathPoint>\n"
+            )
+        muscles.append(
+            f'        <DeGrooteFregly2016Muscle name="{escape(name)}">\n'
+            f"          <min_control>0</min_control>\n"
+            f"          <max_control>1</max_control>\n"
+            f'          <GeometryPath name="path">\n'
+            f"            <PathPointSet>\n"
+            f"              <objects>\n" + "".join(points) + "              </objects>\n"
+            f"            </PathPointSet>\n"
+            f"          </GeometryPath>\n"
+            f"          <max_isometric_force>{_num(p.max_isometric_force_n)}</max_isometric_force>\n"
+            f"          <optimal_fiber_length>{_num(p.optimal_fiber_length_m)}</optimal_fiber_length>\n"
+            f"          <tendon_slack_length>{_num(p.tendon_slack_length_m)}</tendon_slack_length>\n"
+            f"          <pennation_angle_at_optimal>{_num(p.pennation_at_optimal_rad)}</pennation_angle_at_optimal>\n"
+            f"          <max_contraction_velocity>{_num(p.max_contraction_velocity_lopt_per_s)}"
+            f"</max_contraction_velocity>\n"
+            f"          <ignore_tendon_compliance>{'true' if tendon == 'rigid' else 'false'}"
+            f"</ignore_tendon_compliance>\n"
+            f"          <ignore_activation_dynamics>false</ignore_activation_dynamics>\n"
+            f"          <activation_time_constant>{_num(p.activation_time_constant_s)}</activation_time_constant>\n"
+            f"          <deactivation_time_constant>{_num(p.deactivation_time_constant_s)}"
+            f"</deactivation_time_constant>\n"
+            f"          <default_activation>{_num(default_activation)}</default_activation>\n"
+            f"          <default_normalized_tendon_force>0.5</default_normalized_tendon_force>\n"
+            f"          <active_force_width_scale>{_num(p.active_force_width_scale)}</active_force_width_scale>\n"
+            f"          <fiber_damping>{_num(p.fiber_damping)}</fiber_damping>\n"
+            f"          <passive_fiber_strain_at_one_norm_force>{_num(p.passive_fiber_strain_at_one_norm_force)}"
+            f"</passive_fiber_strain_at_one_norm_force>\n"
+            f"          <tendon_strain_at_one_norm_force>{_num(p.tendon_strain_at_one_norm_force)}"
+            f"</tendon_strain_at_one_norm_force>\n"
+            f"          <tendon_compliance_dynamics_mode>explicit</tendon_compliance_dynamics_mode>\n"
+            f"          <activation_dynamics_smoothing>{_num(p.activation_smoothing)}"
+            f"</activation_dynamics_smoothing>\n"
+            f"        </DeGrooteFregly2016Muscle>\n"
+        )
+    return (
+        '<?xml version="1.0" encoding="UTF-8" ?>\n'
+        '<OpenSimDocument Version="40000">\n'
+        '  <Model name="emgsim_elbow">\n'
+        "    <credits>emgsim elbow model (exported by emgsim.osim_export); geometry and inertia from OpenSim Arm26 "
+        "(Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)</credits>\n"
+        f"    <gravity>{_vec(model.gravity_m_s2)}</gravity>\n"
+        "    <length_units>meters</length_units>\n"
+        "    <force_units>N</force_units>\n"
+        '    <Ground name="ground" />\n'
+        '    <BodySet name="bodyset">\n'
+        "      <objects>\n"
+        + _body("r_humerus", model.humerus)
+        + _body("r_ulna_radius_hand", model.forearm)
+        + ""
+        "      </objects>\n"
+        "    </BodySet>\n"
+        '    <JointSet name="jointset">\n'
+        "      <objects>\n"
+        '        <WeldJoint name="humerus_to_ground">\n'
+        "          <socket_parent_frame>/ground</socket_parent_frame>\n"
+        "          <socket_child_frame>/bodyset/r_humerus</socket_child_frame>\n"
+        "        </WeldJoint>\n"
+        '        <PinJoint name="r_elbow">\n'
+        "          <socket_parent_frame>r_humerus_offset</socket_parent_frame>\n"
+        "          <socket_child_frame>r_ulna_radius_hand_offset</socket_child_frame>\n"
+        "          <coordinates>\n"
+        f'            <Coordinate name="{coord}">\n'
+        f"              <default_value>{_num(np.deg2rad(initial_angle_deg))}</default_value>\n"
+        "              <default_speed_value>0</default_speed_value>\n"
+        f"              <range>{_num(lo)} {_num(hi)}</range>\n"
+        "              <clamped>false</clamped>\n"
+        "              <locked>false</locked>\n"
+        "            </Coordinate>\n"
+        "          </coordinates>\n"
+        "          <frames>\n"
+        '            <PhysicalOffsetFrame name="r_humerus_offset">\n'
+        "              <socket_parent>/bodyset/r_humerus</socket_parent>\n"
+        f"              <translation>{_vec(model.elbow_location_m)}</translation>\n"
+        f"              <orientation>{_vec(orient)}</orientation>\n"
+        "            </PhysicalOffsetFrame>\n"
+        '            <PhysicalOffsetFrame name="r_ulna_radius_hand_offset">\n'
+        "              <socket_parent>/bodyset/r_ulna_radius_hand</socket_parent>\n"
+        "              <translation>0 0 0</translation>\n"
+        f"              <orientation>{_vec(orient)}</orientation>\n"
+        "            </PhysicalOffsetFrame>\n"
+        "          </frames>\n"
+        "        </PinJoint>\n"
+        "      </objects>\n"
+        "    </JointSet>\n"
+        '    <ForceSet name="forceset">\n'
+        "      <objects>\n" + "".join(muscles) + ""
+        '        <ExpressionBasedCoordinateForce name="elbow_passive">\n'
+        f"          <coordinate>{coord}</coordinate>\n"
+        f"          <expression>{escape(passive_expression(model))}</expression>\n"
+        "        </ExpressionBasedCoordinateForce>\n"
+        "      </objects>\n"
+        "    </ForceSet>\n"
+        "  </Model>\n"
+        "</OpenSimDocument>\n"
+    )
+
+
+def write_osim(
+    model: ElbowModel,
+    path: Path | str,
+    *,
+    tendon: str = "compliant",
+    initial_angle_deg: float = 0.0,
+    default_activation: float = 0.05,
+) -> Path:
+    """Write the model as an OpenSim 4.6 ``.osim`` file (see :func:`osim_xml` for the arguments).
+
+    Returns:
+        The path written.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = osim_xml(
+        model, tendon=tendon, initial_angle_deg=initial_angle_deg, default_activation=default_activation
+    )
+    path.write_text(text, encoding="utf-8", newline="\n")
+    return path
