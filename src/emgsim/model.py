@@ -600,3 +600,94 @@ def with_muscle_parameters(model: ElbowModel, **changes: float) -> ElbowModel:
         )
     params = {m: dataclasses.replace(p, **changes) for m, p in model.parameters.items()}
     return dataclasses.replace(model, parameters=params)
+
+
+def moment_arm_comparison(model: ElbowModel, reference_csv: Path | str) -> Any:
+    """Our moment arms versus a published reference table (``elbow_moment_arms_cm.csv`` format).
+
+    Args:
+        model: the elbow model.
+        reference_csv: CSV with ``angle_deg`` and ``{muscle}_cm`` columns (``#`` comment lines allowed).
+
+    Returns:
+        ``pandas.DataFrame`` with ``angle_deg`` and per muscle ``{m}_model_cm``, ``{m}_reference_cm``.
+
+    Raises:
+        ValueError: the reference lacks ``angle_deg`` or a model muscle's column (names the file).
+    """
+    import pandas as pd
+
+    ref = pd.read_csv(reference_csv, comment="#")
+    missing = [c for c in ["angle_deg", *[f"{m}_cm" for m in model.muscles]] if c not in ref.columns]
+    if missing:
+        raise ValueError(f"{reference_csv}: missing column(s) {missing}")
+    angle = ref["angle_deg"].to_numpy(dtype=float)
+    ours = moment_arm_m(model, angle)
+    out = {"angle_deg": angle}
+    for m in model.muscles:
+        out[f"{m}_model_cm"] = ours[m] * 100.0
+        out[f"{m}_reference_cm"] = ref[f"{m}_cm"].to_numpy(dtype=float)
+    return pd.DataFrame(out)
+
+
+def moment_arm_plausibility(
+    table: Any, *, peak_tolerance: float = 0.25
+) -> dict[str, dict[str, float | bool]]:
+    """Plausibility of moment arms against the reference (issue 4 §3): peak within ±25 %, sign everywhere.
+
+    Args:
+        table: output of :func:`moment_arm_comparison`.
+        peak_tolerance: allowed relative deviation of the peak |moment arm|.
+
+    Returns:
+        Per muscle ``peak_model_cm``, ``peak_reference_cm``, ``peak_error_pct``, ``sign_ok``, ``passes``.
+    """
+    muscles = [c[: -len("_model_cm")] for c in table.columns if c.endswith("_model_cm")]
+    out: dict[str, dict[str, float | bool]] = {}
+    for m in muscles:
+        ours = table[f"{m}_model_cm"].to_numpy()
+        ref = table[f"{m}_reference_cm"].to_numpy()
+        peak_ours, peak_ref = float(np.abs(ours).max()), float(np.abs(ref).max())
+        err = 100.0 * (peak_ours - peak_ref) / peak_ref
+        sign_ok = bool(np.all(np.sign(ours) == np.sign(ref)))
+        out[m] = {
+            "peak_model_cm": peak_ours,
+            "peak_reference_cm": peak_ref,
+            "peak_error_pct": err,
+            "sign_ok": sign_ok,
+            "passes": bool(sign_ok and abs(err) <= 100.0 * peak_tolerance),
+        }
+    return out
+
+
+def plot_moment_arm_comparison(table: Any, path: Path | str) -> Path:
+    """Figure of our moment arms (solid) versus the reference (dashed), one line pair per muscle.
+
+    Args:
+        table: output of :func:`moment_arm_comparison`.
+        path: image file to write (format from the suffix).
+
+    Returns:
+        The path written.
+    """
+    import matplotlib
+
+    matplotlib.use("agg")
+    import matplotlib.pyplot as plt
+
+    muscles = [c[: -len("_model_cm")] for c in table.columns if c.endswith("_model_cm")]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for i, m in enumerate(muscles):
+        color = f"C{i}"
+        ax.plot(table["angle_deg"], table[f"{m}_model_cm"], color=color, label=f"{m} model")
+        ax.plot(table["angle_deg"], table[f"{m}_reference_cm"], color=color, ls="--", label=f"{m} reference")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("elbow flexion angle (deg)")
+    ax.set_ylabel("moment arm (cm, + = flexion)")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, metadata={"Software": None} if path.suffix == ".png" else None)
+    plt.close(fig)
+    return path

@@ -1,0 +1,167 @@
+"""Tests of emgsim.model: configuration, Pinocchio geometry, surrogates, equation-of-motion terms."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+import pytest
+import yaml
+
+import emgsim
+from emgsim import model as mdl
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "config" / "model.yaml"
+REFERENCE = ROOT / "data" / "reference" / "elbow_moment_arms_cm.csv"
+
+
+@pytest.fixture(scope="module")
+def model() -> mdl.ElbowModel:
+    return mdl.load_model(CONFIG)
+
+
+def _write(tmp_path: Path, config: dict) -> Path:
+    path = tmp_path / "model.yaml"
+    path.write_text(yaml.safe_dump(config), encoding="utf-8")
+    return path
+
+
+def test_default_model_muscles_and_parameters(model):
+    assert model.muscles == emgsim.MUSCLES
+    # Values from data/reference/muscle_parameters.csv (independent copy of the published table).
+    table = pd.read_csv(ROOT / "data/reference/muscle_parameters.csv", comment="#")
+    for _, row in table.iterrows():
+        p = model.parameters[row["muscle"]]
+        assert p.max_isometric_force_n == row["max_isometric_force_n"]
+        assert p.optimal_fiber_length_m == row["optimal_fiber_length_m"]
+        assert p.tendon_slack_length_m == row["tendon_slack_length_m"]
+        assert p.pennation_at_optimal_rad == row["pennation_at_optimal_rad"]
+    assert model.range_deg == (0.0, 130.0)
+    assert np.isclose(np.linalg.norm(model.elbow_axis), 1.0)
+
+
+def test_schema_error_names_the_key(tmp_path):
+    config = yaml.safe_load(CONFIG.read_text())
+    del config["muscles"]["BRA"]["tendon_slack_length_m"]
+    with pytest.raises(mdl.ModelConfigError, match=r"muscles\.BRA.*tendon_slack_length_m"):
+        mdl.load_model(_write(tmp_path, config))
+    config = yaml.safe_load(CONFIG.read_text())
+    config["muscles"]["BIClong"]["max_isometric_force_n"] = -1.0
+    with pytest.raises(mdl.ModelConfigError, match=r"muscles\.BIClong\.max_isometric_force_n"):
+        mdl.load_model(_write(tmp_path, config))
+    config = yaml.safe_load(CONFIG.read_text())
+    config["simulation"]["engine"] = "euler"
+    with pytest.raises(mdl.ModelConfigError, match=r"simulation\.engine"):
+        mdl.load_model(_write(tmp_path, config))
+
+
+def test_semantic_errors(tmp_path):
+    config = yaml.safe_load(CONFIG.read_text())
+    config["elbow"]["range_deg"] = [130.0, 0.0]
+    with pytest.raises(mdl.ModelConfigError, match=r"elbow\.range_deg"):
+        mdl.load_model(_write(tmp_path, config))
+    config = yaml.safe_load(CONFIG.read_text())
+    config["muscles"]["BRA"]["path"] = [
+        p for p in config["muscles"]["BRA"]["path"] if p["frame"] == "humerus"
+    ]
+    with pytest.raises(mdl.ModelConfigError, match=r"muscles\.BRA\.path"):
+        mdl.load_model(_write(tmp_path, config))
+    with pytest.raises(mdl.ModelConfigError, match="not found"):
+        mdl.load_model(tmp_path / "nope.yaml")
+
+
+def test_moment_arm_is_minus_length_derivative(model):
+    """Jacobian-based moment arms agree with central differences of the FK path length."""
+    angles = np.array([3.0, 37.0, 71.0, 104.0, 127.0])
+    h = 1e-4
+    lp = mdl.musculotendon_length_m(model, angles + h)
+    lm = mdl.musculotendon_length_m(model, angles - h)
+    arms = mdl.moment_arm_m(model, angles)
+    for m in model.muscles:
+        fd = -(lp[m] - lm[m]) / np.deg2rad(2 * h)
+        np.testing.assert_allclose(arms[m], fd, atol=1e-9)
+
+
+def test_geometry_matches_opensim_arm26_where_no_wrap_is_active(model):
+    """Reference moment arms were computed by OpenSim 4.6 on arm26.osim (and MoBL-ARMS for BRD)."""
+    table = mdl.moment_arm_comparison(model, REFERENCE)
+    a = table["angle_deg"]
+    # BIClong: its only wrap is at the shoulder (constant length offset), so the moment arm is exact.
+    np.testing.assert_allclose(table["BIClong_model_cm"], table["BIClong_reference_cm"], atol=1e-3)
+    # TRIlong: elbow wrap inactive below 75 deg.
+    sel = a <= 70
+    np.testing.assert_allclose(table["TRIlong_model_cm"][sel], table["TRIlong_reference_cm"][sel], atol=1e-3)
+    # BRD (MoBL-ARMS points): its wrap is inactive from 20 deg.
+    sel = a >= 20
+    np.testing.assert_allclose(table["BRD_model_cm"][sel], table["BRD_reference_cm"][sel], atol=1e-3)
+
+
+def test_moment_arm_plausibility_and_figure(model, tmp_path):
+    table = mdl.moment_arm_comparison(model, REFERENCE)
+    result = mdl.moment_arm_plausibility(table)
+    for m, r in result.items():
+        assert r["sign_ok"], m
+        assert abs(r["peak_error_pct"]) <= 25.0, (m, r)
+    # The check itself can fail: a flipped BRA moment arm is caught.
+    bad = table.copy()
+    bad.loc[0, "BRA_model_cm"] = -0.2
+    assert not mdl.moment_arm_plausibility(bad)["BRA"]["passes"]
+    out = mdl.plot_moment_arm_comparison(table, tmp_path / "moment_arms.png")
+    assert out.stat().st_size > 1000
+
+
+def test_surrogate_accuracy(model):
+    errors = mdl.surrogate_errors(model)
+    for m, e in errors.items():
+        assert e["length_mm"] < 0.01, (m, e)
+        assert e["moment_arm_mm"] < 0.1, (m, e)
+        assert e["moment_arm_pct"] < 0.5, (m, e)
+
+
+def test_dynamics_terms_match_pinocchio_aba(model):
+    terms = mdl.dynamics_terms(model)
+    pm = mdl.build_pinocchio_model(model)
+    data = pm.createData()
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        q, v, tau = rng.uniform(-1, 3), rng.uniform(-10, 10), rng.uniform(-30, 30)
+        expected = pin.aba(pm, data, np.array([q]), np.array([v]), np.array([tau]))[0]
+        g = terms.gravity_const_nm + terms.gravity_cos_nm * np.cos(q) + terms.gravity_sin_nm * np.sin(q)
+        assert abs((tau - g) / terms.inertia_kgm2 - expected) <= 1e-12 * max(1.0, abs(expected))
+
+
+def test_dynamics_terms_analytic(model):
+    """Independent rigid-body expectation: I = I_axis(COM) + m d^2, gravity torque = m g x r_perp."""
+    fa = model.forearm
+    axis = np.asarray(model.elbow_axis)
+    com = np.asarray(fa.com_m)
+    r_perp = com - axis * (axis @ com)
+    inertia = axis @ np.diag(fa.inertia_kgm2) @ axis + fa.mass_kg * (r_perp @ r_perp)
+    terms = mdl.dynamics_terms(model)
+    assert terms.inertia_kgm2 == pytest.approx(inertia, rel=1e-12)
+    # At 90 deg flexion the forearm is horizontal: holding torque = m g |horizontal COM distance|.
+    g_90 = terms.gravity_const_nm + terms.gravity_sin_nm
+    assert g_90 == pytest.approx(fa.mass_kg * 9.80665 * abs(com[1]) * axis[2], rel=2e-3)
+
+
+def test_passive_moment(model):
+    lo, hi = np.deg2rad(model.range_deg)
+    k = model.passive.limit_stiffness_nm
+    mid = 0.5 * (lo + hi)
+    assert abs(mdl.passive_moment_nm(model, angle_rad=mid, velocity_rad_s=0.0)) < 1e-5
+    # At the lower limit it pushes into flexion with k (+ the negligible upper term), and vice versa.
+    assert mdl.passive_moment_nm(model, angle_rad=lo, velocity_rad_s=0.0) == pytest.approx(k, rel=1e-6)
+    assert mdl.passive_moment_nm(model, angle_rad=hi, velocity_rad_s=0.0) == pytest.approx(-k, rel=1e-6)
+    c = model.passive.damping_nm_s_per_rad
+    assert mdl.passive_moment_nm(model, angle_rad=mid, velocity_rad_s=2.0) == pytest.approx(-2 * c, abs=1e-5)
+
+
+def test_with_muscle_parameters(model):
+    m2 = mdl.with_muscle_parameters(model, fiber_damping=0.0)
+    assert all(p.fiber_damping == 0.0 for p in m2.parameters.values())
+    assert model.parameters["BRA"].fiber_damping == 0.1
+    with pytest.raises(ValueError, match="path"):
+        mdl.with_muscle_parameters(model, path=())
