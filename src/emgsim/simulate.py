@@ -431,3 +431,28 @@ def simulate(
     return Simulator(model, options).run(
         time_s=time_s, excitation=excitation, initial_angle_deg=initial_angle_deg
     )
+
+
+def cycle_plausibility(
+    df: pd.DataFrame, model: ElbowModel, *, limit_margin_deg: float = 2.0
+) -> dict[str, float]:
+    """Healthy-cycle plausibility figures (issue 4 §5) of one simulated flexion-extension cycle.
+
+    Args:
+        df: output of :func:`simulate` for one cycle.
+        model: the model (for its range).
+        limit_margin_deg: an angle within this distance of (or beyond) a range limit counts as "at the limit".
+
+    Returns:
+        ``peak_flexion_deg``, ``return_error_deg`` (|last - first| angle), ``fraction_at_limit`` (of the
+        samples), ``min_angle_deg``.
+    """
+    angle = df["angle_deg"].to_numpy()
+    lo, hi = model.range_deg
+    at_limit = (angle <= lo + limit_margin_deg) | (angle >= hi - limit_margin_deg)
+    return {
+        "peak_flexion_deg": float(angle.max()),
+        "min_angle_deg": float(angle.min()),
+        "return_error_deg": float(abs(angle[-1] - angle[0])),
+        "fraction_at_limit": float(at_limit.mean()),
+    }

@@ -1,0 +1,204 @@
+"""Tests of emgsim.simulate: output contract, physics checks, engines, determinism and errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import emgsim
+from emgsim import simulate as sim
+from emgsim.model import dynamics_terms, load_model, with_muscle_parameters
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model(ROOT / "config" / "model.yaml")
+
+
+@pytest.fixture(scope="module")
+def pattern():
+    t = np.round(np.arange(0.0, 1.5 + 1e-9, 0.01), 10)
+    flex = 0.05 + 0.4 * np.sin(np.pi * np.clip(t / 0.8, 0, 1)) ** 2
+    tri = 0.05 + 0.3 * np.exp(-(((t - 0.9) / 0.2) ** 2))
+    return t, {"BIClong": flex, "BRA": flex, "BRD": flex, "TRIlong": tri}
+
+
+def _columns(muscles):
+    cols = ["time_s", "angle_deg", "velocity_deg_s"]
+    for m in muscles:
+        cols += [
+            f"{m}_excitation",
+            f"{m}_activation",
+            f"{m}_fiber_length_m",
+            f"{m}_force_n",
+            f"{m}_moment_nm",
+        ]
+    return cols + ["passive_moment_nm", "net_muscle_moment_nm", "net_moment_nm"]
+
+
+def test_output_contract(model, pattern):
+    t, exc = pattern
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    assert list(df.columns) == _columns(emgsim.MUSCLES)
+    np.testing.assert_array_equal(df["time_s"], t)
+    assert df["angle_deg"].iloc[0] == pytest.approx(20.0, abs=1e-12)
+    np.testing.assert_allclose(df["net_moment_nm"], df["net_muscle_moment_nm"] + df["passive_moment_nm"])
+    moments = sum(df[f"{m}_moment_nm"] for m in emgsim.MUSCLES)
+    np.testing.assert_allclose(df["net_muscle_moment_nm"], moments, atol=1e-9)
+    # Flexor drive flexes the elbow.
+    assert df["angle_deg"].max() > 40.0
+    assert df.attrs["solver_stats"]["n_steps"] > 0
+
+
+def test_equation_of_motion_holds(model, pattern):
+    """Independent check: I * d(omega)/dt (finite differences of the output) = net moment - gravity(q)."""
+    t, exc = pattern
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model, rtol=1e-10, atol=1e-10),
+    )
+    terms = dynamics_terms(model)
+    q = np.deg2rad(df["angle_deg"].to_numpy())
+    w = np.deg2rad(df["velocity_deg_s"].to_numpy())
+    acc = np.gradient(w, t)
+    g = terms.gravity_const_nm + terms.gravity_cos_nm * np.cos(q) + terms.gravity_sin_nm * np.sin(q)
+    residual = terms.inertia_kgm2 * acc - (df["net_moment_nm"].to_numpy() - g)
+    inner = slice(5, -5)
+    scale = np.abs(df["net_moment_nm"]).max()
+    print(
+        "EoM residual rms/max (N m):", np.sqrt(np.mean(residual[inner] ** 2)), np.abs(residual[inner]).max()
+    )
+    assert np.sqrt(np.mean(residual[inner] ** 2)) < 0.01 * scale
+    # A 10 % error in the inertia would be visible: the residual is far below 10 % of I*acc.
+    assert np.sqrt(np.mean(residual[inner] ** 2)) < 0.1 * np.sqrt(
+        np.mean((terms.inertia_kgm2 * acc[inner]) ** 2)
+    )
+    # Kinematic consistency: velocity is the derivative of the angle.
+    np.testing.assert_allclose(
+        np.gradient(df["angle_deg"], t)[inner],
+        df["velocity_deg_s"][inner],
+        atol=0.02 * np.abs(df["velocity_deg_s"]).max(),
+    )
+
+
+def test_passive_arm_settles_in_static_equilibrium(model):
+    """No excitation: the forearm falls from 90 deg and comes to rest where passive moments balance gravity."""
+    t = np.linspace(0.0, 4.0, 201)
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation={},
+        initial_angle_deg=90.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    for m in emgsim.MUSCLES:
+        assert np.all(df[f"{m}_excitation"] == 0.0)
+    end = df.iloc[-1]
+    assert abs(end["velocity_deg_s"]) < 2.0
+    terms = dynamics_terms(model)
+    q = np.deg2rad(end["angle_deg"])
+    gravity = terms.gravity_const_nm + terms.gravity_cos_nm * np.cos(q) + terms.gravity_sin_nm * np.sin(q)
+    assert end["net_moment_nm"] == pytest.approx(gravity, abs=0.05)
+    assert end["angle_deg"] < 30.0  # hangs near extension
+
+
+def test_engines_agree(model, pattern):
+    t, exc = pattern
+    out = {}
+    for engine in ("symbolic", "callback"):
+        out[engine] = sim.simulate(
+            model,
+            time_s=t,
+            excitation=exc,
+            initial_angle_deg=20.0,
+            options=sim.SimulationOptions.from_model(model, engine=engine),
+        )
+    np.testing.assert_allclose(out["symbolic"]["angle_deg"], out["callback"]["angle_deg"], atol=1e-4)
+
+
+def test_rigid_and_compliant_tendon_agree_roughly(model, pattern):
+    t, exc = pattern
+    res = {}
+    for tendon in ("compliant", "rigid"):
+        res[tendon] = sim.simulate(
+            model,
+            time_s=t,
+            excitation=exc,
+            initial_angle_deg=20.0,
+            options=sim.SimulationOptions.from_model(model, tendon=tendon),
+        )
+    diff = np.abs(res["compliant"]["angle_deg"] - res["rigid"]["angle_deg"]).max()
+    assert 0.0 < diff < 15.0
+
+
+def test_deterministic(model, pattern):
+    t, exc = pattern
+    opts = sim.SimulationOptions.from_model(model)
+    a = sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=20.0, options=opts)
+    b = sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=20.0, options=opts)
+    assert a.to_numpy().tobytes() == b.to_numpy().tobytes()
+
+
+def test_zero_activation_without_damping_is_singular_and_reported(model):
+    """OpenSim's explicit formulation divides by activation; with zero damping and zero excitation the
+    simulation must fail loudly (never NaN), naming the input and a time."""
+    m0 = with_muscle_parameters(model, fiber_damping=0.0)
+    t = np.linspace(0.0, 0.5, 51)
+    with pytest.raises(sim.SimulationError, match=r"zero-drive.*t = "):
+        sim.simulate(
+            m0,
+            time_s=t,
+            excitation={},
+            initial_angle_deg=30.0,
+            options=sim.SimulationOptions.from_model(m0, label="zero-drive"),
+        )
+
+
+def test_input_errors(model, pattern):
+    t, exc = pattern
+    opts = sim.SimulationOptions.from_model(model, label="P01 healthy")
+    with pytest.raises(ValueError, match=r"P01 healthy.*\[0, 1\]"):
+        sim.simulate(
+            model, time_s=t, excitation={**exc, "BRA": exc["BRA"] + 1.0}, initial_angle_deg=0.0, options=opts
+        )
+    with pytest.raises(ValueError, match="unknown muscle"):
+        sim.simulate(model, time_s=t, excitation={"DELT1": exc["BRA"]}, initial_angle_deg=0.0, options=opts)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        sim.simulate(model, time_s=t[::-1], excitation=exc, initial_angle_deg=0.0, options=opts)
+    with pytest.raises(ValueError, match="shape"):
+        sim.simulate(
+            model, time_s=t, excitation={"BRA": exc["BRA"][:-1]}, initial_angle_deg=0.0, options=opts
+        )
+    with pytest.raises(ValueError, match="engine"):
+        sim.SimulationOptions(engine="rk4")
+
+
+def test_integrator_failure_names_input_and_time(model, pattern):
+    t, exc = pattern
+    opts = sim.SimulationOptions.from_model(model, max_num_steps=2, label="tiny-steps")
+    with pytest.raises(sim.SimulationError, match=r"tiny-steps.*t = "):
+        sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=20.0, options=opts)
+
+
+def test_cycle_plausibility_metrics(model):
+    t = np.linspace(0, 1, 11)
+    angle = np.array([10, 40, 80, 129, 130, 131, 100, 60, 30, 15, 12.0])
+    df = pd.DataFrame({"time_s": t, "angle_deg": angle})
+    r = sim.cycle_plausibility(df, model)
+    assert r["peak_flexion_deg"] == 131.0
+    assert r["return_error_deg"] == pytest.approx(2.0)
+    assert r["fraction_at_limit"] == pytest.approx(3 / 11)
