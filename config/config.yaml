@@ -31,3 +31,41 @@ segmentation:                 # cycle = movement onset to completion of one flex
   onset_threshold_deg: 1.0    # onset/completion: angle within this of the trough (deg), our choice
   min_cycle_s: 1.0            # shortest plausible cycle (s); self-paced cycles last ~2.5-3 s
   emg_threshold: 0.3          # EMG segmentation: burst threshold, fraction of the flexor envelope range
+
+screening:                    # dataset screening and choice of the representative dataset, paper §3.1
+  # The paper names the criteria but not their thresholds; every threshold below is our choice, set with a
+  # clear margin to the clean synthetic cohort (docs/notes/screening.md lists the measured ranges) and so that
+  # the defect-injected recordings of tests/test_screening.py fail the intended criterion.
+  representative: null        # participant id forced as the representative (override); null = automatic
+  allow_flagged: false        # no dataset passes: false = stop with an error; true = continue, outputs flagged
+  rest_guard_s: 0.3           # rest = samples farther than this from every cycle (s): bursts precede onset
+  baseline:                   # "stable baseline activity after detrending", §3.1
+    baseline_lowpass_hz: 1.0  # slow baseline = zero-lag low-pass of the linearly detrended raw EMG (Hz)
+    max_baseline_drift_ratio: 0.5  # max rest-baseline RMS / active band-passed RMS (-); clean <= 0.24
+  saturation:                 # "absence of signal saturation", §3.1
+    saturation_tolerance_frac: 0.001  # "at" an extreme: within 0.1 % of the trial's range of max/min (-)
+    saturation_min_run_samples: 5     # flat top: >= 5 consecutive samples there (2.5 ms at 2 kHz; a peak is 1)
+    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0
+  motion:                     # "absence of ... excessive motion artefacts", §3.1
+    motion_band_hz: [1.0, 20.0]       # artefact band (Hz): above the drift, below the 20 Hz band edge (§2.2)
+    max_low_freq_power_frac: 0.1      # max share of raw power (1 Hz..Nyquist) in that band (-); clean <= 0.008
+  mains:                      # power-line interference (not named by the paper; a standard EMG check)
+    mains_hz: [50.0, 60.0]            # candidate mains frequencies (Hz); the worse one is reported
+    mains_halfwidth_hz: 1.0           # half width of each line and harmonic band (Hz)
+    mains_floor_hz: [3.0, 8.0]        # local floor: median PSD at 3-8 Hz on either side of each line (Hz)
+    max_mains_power_frac: 0.05        # max line power above floor / 20-450 Hz power (-); clean <= 0.02
+  spectral_segment_s: 2.0     # Welch segment length of the spectral criteria (s): 0.5 Hz resolution
+  snr:
+    min_snr_db: 6.0           # min active/rest RMS ratio of the band-passed EMG (dB) = factor 2; clean >= 10.9
+  timing:                     # "consistent activation timing across repeated ... cycles", §3.1
+    burst_threshold_frac: 0.3 # burst onset/offset at 30 % of the cycle's envelope range (-): below the
+                              # triceps' secondary (braking) burst, so its offset is not bimodal
+    max_jitter_pct: 5.0       # max SD of burst onset/offset across cycles (% cycle; ~135 ms); clean <= 3.3
+  movement:                   # "cycle-to-cycle elbow angle trajectories", §3.1
+    n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5
+    min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995
+    max_duration_cv: 0.15     # max coefficient of variation of cycle durations (-); clean <= 0.051
+  forward_dynamics:           # "smooth ... forward dynamic behaviour without numerical instability", §3.1
+    joint_range_deg: [0.0, 130.0]  # elbow range (deg): OpenSim Arm26 r_elbow_flex range 0-130 deg
+    pin_tolerance_deg: 1.0    # angle within 1 deg of a limit counts as pinned (deg)
+    max_pinned_fraction: 0.05 # max share of simulated time pinned at a limit (-)

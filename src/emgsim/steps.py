@@ -117,3 +117,129 @@ def preprocess_step(
 def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
     """The validated participants sheet (see :func:`emgsim.io.load_participants`)."""
     return eio.load_participants(path, muscles=MUSCLES, root=root)
+
+
+def screening_step(
+    *,
+    sheet: pd.DataFrame,
+    config: Mapping[str, Any],
+    root: Path,
+    preprocessed: Mapping[str, Mapping[str, Path]],
+    table: Path,
+    summary: Path,
+    representative: Path,
+    selection: Path,
+    heatmap: Path,
+    selected_cycles: Path,
+    simulations: Mapping[str, Path] | None = None,
+):
+    """Screen every participant (paper §3.1) and choose the representative dataset; write the outputs.
+
+    Args:
+        sheet: the validated participants sheet (:func:`participants_table`), indexed by participant id.
+        config: the validated study config (uses ``io``, ``preprocess`` and ``screening``).
+        root: directory the sheet's trial paths are relative to.
+        preprocessed: per participant the paths ``activations``, ``cycles`` and ``report`` of preprocessing.
+        table, summary, representative, selection, heatmap, selected_cycles: output paths
+            (``screening.tsv``, ``summary.tsv``, ``representative.txt``, ``selection.md``, ``heatmap.png``,
+            ``selected_cycles.tsv``).
+        simulations: hook for the forward-dynamics criterion: per participant the healthy baseline simulation
+            table (parquet). ``None`` (the default until ``emgsim.simulate`` lands): the criterion is
+            reported ``not_evaluated``.
+            A participant missing from the mapping, or whose file is missing or unreadable, fails the
+            integrator check.
+
+    Returns:
+        The :class:`emgsim.screening.Selection`.
+
+    Raises:
+        ScreeningError: no participant passes and ``screening.allow_flagged`` is false.
+        EmgsimError: preprocessed outputs do not match the raw recordings (stale), or bad config.
+    """
+    import json
+
+    from emgsim import screening as sc
+    from emgsim.figures import save_figure
+    from emgsim.tables import read_parquet
+
+    scfg = config["screening"]
+    spec = sc.spec_from_config(scfg)
+    filters = filter_spec(config)
+    parts, cycle_rows = [], []
+    for pid in sorted(preprocessed):
+        paths = preprocessed[pid]
+        recordings = eio.read_participant(
+            sheet.loc[pid].to_dict(),
+            root=root,
+            max_gap_samples=int(config["io"]["max_gap_samples"]),
+            muscles=MUSCLES,
+        )
+        report = json.loads(Path(paths["report"]).read_text())
+        expected = [(t["trial"], int(t["n_samples"])) for t in report["trials"]]
+        found = [(r.trial, r.n_samples) for r in recordings]
+        if expected != found:
+            raise sc.ScreeningError(
+                f"{paths['report']}: preprocessed trials {expected} do not match the raw recordings {found} "
+                "(stale preprocessing: rerun it)"
+            )
+        activations, _ = read_parquet(paths["activations"])
+        cycles = pd.read_csv(paths["cycles"], sep="\t", dtype={"participant_id": str, "trial": str})
+        simulation, error = None, None
+        if simulations is not None:
+            sim_path = simulations.get(pid)
+            try:
+                if sim_path is None:
+                    raise FileNotFoundError(f"no baseline simulation given for {pid}")
+                simulation, _ = read_parquet(sim_path)
+            except (OSError, ValueError) as err:
+                error = f"{sim_path}: {err}"
+        parts.append(
+            sc.screen_participant(
+                recordings,
+                activations,
+                cycles,
+                spec=spec,
+                filters=filters,
+                muscles=MUSCLES,
+                simulation=simulation,
+                simulation_error=error,
+            )
+        )
+        screened = parts[-1]
+        eligible = sc.passing_trials(screened, pid) or None
+        row = sc.typical_cycle(
+            activations, muscles=MUSCLES, n_points=spec.n_phase_points, eligible_trials=eligible
+        )
+        cycle_rows.append({"participant_id": pid, **row})
+    long = pd.concat(parts, ignore_index=True)
+    metrics = sc.participant_metrics(long)
+    distances, used, dropped = sc.distances_to_median(metrics)
+    summ = sc.participant_summary(long)
+    summ["distance_to_cohort_median"] = summ["participant_id"].map(distances)
+    chosen = sc.select_representative(
+        summ, distances, override=scfg["representative"], allow_flagged=bool(scfg["allow_flagged"])
+    )
+    summ["selected"] = summ["participant_id"] == chosen.participant_id
+    summ["flagged"] = summ["selected"] & chosen.flagged
+    cyc_table = pd.DataFrame(cycle_rows, columns=list(sc.SELECTED_CYCLE_COLUMNS))
+    write_tsv(long, table)
+    write_tsv(summ, summary)
+    write_tsv(cyc_table, selected_cycles)
+    chosen_row = cyc_table.set_index("participant_id").loc[chosen.participant_id]
+    not_eval = str(summ.set_index("participant_id").loc[chosen.participant_id, "not_evaluated"])
+    text = sc.representative_text(chosen, chosen_row.to_dict(), not_evaluated=not_eval)
+    Path(representative).parent.mkdir(parents=True, exist_ok=True)
+    Path(representative).write_text(text)
+    Path(selection).write_text(
+        sc.selection_markdown(
+            selection=chosen,
+            summary=summ,
+            metrics=metrics,
+            used=used,
+            dropped=dropped,
+            selected_cycles=cyc_table,
+            spec=spec,
+        )
+    )
+    save_figure(sc.heatmap_figure(long), heatmap)
+    return chosen

@@ -43,4 +43,96 @@ properties:
                       description: EMG burst threshold as a fraction of the flexor envelope range}
     required: [angle_lowpass_hz, min_excursion_deg, onset_threshold_deg, min_cycle_s, emg_threshold]
     additionalProperties: false
-required: [participants, raw_root, io, preprocess, segmentation]
+  screening:
+    type: object
+    description: dataset screening thresholds and the representative choice (paper §3.1)
+    properties:
+      representative:
+        type: ["string", "null"]
+        pattern: "^[A-Za-z0-9_-]+$"
+        description: participant id forced as the representative (override); null = automatic
+      allow_flagged: {type: boolean, description: continue with flagged data when no dataset passes}
+      rest_guard_s: {type: number, exclusiveMinimum: 0, description: rest excludes samples this close to a cycle (s)}
+      spectral_segment_s: {type: number, exclusiveMinimum: 0, description: Welch segment length (s)}
+      baseline:
+        type: object
+        properties:
+          baseline_lowpass_hz: {type: number, exclusiveMinimum: 0, description: slow-baseline low-pass (Hz)}
+          max_baseline_drift_ratio: {type: number, exclusiveMinimum: 0, description: max drift ratio (-)}
+        required: [baseline_lowpass_hz, max_baseline_drift_ratio]
+        additionalProperties: false
+      saturation:
+        type: object
+        properties:
+          saturation_tolerance_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+          saturation_min_run_samples: {type: integer, minimum: 2}
+          max_saturation_fraction: {type: number, minimum: 0, maximum: 1}
+        required: [saturation_tolerance_frac, saturation_min_run_samples, max_saturation_fraction]
+        additionalProperties: false
+      motion:
+        type: object
+        properties:
+          motion_band_hz:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 2
+            maxItems: 2
+            description: motion-artefact band [low, high] (Hz)
+          max_low_freq_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1}
+        required: [motion_band_hz, max_low_freq_power_frac]
+        additionalProperties: false
+      mains:
+        type: object
+        properties:
+          mains_hz:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 1
+            description: candidate mains frequencies (Hz)
+          mains_halfwidth_hz: {type: number, exclusiveMinimum: 0}
+          mains_floor_hz:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 2
+            maxItems: 2
+          max_mains_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1}
+        required: [mains_hz, mains_halfwidth_hz, mains_floor_hz, max_mains_power_frac]
+        additionalProperties: false
+      snr:
+        type: object
+        properties:
+          min_snr_db: {type: number, description: minimum SNR (dB)}
+        required: [min_snr_db]
+        additionalProperties: false
+      timing:
+        type: object
+        properties:
+          burst_threshold_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100}
+        required: [burst_threshold_frac, max_jitter_pct]
+        additionalProperties: false
+      movement:
+        type: object
+        properties:
+          n_phase_points: {type: integer, minimum: 3}
+          min_angle_correlation: {type: number, minimum: -1, maximum: 1}
+          max_duration_cv: {type: number, exclusiveMinimum: 0}
+        required: [n_phase_points, min_angle_correlation, max_duration_cv]
+        additionalProperties: false
+      forward_dynamics:
+        type: object
+        properties:
+          joint_range_deg:
+            type: array
+            items: {type: number}
+            minItems: 2
+            maxItems: 2
+            description: elbow joint range [lower, upper] (deg)
+          pin_tolerance_deg: {type: number, minimum: 0}
+          max_pinned_fraction: {type: number, minimum: 0, maximum: 1}
+        required: [joint_range_deg, pin_tolerance_deg, max_pinned_fraction]
+        additionalProperties: false
+    required: [representative, allow_flagged, rest_guard_s, spectral_segment_s, baseline, saturation, motion,
+               mains, snr, timing, movement, forward_dynamics]
+    additionalProperties: false
+required: [participants, raw_root, io, preprocess, segmentation, screening]

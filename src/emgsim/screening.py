@@ -1,0 +1,1215 @@
+"""Dataset screening and selection of the representative dataset (paper §3.1, second and third paragraphs).
+
+The paper screened every participant's EMG "using predefined technical criteria" (stable baseline after
+detrending, no saturation or excessive motion artefacts, consistent activation timing, consistent elbow-angle
+trajectories, stable forward dynamics) and simulated a "technically stable and typical" dataset, explicitly
+not the best one. This module makes each criterion an explicit, configurable number.
+
+Criteria (family: value, and when it passes):
+
+- baseline: ``baseline_drift_ratio``, RMS of the slow baseline (linearly detrended raw EMG, low-passed) in the
+  rest segments / RMS of the band-passed EMG in the cycles; passes if <= max.
+- saturation: ``saturation_fraction``, share of samples in runs (>= ``min_run_samples``) at the trial's
+  extreme values (flat tops, clipping); <= max.
+- motion_artefact: ``low_freq_power_frac``, share of raw-signal power in ``motion_band_hz`` (below 20 Hz);
+  <= max.
+- mains: ``mains_power_frac``, power of the 50/60 Hz lines and harmonics above the local spectral floor /
+  power in the EMG band; <= max.
+- snr: ``snr_db``, 20 log10(active RMS / rest RMS) of the band-passed EMG; >= min.
+- timing: ``onset_jitter_pct``, ``offset_jitter_pct``, SD across cycles of the main burst's onset / offset
+  (% cycle); <= max.
+- movement: ``angle_corr_min``, lowest correlation of a cycle's time-normalised angle with the trial's mean
+  trajectory (>= min); ``duration_cv``, coefficient of variation of the cycle durations (<= max).
+- forward_dynamics: ``fd_*``, baseline simulation: integrator success, angle within the joint range, share of
+  time pinned at a limit (see :func:`check_forward_dynamics`).
+
+Each criterion is computed per trial (and per muscle where it applies). A dataset (participant) passes when
+no criterion fails; a criterion that could not be evaluated (``not_evaluated``, e.g. the forward-dynamics
+check
+before a simulation exists) is never counted as passed and is reported as such. The representative is the
+passing participant closest to the cohort median of the per-participant screening metrics (robust z-scores),
+i.e. the typical dataset rather than the best one.
+
+Example (a criterion on a constructed signal):
+    >>> x = np.sin(np.linspace(0.0, 20.0 * np.pi, 2000))
+    >>> saturation_fraction(x, tolerance_frac=0.001, min_run_samples=5)
+    0.0
+    >>> saturation_fraction(np.clip(x, -0.5, 0.5), tolerance_frac=0.001, min_run_samples=5) > 0.5
+    True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+from scipy import signal
+
+from emgsim.errors import ConfigError, EmgsimError
+from emgsim.preprocess import FilterSpec, band_pass, low_pass
+
+Direction = Literal["max", "min"]
+Status = Literal["pass", "fail", "not_evaluated", "not_applicable"]
+
+#: Columns of ``screening.tsv`` (one row per participant x trial x criterion (x muscle)).
+TABLE_COLUMNS: tuple[str, ...] = (
+    "participant_id",
+    "trial",
+    "muscle",
+    "family",
+    "criterion",
+    "value",
+    "unit",
+    "threshold",
+    "direction",
+    "margin",
+    "status",
+    "note",
+)
+#: Columns of ``selected_cycles.tsv`` (docs/DESIGN.md).
+SELECTED_CYCLE_COLUMNS: tuple[str, ...] = (
+    "participant_id",
+    "trial",
+    "cycle",
+    "initial_angle_deg",
+    "distance_to_median",
+)
+#: Value of the ``trial`` column of participant-level rows (the forward-dynamics check).
+ALL_TRIALS = "*"
+
+
+class ScreeningError(EmgsimError):
+    """Screening cannot select a dataset (none passes every criterion and flagged data are not allowed)."""
+
+
+@dataclass(frozen=True)
+class ScreeningSpec:
+    """Thresholds and parameters of the screening (``config['screening']``; paper §3.1, values our choice).
+
+    Attributes:
+        rest_guard_s: samples closer than this to a cycle are neither rest nor active (s); bursts start before
+            movement onset (electromechanical delay) and artefacts follow reversals.
+        baseline_lowpass_hz: cut-off of the zero-lag low-pass that extracts the slow baseline (Hz).
+        max_baseline_drift_ratio: maximum rest-baseline RMS / active band-passed RMS (-).
+        saturation_tolerance_frac: a sample is "at" an extreme if within this fraction of the trial's range of
+            the maximum or minimum (-).
+        saturation_min_run_samples: a flat top is a run of at least this many such samples (samples).
+        max_saturation_fraction: maximum share of samples in flat-top runs (-).
+        motion_band_hz: band of motion artefacts (Hz); the lower edge excludes the drift of the baseline
+            criterion, the upper edge is the band-pass lower cut-off (paper §2.2: 20 Hz).
+        max_low_freq_power_frac: maximum share of the raw power (from ``motion_band_hz[0]`` to Nyquist) in the
+            motion band (-).
+        mains_hz: candidate mains frequencies (Hz); the worse one is reported.
+        mains_halfwidth_hz: half width of each mains line band (Hz).
+        mains_floor_hz: the local spectral floor of a line at ``f`` is the median PSD over
+            ``f +- [floor_lo, floor_hi]`` (Hz).
+        max_mains_power_frac: maximum mains power above the floor / power in the EMG band (-).
+        spectral_segment_s: Welch segment length of the spectral criteria (s).
+        min_snr_db: minimum active/rest RMS ratio of the band-passed EMG (dB).
+        burst_threshold_frac: burst onset/offset where the cycle's envelope crosses this fraction of its
+            range.
+        max_jitter_pct: maximum SD of burst onset and offset across cycles (% of the cycle).
+        n_phase_points: points of the time-normalised cycle (0-100 %).
+        min_angle_correlation: minimum cycle-to-mean angle correlation (-).
+        max_duration_cv: maximum coefficient of variation of cycle durations (-).
+        joint_range_deg: elbow joint range of the model (deg), for the forward-dynamics check.
+        pin_tolerance_deg: angle within this of a limit counts as pinned (deg).
+        max_pinned_fraction: maximum share of simulated time pinned at a limit (-).
+    """
+
+    rest_guard_s: float = 0.3
+    baseline_lowpass_hz: float = 1.0
+    max_baseline_drift_ratio: float = 0.5
+    saturation_tolerance_frac: float = 0.001
+    saturation_min_run_samples: int = 5
+    max_saturation_fraction: float = 0.001
+    motion_band_hz: tuple[float, float] = (1.0, 20.0)
+    max_low_freq_power_frac: float = 0.1
+    mains_hz: tuple[float, ...] = (50.0, 60.0)
+    mains_halfwidth_hz: float = 1.0
+    mains_floor_hz: tuple[float, float] = (3.0, 8.0)
+    max_mains_power_frac: float = 0.05
+    spectral_segment_s: float = 2.0
+    min_snr_db: float = 6.0
+    burst_threshold_frac: float = 0.3
+    max_jitter_pct: float = 5.0
+    n_phase_points: int = 101
+    min_angle_correlation: float = 0.95
+    max_duration_cv: float = 0.15
+    joint_range_deg: tuple[float, float] = (0.0, 130.0)
+    pin_tolerance_deg: float = 1.0
+    max_pinned_fraction: float = 0.05
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            items = value if isinstance(value, tuple) else (value,)
+            if not all(isinstance(v, int | float) and math.isfinite(v) for v in items):
+                raise ConfigError(f"screening.{f.name}: expected finite numbers, got {value!r}")
+        positive = ("rest_guard_s", "baseline_lowpass_hz", "spectral_segment_s", "mains_halfwidth_hz")
+        for name in positive:
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"screening.{name}: expected a positive value, got {getattr(self, name)!r}")
+        lo, hi = self.motion_band_hz
+        if not 0 < lo < hi:
+            raise ConfigError(f"screening.motion_band_hz: expected 0 < low < high, got {self.motion_band_hz}")
+        if not 0 < self.mains_floor_hz[0] < self.mains_floor_hz[1]:
+            raise ConfigError(
+                f"screening.mains_floor_hz: expected 0 < inner < outer, got {self.mains_floor_hz}"
+            )
+        if self.mains_floor_hz[0] <= self.mains_halfwidth_hz:
+            raise ConfigError(
+                "screening.mains_floor_hz: the floor must lie outside the line band (halfwidth)"
+            )
+        if not 0 < self.burst_threshold_frac < 1:
+            raise ConfigError(
+                f"screening.burst_threshold_frac: expected a value in (0, 1), got {self.burst_threshold_frac}"
+            )
+        if self.saturation_min_run_samples < 2:
+            raise ConfigError("screening.saturation_min_run_samples: a flat run needs at least 2 samples")
+        if self.n_phase_points < 3:
+            raise ConfigError("screening.n_phase_points: expected at least 3")
+        if not self.joint_range_deg[0] < self.joint_range_deg[1]:
+            raise ConfigError(
+                f"screening.joint_range_deg: expected [lower, upper], got {self.joint_range_deg}"
+            )
+
+
+# name -> (family, unit, direction, ScreeningSpec threshold field, margin scale or None = |threshold|)
+CRITERIA: dict[str, tuple[str, str, Direction, str, float | None]] = {
+    "baseline_drift_ratio": ("baseline", "-", "max", "max_baseline_drift_ratio", None),
+    "saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
+    "low_freq_power_frac": ("motion_artefact", "-", "max", "max_low_freq_power_frac", None),
+    "mains_power_frac": ("mains", "-", "max", "max_mains_power_frac", None),
+    "snr_db": ("snr", "dB", "min", "min_snr_db", None),
+    "onset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
+    "offset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
+    "angle_corr_min": ("movement", "-", "min", "min_angle_correlation", 1.0),
+    "duration_cv": ("movement", "-", "max", "max_duration_cv", None),
+    "fd_integrator_success": ("forward_dynamics", "-", "min", "", 1.0),
+    "fd_range_excess_deg": ("forward_dynamics", "deg", "max", "", 1.0),
+    "fd_pinned_fraction": ("forward_dynamics", "-", "max", "max_pinned_fraction", None),
+}
+#: Families in reporting order.
+FAMILIES: tuple[str, ...] = (
+    "baseline",
+    "saturation",
+    "motion_artefact",
+    "mains",
+    "snr",
+    "timing",
+    "movement",
+    "forward_dynamics",
+)
+
+
+def spec_from_config(screening: Mapping[str, Any]) -> ScreeningSpec:
+    """The :class:`ScreeningSpec` of ``config['screening']`` (keys: the spec's fields, nested as in the file).
+
+    Raises:
+        ConfigError: an unknown key, or a value the spec rejects.
+    """
+    flat: dict[str, Any] = {}
+    for key, value in screening.items():
+        if key in ("representative", "allow_flagged"):
+            continue
+        if isinstance(value, Mapping):
+            for sub, v in value.items():
+                flat[sub] = v
+        else:
+            flat[key] = value
+    known = {f.name: f for f in fields(ScreeningSpec)}
+    unknown = sorted(set(flat) - set(known))
+    if unknown:
+        raise ConfigError(f"screening: unknown key(s) {', '.join(unknown)}; expected some of {sorted(known)}")
+    kwargs = {k: (tuple(float(x) for x in v) if isinstance(v, list | tuple) else v) for k, v in flat.items()}
+    return ScreeningSpec(**kwargs)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Raw-signal criteria (per trial x muscle)
+# ---------------------------------------------------------------------------------------------------------
+def segment_masks(
+    n_samples: int, cycles: pd.DataFrame, *, sampling_rate_hz: float, guard_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Boolean masks of the active (inside a cycle) and rest samples of a trial.
+
+    Args:
+        n_samples: samples of the trial.
+        cycles: the trial's cycles with ``start_sample`` and ``end_sample`` (inclusive), as in ``cycles.tsv``.
+        sampling_rate_hz: sampling rate (Hz).
+        guard_s: rest excludes samples closer than this to any cycle (s).
+
+    Returns:
+        ``(active, rest)``; rest and active never overlap.
+    """
+    active = np.zeros(n_samples, dtype=bool)
+    near = np.zeros(n_samples, dtype=bool)
+    guard = int(round(guard_s * sampling_rate_hz))
+    for c in cycles.itertuples(index=False):
+        start, end = int(c.start_sample), int(c.end_sample)
+        if not 0 <= start <= end < n_samples:
+            raise EmgsimError(
+                f"cycle {c.cycle}: samples {start}..{end} lie outside the trial (0..{n_samples - 1})"
+            )
+        active[start : end + 1] = True
+        near[max(0, start - guard) : min(n_samples, end + guard + 1)] = True
+    return active, ~near
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(x)))) if x.size else math.nan
+
+
+def baseline_drift_ratio(
+    emg_mv: np.ndarray,
+    *,
+    sampling_rate_hz: float,
+    active: np.ndarray,
+    rest: np.ndarray,
+    lowpass_hz: float,
+    filters: FilterSpec,
+) -> float:
+    """Slow-baseline RMS in the rest segments relative to the band-passed EMG RMS in the active segments.
+
+    The baseline is the zero-lag low-pass (``lowpass_hz``, order 2) of the linearly detrended raw EMG: what
+    remains of the baseline after detrending (paper §3.1 "stable baseline activity after detrending").
+
+    Returns:
+        The ratio (-), ``nan`` if there are no rest or no active samples.
+    """
+    detrended = signal.detrend(np.asarray(emg_mv, dtype=float), type="linear")
+    baseline = low_pass(detrended, sampling_rate_hz=sampling_rate_hz, cutoff_hz=lowpass_hz, order=2)
+    emg = band_pass(detrended, sampling_rate_hz=sampling_rate_hz, spec=filters)
+    denominator = _rms(emg[active])
+    return _rms(baseline[rest]) / denominator if denominator > 0 else math.nan
+
+
+def snr_db(
+    emg_mv: np.ndarray, *, sampling_rate_hz: float, active: np.ndarray, rest: np.ndarray, filters: FilterSpec
+) -> float:
+    """Signal-to-noise ratio 20 log10(active / rest RMS), band-passed EMG (dB); ``nan`` without rest."""
+    emg = band_pass(
+        signal.detrend(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz, spec=filters
+    )
+    a, r = _rms(emg[active]), _rms(emg[rest])
+    if not (a > 0 and r > 0):
+        return math.nan
+    return 20.0 * math.log10(a / r)
+
+
+def saturation_fraction(x: np.ndarray, *, tolerance_frac: float, min_run_samples: int) -> float:
+    """Share of samples in runs of at least ``min_run_samples`` samples at the signal's maximum or minimum.
+
+    A sample is at an extreme when it lies within ``tolerance_frac`` of the range (max - min) of the maximum
+    (or minimum). Clipping by an amplifier or ADC leaves such flat tops; a real EMG peak is a single sample.
+
+    Returns:
+        Fraction of samples (-) in flat-top runs; 1.0 for a constant signal (nothing but a flat top).
+    """
+    x = np.asarray(x, dtype=float)
+    lo, hi = float(np.min(x)), float(np.max(x))
+    span = hi - lo
+    if span == 0:
+        return 1.0
+    tol = tolerance_frac * span
+    flagged = 0
+    for at_extreme in (x >= hi - tol, x <= lo + tol):
+        padded = np.concatenate(([False], at_extreme, [False]))
+        edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+        lengths = edges[1::2] - edges[::2]
+        flagged += int(lengths[lengths >= min_run_samples].sum())
+    return flagged / x.size
+
+
+def _welch(x: np.ndarray, *, sampling_rate_hz: float, segment_s: float) -> tuple[np.ndarray, np.ndarray]:
+    nperseg = min(len(x), int(round(segment_s * sampling_rate_hz)))
+    return signal.welch(x, fs=sampling_rate_hz, nperseg=nperseg, detrend="linear", window="hann")
+
+
+def _band_power(f: np.ndarray, p: np.ndarray, lo: float, hi: float) -> float:
+    sel = (f >= lo) & (f < hi)
+    return float(np.sum(p[sel]) * (f[1] - f[0]))
+
+
+def low_frequency_power_fraction(
+    emg_mv: np.ndarray, *, sampling_rate_hz: float, band_hz: tuple[float, float], segment_s: float
+) -> float:
+    """Share of raw-signal power in ``band_hz`` (motion artefacts, below the 20 Hz band edge).
+
+    The share is taken of the power from ``band_hz[0]`` to the Nyquist frequency (Welch PSD, Hann window,
+    segments of ``segment_s`` with linear detrending), so slow baseline drift below ``band_hz[0]`` belongs to
+    the baseline criterion and not to this one.
+    """
+    f, p = _welch(np.asarray(emg_mv, dtype=float), sampling_rate_hz=sampling_rate_hz, segment_s=segment_s)
+    total = _band_power(f, p, band_hz[0], math.inf)
+    return _band_power(f, p, *band_hz) / total if total > 0 else math.nan
+
+
+def mains_power_fraction(
+    emg_mv: np.ndarray,
+    *,
+    sampling_rate_hz: float,
+    mains_hz: Sequence[float],
+    emg_band_hz: tuple[float, float],
+    halfwidth_hz: float,
+    floor_hz: tuple[float, float],
+    segment_s: float,
+) -> tuple[float, float]:
+    """Power of the mains lines (and harmonics inside the EMG band) above the local floor / EMG-band power.
+
+    For each candidate mains frequency ``f0`` and each harmonic ``k f0`` in the EMG band, the line power is
+    the
+    PSD integrated over ``k f0 +- halfwidth_hz`` minus the local floor (median PSD over
+    ``k f0 +- floor_hz``) over the same width; negative excesses count as zero.
+
+    Returns:
+        ``(fraction, f0_hz)`` of the worse candidate (ties: the first).
+    """
+    f, p = _welch(np.asarray(emg_mv, dtype=float), sampling_rate_hz=sampling_rate_hz, segment_s=segment_s)
+    df = f[1] - f[0]
+    band_power = _band_power(f, p, *emg_band_hz)
+    if not band_power > 0:
+        return math.nan, float(mains_hz[0])
+    best = (-math.inf, float(mains_hz[0]))
+    for f0 in mains_hz:
+        excess = 0.0
+        k = 1
+        while k * f0 <= emg_band_hz[1]:
+            fk = k * f0
+            k += 1
+            if fk < emg_band_hz[0]:
+                continue
+            line = np.abs(f - fk) <= halfwidth_hz
+            dist = np.abs(f - fk)
+            floor = np.median(p[(dist >= floor_hz[0]) & (dist <= floor_hz[1])])
+            excess += max(0.0, float(np.sum(p[line] - floor) * df))
+        fraction = excess / band_power
+        if fraction > best[0]:
+            best = (fraction, float(f0))
+    return best
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Cycle criteria (from the preprocessed activations and cycles)
+# ---------------------------------------------------------------------------------------------------------
+def burst_onset_offset(
+    envelope: np.ndarray, phase_pct: np.ndarray, *, threshold_frac: float
+) -> tuple[float, float]:
+    """Onset and offset (% cycle) of the burst containing the envelope's maximum within one cycle.
+
+    The threshold is ``min + threshold_frac (max - min)`` of the cycle's envelope; the onset is the last
+    upward
+    crossing before the maximum (linearly interpolated), the offset the first downward crossing after it.
+    A burst already above threshold at the cycle's start (or end) has its onset (offset) at 0 (100) %.
+    """
+    env = np.asarray(envelope, dtype=float)
+    ph = np.asarray(phase_pct, dtype=float)
+    lo, hi = float(np.min(env)), float(np.max(env))
+    if hi <= lo:
+        return math.nan, math.nan
+    thr = lo + threshold_frac * (hi - lo)
+    peak = int(np.argmax(env))
+    below_before = np.flatnonzero(env[: peak + 1] < thr)
+    if below_before.size:
+        i = int(below_before[-1])
+        onset = float(np.interp(thr, [env[i], env[i + 1]], [ph[i], ph[i + 1]]))
+    else:
+        onset = float(ph[0])
+    below_after = np.flatnonzero(env[peak:] < thr)
+    if below_after.size:
+        j = peak + int(below_after[0])
+        offset = float(np.interp(thr, [env[j], env[j - 1]], [ph[j], ph[j - 1]]))
+    else:
+        offset = float(ph[-1])
+    return onset, offset
+
+
+def cycle_trajectories(activations: pd.DataFrame, column: str, *, n_points: int) -> np.ndarray:
+    """Time-normalised trajectories of one column, one row per cycle (0-100 % in ``n_points`` points).
+
+    Args:
+        activations: rows of one trial of ``activations.parquet`` (``cycle``, ``phase_pct``, ``column``).
+        column: a muscle or ``angle_deg``.
+        n_points: points of the normalised cycle.
+    """
+    grid = np.linspace(0.0, 100.0, n_points)
+    rows = []
+    for _, part in activations.groupby("cycle", sort=True):
+        rows.append(np.interp(grid, part["phase_pct"].to_numpy(), part[column].to_numpy()))
+    return np.vstack(rows) if rows else np.empty((0, n_points))
+
+
+def timing_jitter_pct(
+    activations: pd.DataFrame, muscle: str, *, threshold_frac: float
+) -> tuple[float, float, int]:
+    """SD across the cycles of one trial of the main burst's onset and offset (% cycle), ddof = 1.
+
+    Returns:
+        ``(onset_sd, offset_sd, n_censored)``: ``n_censored`` counts cycles whose burst is already above
+        threshold at the cycle's start or still above it at the end (onset 0 % / offset 100 %: the burst
+        precedes movement onset, e.g. by the electromechanical delay), which narrows the measured jitter.
+        ``(nan, nan, 0)`` when fewer than two cycles have a burst.
+    """
+    onsets, offsets = [], []
+    for _, part in activations.groupby("cycle", sort=True):
+        on, off = burst_onset_offset(
+            part[muscle].to_numpy(), part["phase_pct"].to_numpy(), threshold_frac=threshold_frac
+        )
+        if math.isfinite(on):
+            onsets.append(on)
+            offsets.append(off)
+    if len(onsets) < 2:
+        return math.nan, math.nan, 0
+    censored = sum(1 for on, off in zip(onsets, offsets, strict=True) if on <= 0.0 or off >= 100.0)
+    return float(np.std(onsets, ddof=1)), float(np.std(offsets, ddof=1)), censored
+
+
+def angle_correlation_min(trajectories: np.ndarray) -> float:
+    """Lowest Pearson correlation of a cycle's normalised angle with the mean of the trial's cycles."""
+    if trajectories.shape[0] < 2:
+        return math.nan
+    mean = trajectories.mean(axis=0)
+    return float(min(np.corrcoef(row, mean)[0, 1] for row in trajectories))
+
+
+def duration_cv(durations_s: np.ndarray) -> float:
+    """Coefficient of variation (SD, ddof 1, / mean) of cycle durations; ``nan`` below 2 cycles."""
+    d = np.asarray(durations_s, dtype=float)
+    return float(np.std(d, ddof=1) / np.mean(d)) if d.size >= 2 else math.nan
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Forward-dynamics criterion (participant level; the hook for emgsim.simulate)
+# ---------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CriterionValue:
+    """One evaluated criterion: its name, value, status and an explanatory note."""
+
+    criterion: str
+    value: float
+    status: Status
+    note: str = ""
+
+
+def check_forward_dynamics(
+    simulation: pd.DataFrame | None,
+    *,
+    joint_range_deg: tuple[float, float],
+    pin_tolerance_deg: float,
+    max_pinned_fraction: float,
+    error: str | None = None,
+) -> list[CriterionValue]:
+    """The forward-dynamics stability criterion on the healthy baseline simulation (paper §3.1).
+
+    Args:
+        simulation: the simulation table (docs/DESIGN.md: ``time_s, angle_deg, ...``), or ``None`` if there is
+            none (no simulation run yet, or it failed: then give ``error``).
+        joint_range_deg: ``(lower, upper)`` elbow joint range of the model (deg).
+        pin_tolerance_deg: an angle within this of a limit counts as pinned there (deg).
+        max_pinned_fraction: maximum share of simulated time pinned at a limit (-).
+        error: the integrator's error message if the simulation failed.
+
+    Returns:
+        Three values: ``fd_integrator_success`` (1/0), ``fd_range_excess_deg`` (largest excursion beyond the
+        joint range, 0 inside it) and ``fd_pinned_fraction`` (time-weighted). Without a table and without an
+        error all three are ``not_evaluated``, never passed.
+    """
+    names = ("fd_integrator_success", "fd_range_excess_deg", "fd_pinned_fraction")
+    if simulation is None and error is None:
+        return [
+            CriterionValue(n, math.nan, "not_evaluated", "no baseline simulation available") for n in names
+        ]
+    problem = error
+    if problem is None:
+        missing = [c for c in ("time_s", "angle_deg") if c not in simulation.columns]
+        if missing:
+            problem = f"simulation table lacks column(s) {', '.join(missing)}"
+        elif len(simulation) < 2:
+            problem = "simulation table has fewer than 2 rows"
+        else:
+            t = simulation["time_s"].to_numpy(dtype=float)
+            q = simulation["angle_deg"].to_numpy(dtype=float)
+            if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
+                problem = "non-finite time or angle in the simulation table"
+            elif not np.all(np.diff(t) > 0):
+                problem = "simulation time is not strictly increasing"
+    if problem is not None:
+        return [
+            CriterionValue(names[0], 0.0, "fail", problem),
+            CriterionValue(names[1], math.nan, "fail", "integrator failed"),
+            CriterionValue(names[2], math.nan, "fail", "integrator failed"),
+        ]
+    lo, hi = joint_range_deg
+    excess = float(max(0.0, lo - float(q.min()), float(q.max()) - hi))
+    pinned = (q <= lo + pin_tolerance_deg) | (q >= hi - pin_tolerance_deg)
+    # time-weighted: each interval counts as pinned by the mean of its end points' states
+    weights = np.diff(t)
+    frac = float(np.sum(weights * 0.5 * (pinned[:-1].astype(float) + pinned[1:])) / (t[-1] - t[0]))
+    return [
+        CriterionValue(names[0], 1.0, "pass"),
+        CriterionValue(names[1], excess, "pass" if excess <= 0.0 else "fail"),
+        CriterionValue(names[2], frac, "pass" if frac <= max_pinned_fraction else "fail"),
+    ]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Assembling the table
+# ---------------------------------------------------------------------------------------------------------
+def _threshold(spec: ScreeningSpec, criterion: str) -> float:
+    field_name = CRITERIA[criterion][3]
+    if criterion == "fd_integrator_success":
+        return 1.0
+    if criterion == "fd_range_excess_deg":
+        return 0.0
+    return float(getattr(spec, field_name))
+
+
+def margin(value: float, *, threshold: float, direction: Direction, scale: float | None) -> float:
+    """Signed distance to the threshold in units of ``scale`` (default ``|threshold|``); > 0 passes.
+
+    >>> margin(0.1, threshold=0.2, direction="max", scale=None)
+    0.5
+    >>> margin(0.9, threshold=0.95, direction="min", scale=0.05)
+    -1.0000000000000009
+    """
+    if not math.isfinite(value):
+        return math.nan
+    s = scale if scale is not None else abs(threshold)
+    s = s if s > 0 else 1.0
+    return (threshold - value) / s if direction == "max" else (value - threshold) / s
+
+
+def _row(
+    spec: ScreeningSpec,
+    *,
+    participant: str,
+    trial: str,
+    muscle: str,
+    criterion: str,
+    value: float,
+    note: str = "",
+    status: Status | None = None,
+) -> dict[str, Any]:
+    family, unit, direction, _, scale = CRITERIA[criterion]
+    threshold = _threshold(spec, criterion)
+    m = margin(value, threshold=threshold, direction=direction, scale=scale)
+    if status is None:
+        if math.isfinite(m):
+            status = "pass" if m >= 0 else "fail"
+        else:
+            status = "fail"
+            note = note or "could not be evaluated on this data (counted as a failure)"
+    return {
+        "participant_id": participant,
+        "trial": trial,
+        "muscle": muscle,
+        "family": family,
+        "criterion": criterion,
+        "value": float(value),
+        "unit": unit,
+        "threshold": threshold,
+        "direction": direction,
+        "margin": m,
+        "status": status,
+        "note": note,
+    }
+
+
+def screen_trial(
+    recording: Any,
+    activations: pd.DataFrame,
+    cycles: pd.DataFrame,
+    *,
+    spec: ScreeningSpec,
+    filters: FilterSpec,
+    muscles: Sequence[str],
+) -> list[dict[str, Any]]:
+    """All per-trial criteria of one recording (rows of ``screening.tsv``).
+
+    Args:
+        recording: an :class:`emgsim.io.Recording` (raw EMG in mV, angle, sampling rate).
+        activations: this trial's rows of ``activations.parquet``.
+        cycles: this trial's rows of ``cycles.tsv``.
+        spec: thresholds.
+        filters: the preprocessing filters (the band-pass defines the EMG band).
+        muscles: model muscles; those the participant did not record get ``not_applicable`` rows.
+    """
+    pid, trial, fs = recording.participant_id, recording.trial, float(recording.sampling_rate_hz)
+    rows: list[dict[str, Any]] = []
+    n = recording.n_samples
+    active, rest = segment_masks(n, cycles, sampling_rate_hz=fs, guard_s=spec.rest_guard_s)
+    rest_note = "" if rest.any() else "no rest samples outside the cycles"
+    for m in muscles:
+        common = {"participant": pid, "trial": trial, "muscle": m}
+        if m not in recording.emg_mv:
+            for c in (
+                "baseline_drift_ratio",
+                "saturation_fraction",
+                "low_freq_power_frac",
+                "mains_power_frac",
+                "snr_db",
+                "onset_jitter_pct",
+                "offset_jitter_pct",
+            ):
+                rows.append(
+                    _row(
+                        spec,
+                        **common,
+                        criterion=c,
+                        value=math.nan,
+                        status="not_applicable",
+                        note="muscle not recorded",
+                    )
+                )
+            continue
+        x = np.asarray(recording.emg_mv[m], dtype=float)
+        rows.append(
+            _row(
+                spec,
+                **common,
+                criterion="baseline_drift_ratio",
+                note=rest_note,
+                value=baseline_drift_ratio(
+                    x,
+                    sampling_rate_hz=fs,
+                    active=active,
+                    rest=rest,
+                    lowpass_hz=spec.baseline_lowpass_hz,
+                    filters=filters,
+                ),
+            )
+        )
+        rows.append(
+            _row(
+                spec,
+                **common,
+                criterion="saturation_fraction",
+                value=saturation_fraction(
+                    x,
+                    tolerance_frac=spec.saturation_tolerance_frac,
+                    min_run_samples=spec.saturation_min_run_samples,
+                ),
+            )
+        )
+        rows.append(
+            _row(
+                spec,
+                **common,
+                criterion="low_freq_power_frac",
+                value=low_frequency_power_fraction(
+                    x, sampling_rate_hz=fs, band_hz=spec.motion_band_hz, segment_s=spec.spectral_segment_s
+                ),
+            )
+        )
+        frac, f0 = mains_power_fraction(
+            x,
+            sampling_rate_hz=fs,
+            mains_hz=spec.mains_hz,
+            emg_band_hz=(filters.bandpass_low_hz, filters.bandpass_high_hz),
+            halfwidth_hz=spec.mains_halfwidth_hz,
+            floor_hz=spec.mains_floor_hz,
+            segment_s=spec.spectral_segment_s,
+        )
+        rows.append(
+            _row(spec, **common, criterion="mains_power_frac", value=frac, note=f"worst line {f0:g} Hz")
+        )
+        rows.append(
+            _row(
+                spec,
+                **common,
+                criterion="snr_db",
+                note=rest_note,
+                value=snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters),
+            )
+        )
+        on, off, censored = timing_jitter_pct(activations, m, threshold_frac=spec.burst_threshold_frac)
+        n_cyc = int(activations["cycle"].nunique())
+        note = "" if n_cyc >= 2 else f"{n_cyc} cycle(s): jitter needs at least 2"
+        if censored:
+            note = f"{censored} of {n_cyc} cycles: burst active at the cycle's start or end (censored)"
+        rows.append(_row(spec, **common, criterion="onset_jitter_pct", value=on, note=note))
+        rows.append(_row(spec, **common, criterion="offset_jitter_pct", value=off, note=note))
+    common = {"participant": pid, "trial": trial, "muscle": ""}
+    if "angle_deg" in activations.columns:
+        traj = cycle_trajectories(activations, "angle_deg", n_points=spec.n_phase_points)
+        rows.append(_row(spec, **common, criterion="angle_corr_min", value=angle_correlation_min(traj)))
+    else:
+        rows.append(
+            _row(
+                spec,
+                **common,
+                criterion="angle_corr_min",
+                value=math.nan,
+                status="not_applicable",
+                note="no elbow angle recorded",
+            )
+        )
+    rows.append(
+        _row(spec, **common, criterion="duration_cv", value=duration_cv(cycles["duration_s"].to_numpy()))
+    )
+    return rows
+
+
+def screen_participant(
+    recordings: Sequence[Any],
+    activations: pd.DataFrame,
+    cycles: pd.DataFrame,
+    *,
+    spec: ScreeningSpec,
+    filters: FilterSpec,
+    muscles: Sequence[str],
+    simulation: pd.DataFrame | None = None,
+    simulation_error: str | None = None,
+) -> pd.DataFrame:
+    """Every criterion of one participant: the per-trial rows plus the forward-dynamics rows.
+
+    Args:
+        recordings: the participant's raw :class:`emgsim.io.Recording` objects.
+        activations: the participant's ``activations.parquet`` table.
+        cycles: the participant's ``cycles.tsv`` table.
+        spec: thresholds.
+        filters: preprocessing filters.
+        muscles: model muscles.
+        simulation: the healthy baseline simulation table, if one exists (hook for ``emgsim.simulate``).
+        simulation_error: the integrator's error if the baseline simulation failed.
+
+    Raises:
+        EmgsimError: a recording's trial has no rows in the activations or cycles table.
+    """
+    rows: list[dict[str, Any]] = []
+    for rec in recordings:
+        act = activations[activations["trial"] == rec.trial]
+        cyc = cycles[cycles["trial"] == rec.trial]
+        if act.empty or cyc.empty:
+            raise EmgsimError(
+                f"participant {rec.participant_id!r}, trial {rec.trial!r}: no rows in the preprocessed "
+                "activations/cycles (rerun preprocessing)"
+            )
+        rows.extend(screen_trial(rec, act, cyc, spec=spec, filters=filters, muscles=muscles))
+    pid = recordings[0].participant_id
+    for cv in check_forward_dynamics(
+        simulation,
+        joint_range_deg=spec.joint_range_deg,
+        pin_tolerance_deg=spec.pin_tolerance_deg,
+        max_pinned_fraction=spec.max_pinned_fraction,
+        error=simulation_error,
+    ):
+        rows.append(
+            _row(
+                spec,
+                participant=pid,
+                trial=ALL_TRIALS,
+                muscle="",
+                criterion=cv.criterion,
+                value=cv.value,
+                status=cv.status,
+                note=cv.note,
+            )
+        )
+    return pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Participant summary and the choice of the representative dataset
+# ---------------------------------------------------------------------------------------------------------
+def participant_metrics(table: pd.DataFrame) -> pd.DataFrame:
+    """Per participant the median of every evaluated criterion's value over trials and muscles.
+
+    Returns:
+        A table indexed by ``participant_id`` (sorted) with one column per criterion (in :data:`CRITERIA`
+        order); criteria never evaluated for anyone are left out, a participant without a value has NaN.
+    """
+    evaluated = table[table["status"].isin(["pass", "fail"]) & np.isfinite(table["value"])]
+    wide = evaluated.groupby(["participant_id", "criterion"])["value"].median().unstack("criterion")
+    columns = [c for c in CRITERIA if c in wide.columns]
+    return wide.reindex(columns=columns).sort_index()
+
+
+def distances_to_median(metrics: pd.DataFrame) -> tuple[pd.Series, list[str], list[str]]:
+    """Root-mean-square robust z-score of each participant's metrics from the cohort median.
+
+    Each metric is centred on the cohort median and scaled by 1.4826 x the median absolute deviation (MAD);
+    metrics with zero MAD (no spread, e.g. no saturation anywhere) or missing for someone cannot rank the
+    participants and are left out.
+
+    Returns:
+        ``(distance per participant, metrics used, metrics left out)``; with no usable metric every distance
+        is 0.
+    """
+    used, dropped = [], []
+    z_parts = []
+    for c in metrics.columns:
+        x = metrics[c]
+        mad = float(np.median(np.abs(x - x.median()))) if x.notna().all() else math.nan
+        if not (math.isfinite(mad) and mad > 0):
+            dropped.append(c)
+            continue
+        used.append(c)
+        z_parts.append((x - x.median()) / (1.4826 * mad))
+    if not z_parts:
+        return pd.Series(0.0, index=metrics.index, name="distance_to_cohort_median"), used, dropped
+    z = pd.concat(z_parts, axis=1)
+    dist = np.sqrt((z**2).mean(axis=1))
+    return dist.rename("distance_to_cohort_median"), used, dropped
+
+
+def participant_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Participant-level summary of ``screening.tsv``: failures, criteria not evaluated, pass/fail.
+
+    Columns: ``participant_id, n_trials, n_evaluated, n_failed, failed_criteria, not_evaluated, passed``;
+    ``failed_criteria`` lists ``criterion (n rows)`` entries, ``passed`` is true when nothing failed.
+    """
+    rows = []
+    for pid, part in table.groupby("participant_id", sort=True):
+        failed = part[part["status"] == "fail"]
+        counts = failed.groupby("criterion", sort=False).size()
+        order = [c for c in CRITERIA if c in counts.index]
+        rows.append(
+            {
+                "participant_id": pid,
+                "n_trials": int(part.loc[part["trial"] != ALL_TRIALS, "trial"].nunique()),
+                "n_evaluated": int(part["status"].isin(["pass", "fail"]).sum()),
+                "n_failed": int(len(failed)),
+                "failed_criteria": ";".join(f"{c} ({int(counts[c])})" for c in order),
+                "not_evaluated": ";".join(
+                    dict.fromkeys(part.loc[part["status"] == "not_evaluated", "criterion"])
+                ),
+                "passed": bool(failed.empty),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The representative dataset and why it was chosen."""
+
+    participant_id: str
+    reason: Literal["median_closest", "override", "flagged_median_closest"]
+    flagged: bool  # the chosen dataset fails at least one criterion
+    failing_criteria: str  # of the chosen dataset, as in the summary
+    distance_to_cohort_median: float
+
+
+def select_representative(
+    summary: pd.DataFrame,
+    distances: pd.Series,
+    *,
+    override: str | None,
+    allow_flagged: bool,
+) -> Selection:
+    """Choose the representative: the passing participant closest to the cohort median (paper §3.1).
+
+    Args:
+        summary: :func:`participant_summary` output.
+        distances: :func:`distances_to_median` distances, indexed by participant.
+        override: a participant id that wins over the automatic choice (``screening.representative``).
+        allow_flagged: if no participant passes, continue with the closest one (flagged) instead of stopping.
+
+    Ties are broken by participant id (sorted), so the choice is deterministic.
+
+    Raises:
+        ConfigError: the override is not a screened participant.
+        ScreeningError: no participant passes and ``allow_flagged`` is false; the message lists every
+            participant's failing criteria.
+    """
+    info = summary.set_index("participant_id")
+    if override is not None:
+        if override not in info.index:
+            raise ConfigError(
+                f"screening.representative: {override!r} is not a screened participant "
+                f"(expected one of {', '.join(info.index)})"
+            )
+        row = info.loc[override]
+        return Selection(
+            override,
+            "override",
+            not bool(row["passed"]),
+            str(row["failed_criteria"]),
+            float(distances[override]),
+        )
+    passing = [p for p in info.index if bool(info.loc[p, "passed"])]
+    if passing:
+        candidates, reason, flagged = passing, "median_closest", False
+    elif allow_flagged:
+        candidates, reason, flagged = list(info.index), "flagged_median_closest", True
+    else:
+        lines = [f"  {p}: {info.loc[p, 'failed_criteria']}" for p in info.index]
+        raise ScreeningError(
+            "no dataset passes every screening criterion (criterion (failing rows)):\n"
+            + "\n".join(lines)
+            + "\nfix the data, revise the thresholds in config/config.yaml (screening:), or set "
+            "screening.allow_flagged: true to continue with flagged data"
+        )
+    best = min(sorted(candidates), key=lambda p: float(distances[p]))
+    return Selection(best, reason, flagged, str(info.loc[best, "failed_criteria"]), float(distances[best]))
+
+
+def typical_cycle(
+    activations: pd.DataFrame,
+    *,
+    muscles: Sequence[str],
+    n_points: int,
+    eligible_trials: Sequence[str] | None = None,
+) -> dict[str, Any]:
+    """The participant's typical cycle: the one closest to the participant's median cycle.
+
+    Every cycle is time-normalised (0-100 %, ``n_points``); the median cycle is the pointwise median over the
+    cycles of all trials. A cycle's distance is the RMS over channels and points of its deviation from the
+    median divided by the median's peak-to-peak range (dimensionless), over the elbow angle (if recorded)
+    and the envelopes of the recorded muscles (channels whose median is flat, i.e. absent muscles, are left
+    out).
+
+    Args:
+        activations: the participant's ``activations.parquet`` table.
+        muscles: model muscles.
+        n_points: points of the normalised cycle.
+        eligible_trials: trials the typical cycle may come from (e.g. those passing every criterion);
+            ``None`` = all. The median is always over all cycles.
+
+    Returns:
+        A ``selected_cycles.tsv`` row: ``participant_id`` is left for the caller, ``initial_angle_deg`` is the
+        recorded angle at the cycle's onset (the first resampled sample equals the raw sample at the onset),
+        NaN when no angle was recorded.
+
+    Raises:
+        EmgsimError: no eligible cycle.
+    """
+    keys = activations[["trial", "cycle"]].drop_duplicates().sort_values(["trial", "cycle"])
+    keys = [(str(t), int(c)) for t, c in keys.itertuples(index=False)]
+    channels = (["angle_deg"] if "angle_deg" in activations.columns else []) + list(muscles)
+    grid = np.linspace(0.0, 100.0, n_points)
+    groups = {k: g for k, g in activations.groupby(["trial", "cycle"], sort=True)}
+    stacks = {
+        ch: np.vstack([np.interp(grid, groups[k]["phase_pct"], groups[k][ch]) for k in keys])
+        for ch in channels
+    }
+    sq = np.zeros(len(keys))
+    n_used = 0
+    for ch in channels:
+        median = np.median(stacks[ch], axis=0)
+        scale = float(np.ptp(median))
+        if scale <= 0:
+            continue
+        sq += np.mean(((stacks[ch] - median) / scale) ** 2, axis=1)
+        n_used += 1
+    dist = np.sqrt(sq / max(n_used, 1))
+    allowed = [i for i, k in enumerate(keys) if eligible_trials is None or k[0] in set(eligible_trials)]
+    if not allowed:
+        raise EmgsimError(f"no cycle in the eligible trials {list(eligible_trials or [])}")
+    best = min(allowed, key=lambda i: (dist[i], keys[i]))
+    trial, cycle = keys[best]
+    first = groups[(trial, cycle)].sort_values("time_s").iloc[0]
+    angle0 = float(first["angle_deg"]) if "angle_deg" in activations.columns else math.nan
+    return {
+        "trial": trial,
+        "cycle": cycle,
+        "initial_angle_deg": angle0,
+        "distance_to_median": float(dist[best]),
+    }
+
+
+def passing_trials(table: pd.DataFrame, participant: str) -> list[str]:
+    """Trials of ``participant`` with no failing per-trial criterion (sorted)."""
+    part = table[(table["participant_id"] == participant) & (table["trial"] != ALL_TRIALS)]
+    failed = set(part.loc[part["status"] == "fail", "trial"])
+    return sorted(set(part["trial"]) - failed)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Text outputs: representative.txt and selection.md
+# ---------------------------------------------------------------------------------------------------------
+REPRESENTATIVE_KEYS: tuple[str, ...] = (
+    "trial",
+    "cycle",
+    "initial_angle_deg",
+    "reason",
+    "flagged",
+    "failing_criteria",
+    "not_evaluated",
+    "distance_to_cohort_median",
+)
+
+
+def representative_text(selection: Selection, cycle_row: Mapping[str, Any], *, not_evaluated: str) -> str:
+    """``representative.txt``: the participant id on the first line, then ``key: value`` lines.
+
+    Keys: :data:`REPRESENTATIVE_KEYS`. ``flagged: true`` means the dataset fails a criterion (only with an
+    override or ``screening.allow_flagged``); downstream outputs carry it in their metadata.
+    """
+    values = {
+        "trial": cycle_row["trial"],
+        "cycle": int(cycle_row["cycle"]),
+        "initial_angle_deg": f"{float(cycle_row['initial_angle_deg']):.10g}",
+        "reason": selection.reason,
+        "flagged": str(selection.flagged).lower(),
+        "failing_criteria": selection.failing_criteria,
+        "not_evaluated": not_evaluated,
+        "distance_to_cohort_median": f"{selection.distance_to_cohort_median:.6g}",
+    }
+    return selection.participant_id + "\n" + "".join(f"{k}: {values[k]}\n" for k in REPRESENTATIVE_KEYS)
+
+
+def read_representative(path: Path | str) -> dict[str, Any]:
+    """Parse ``representative.txt`` (see :func:`representative_text`).
+
+    Returns:
+        ``participant_id`` plus the :data:`REPRESENTATIVE_KEYS` (``cycle`` int, ``initial_angle_deg`` float,
+        ``flagged`` bool, the others str).
+
+    Raises:
+        EmgsimError: the file does not follow the format (names the file and the missing key).
+    """
+    path = Path(path)
+    lines = path.read_text().splitlines()
+    if not lines or not lines[0].strip():
+        raise EmgsimError(f"{path}: expected the participant id on the first line")
+    out: dict[str, Any] = {"participant_id": lines[0].strip()}
+    for line in lines[1:]:
+        key, sep, value = line.partition(": ")
+        if not sep and line.endswith(":"):
+            key, value = line[:-1], ""
+        out[key] = value
+    missing = [k for k in REPRESENTATIVE_KEYS if k not in out]
+    if missing:
+        raise EmgsimError(f"{path}: missing key(s) {', '.join(missing)}")
+    out["cycle"] = int(out["cycle"])
+    out["initial_angle_deg"] = float(out["initial_angle_deg"])
+    out["flagged"] = out["flagged"] == "true"
+    out["distance_to_cohort_median"] = float(out["distance_to_cohort_median"])
+    return out
+
+
+def _fmt(x: float) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.4g}"
+
+
+def selection_markdown(
+    *,
+    selection: Selection,
+    summary: pd.DataFrame,
+    metrics: pd.DataFrame,
+    used: Sequence[str],
+    dropped: Sequence[str],
+    selected_cycles: pd.DataFrame,
+    spec: ScreeningSpec,
+) -> str:
+    """``selection.md``: which dataset was chosen and why, with the numbers."""
+    pid = selection.participant_id
+    cyc = selected_cycles.set_index("participant_id").loc[pid]
+    how = {
+        "median_closest": "it passes every evaluated criterion and is, among the passing datasets, the "
+        "closest "
+        "to the cohort median of the screening metrics (typical, not best; paper §3.1)",
+        "override": "it was set explicitly by `screening.representative` in config/config.yaml (override)",
+        "flagged_median_closest": "NO dataset passes every criterion; `screening.allow_flagged: true` let "
+        "the "
+        "workflow continue with the dataset closest to the cohort median. Its outputs are FLAGGED",
+    }[selection.reason]
+    lines = [
+        "# Representative dataset (paper §3.1)",
+        "",
+        f"**{pid}** was chosen: {how}.",
+        "",
+        f"- typical cycle: trial `{cyc['trial']}`, cycle {int(cyc['cycle'])} (distance to the participant's "
+        f"median cycle {_fmt(float(cyc['distance_to_median']))}), initial angle "
+        f"{_fmt(float(cyc['initial_angle_deg']))} deg",
+        f"- distance to the cohort median: {_fmt(selection.distance_to_cohort_median)} (RMS robust z-score "
+        f"over {len(used)} metrics: {', '.join(used) or 'none'})",
+        f"- flagged: {'yes (' + selection.failing_criteria + ')' if selection.flagged else 'no'}",
+    ]
+    if dropped:
+        lines.append(
+            f"- metrics without spread across the cohort (not used for ranking): {', '.join(dropped)}"
+        )
+    not_eval = sorted({c for s in summary["not_evaluated"] for c in s.split(";") if c})
+    if not_eval:
+        lines.append(
+            f"- not evaluated (never counted as passed): {', '.join(not_eval)}; the forward-dynamics check "
+            "runs once the baseline simulation exists"
+        )
+    lines += [
+        "",
+        "## Participants",
+        "",
+        "| participant | trials | evaluated | failed | failing criteria (rows) | distance to median "
+        "| chosen |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    dist, _, _ = distances_to_median(metrics)
+    for r in summary.itertuples(index=False):
+        lines.append(
+            f"| {r.participant_id} | {r.n_trials} | {r.n_evaluated} | {r.n_failed} "
+            f"| {r.failed_criteria or '-'} | {_fmt(float(dist.get(r.participant_id, math.nan)))} "
+            f"| {'**yes**' if r.participant_id == pid else ''} |"
+        )
+    lines += [
+        "",
+        "## Screening metrics (median over trials and muscles)",
+        "",
+        "| criterion | threshold | " + " | ".join(metrics.index) + " | cohort median |",
+        "|---|---|" + "---|" * (len(metrics.index) + 1),
+    ]
+    for c in metrics.columns:
+        _, unit, direction, _, _ = CRITERIA[c]
+        unit_text = "" if unit == "-" else f" {unit}"
+        thr = f"{'<=' if direction == 'max' else '>='} {_fmt(_threshold(spec, c))}{unit_text}"
+        vals = " | ".join(_fmt(float(v)) for v in metrics[c])
+        lines.append(f"| {c} | {thr} | {vals} | {_fmt(float(metrics[c].median()))} |")
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Figure: participants x criteria heat map of margins
+# ---------------------------------------------------------------------------------------------------------
+def heatmap_figure(table: pd.DataFrame, *, margin_limit: float = 2.0):
+    """Participants x criteria heat map of the worst margin to threshold (over trials and muscles).
+
+    The margin is signed (> 0 passes) in units of the threshold (see :func:`margin`). Colours saturate at
+    ``+-margin_limit`` (the colour bar's arrows say so); every cell is annotated with its actual worst margin,
+    and criteria not evaluated are grey with ``n/e``.
+    """
+    from matplotlib.colors import Normalize
+
+    from emgsim.figures import plt
+
+    participants = sorted(table["participant_id"].unique())
+    criteria = [c for c in CRITERIA if c in set(table["criterion"])]
+    values = np.full((len(participants), len(criteria)), np.nan)
+    text = [["" for _ in criteria] for _ in participants]
+    for i, p in enumerate(participants):
+        for j, c in enumerate(criteria):
+            cell = table[(table["participant_id"] == p) & (table["criterion"] == c)]
+            evaluated = cell[cell["status"].isin(["pass", "fail"])]
+            if evaluated.empty:
+                text[i][j] = "n/e" if (cell["status"] == "not_evaluated").any() else "n/a"
+                continue
+            worst = float(evaluated["margin"].min()) if evaluated["margin"].notna().all() else math.nan
+            failed = bool((evaluated["status"] == "fail").any())
+            values[i, j] = worst if math.isfinite(worst) else -margin_limit
+            text[i][j] = ("FAIL\n" if failed else "") + (_fmt(worst) if math.isfinite(worst) else "n/a")
+    fig, ax = plt.subplots(figsize=(1.0 + 0.85 * len(criteria), 1.2 + 0.55 * len(participants)))
+    cmap = plt.get_cmap("RdBu").copy()
+    cmap.set_bad("0.85")
+    image = ax.imshow(
+        np.ma.masked_invalid(values),
+        cmap=cmap,
+        aspect="auto",
+        norm=Normalize(vmin=-margin_limit, vmax=margin_limit),
+    )
+    for i in range(len(participants)):
+        for j in range(len(criteria)):
+            ax.text(j, i, text[i][j], ha="center", va="center", fontsize=6)
+    ax.set_xticks(range(len(criteria)), criteria, rotation=45, ha="right")
+    ax.set_yticks(range(len(participants)), participants)
+    bar = fig.colorbar(image, ax=ax, extend="both")
+    bar.set_label("worst margin to threshold\n(units of threshold; > 0 passes)")
+    ax.set_title("Dataset screening (paper §3.1): margin to threshold")
+    fig.tight_layout()
+    return fig
