@@ -180,8 +180,9 @@ class ScreeningSpec:
             )
 
 
-# name -> (family, unit, direction, ScreeningSpec threshold field, margin scale or None = |threshold|)
-CRITERIA: dict[str, tuple[str, str, Direction, str, float | None]] = {
+# name -> (family, unit, direction, ScreeningSpec threshold field, margin scale: None = |threshold|,
+# "headroom" = 1 - threshold (a correlation's distance to perfect), or a number)
+CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
     "baseline_drift_ratio": ("baseline", "-", "max", "max_baseline_drift_ratio", None),
     "saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
     "low_freq_power_frac": ("motion_artefact", "-", "max", "max_low_freq_power_frac", None),
@@ -189,7 +190,7 @@ CRITERIA: dict[str, tuple[str, str, Direction, str, float | None]] = {
     "snr_db": ("snr", "dB", "min", "min_snr_db", None),
     "onset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
     "offset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
-    "angle_corr_min": ("movement", "-", "min", "min_angle_correlation", 1.0),
+    "angle_corr_min": ("movement", "-", "min", "min_angle_correlation", "headroom"),
     "duration_cv": ("movement", "-", "max", "max_duration_cv", None),
     "fd_integrator_success": ("forward_dynamics", "-", "min", "", 1.0),
     "fd_range_excess_deg": ("forward_dynamics", "deg", "max", "", 1.0),
@@ -596,8 +597,9 @@ def _row(
     note: str = "",
     status: Status | None = None,
 ) -> dict[str, Any]:
-    family, unit, direction, _, scale = CRITERIA[criterion]
+    family, unit, direction, _, scale_spec = CRITERIA[criterion]
     threshold = _threshold(spec, criterion)
+    scale = (1.0 - threshold) if scale_spec == "headroom" else scale_spec
     m = margin(value, threshold=threshold, direction=direction, scale=scale)
     if status is None:
         if math.isfinite(m):

@@ -40,4 +40,9 @@ def preprocessed_outputs():
 
 def all_outputs():
     """Every final output of the study (the target of `rule all`)."""
-    return preprocessed_outputs()
+    screening = expand(
+        "results/screening/{name}",
+        name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
+              "selected_cycles.tsv"],
+    )
+    return preprocessed_outputs() + screening

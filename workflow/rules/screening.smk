@@ -1,0 +1,54 @@
+# Stage 2: dataset screening and the representative dataset (paper §3.1). One cheap job over everyone.
+# Input helpers live here (not in common.smk) because only this rule uses them.
+
+
+def screening_raw_trials(wildcards):
+    """Raw trial files of every participant: raw-signal criteria re-read the raw EMG."""
+    return [
+        str(Path(config["raw_root"]) / p)
+        for pid in PARTICIPANTS
+        for p in participants.loc[pid, "trials"].split(";")
+    ]
+
+
+def screening_preprocessed(name):
+    """One preprocessed output of every participant (activations.parquet, cycles.tsv or report.json)."""
+    return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
+
+
+rule screening:
+    input:
+        trials=screening_raw_trials,
+        sheet=config["participants"],
+        activations=screening_preprocessed("activations.parquet"),
+        cycles=screening_preprocessed("cycles.tsv"),
+        reports=screening_preprocessed("report.json"),
+        # hook: once emgsim.simulate lands, add the healthy baseline simulation of every participant here
+        # (simulations=expand("results/simulations/{participant}/healthy.parquet", ...)); the script passes
+        # it to screening_step(simulations=...), which then evaluates the forward-dynamics criterion.
+    output:
+        table="results/screening/screening.tsv",
+        summary="results/screening/summary.tsv",
+        representative="results/screening/representative.txt",
+        selection=report(
+            "results/screening/selection.md",
+            caption="../report/screening_selection.rst",
+            category="2. Screening",
+            labels={"table": "selection"},
+        ),
+        heatmap=report(
+            "results/screening/heatmap.png",
+            caption="../report/screening_heatmap.rst",
+            category="2. Screening",
+            labels={"figure": "heat map"},
+        ),
+        selected_cycles="results/screening/selected_cycles.tsv",
+    params:
+        participants=PARTICIPANTS,
+        root=config["raw_root"],
+    log:
+        "results/logs/screening/screening.log",
+    benchmark:
+        "results/benchmarks/screening/screening.tsv"
+    script:
+        "../scripts/screening.py"
