@@ -44,7 +44,8 @@ screening:                    # dataset screening and choice of the representati
     max_baseline_drift_ratio: 0.5  # max rest-baseline RMS / active band-passed RMS (-); clean <= 0.24
   saturation:                 # "absence of signal saturation", §3.1
     saturation_tolerance_frac: 0.001  # "at" an extreme: within 0.1 % of the trial's range of max/min (-)
-    saturation_min_run_samples: 5     # flat top: >= 5 consecutive samples there (2.5 ms at 2 kHz; a peak is 1)
+    saturation_min_run_samples: 3     # flat top: >= 3 consecutive samples there (1.5 ms at 2 kHz); a 30 Hz
+                                      # crest (EMG band edge) stays within 0.1 % of its peak < 2 samples
     max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0
   motion:                     # "absence of ... excessive motion artefacts", §3.1
     motion_band_hz: [1.0, 20.0]       # artefact band (Hz): above the drift, below the 20 Hz band edge (§2.2)

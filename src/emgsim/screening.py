@@ -126,7 +126,7 @@ class ScreeningSpec:
     baseline_lowpass_hz: float = 1.0
     max_baseline_drift_ratio: float = 0.5
     saturation_tolerance_frac: float = 0.001
-    saturation_min_run_samples: int = 5
+    saturation_min_run_samples: int = 3
     max_saturation_fraction: float = 0.001
     motion_band_hz: tuple[float, float] = (1.0, 20.0)
     max_low_freq_power_frac: float = 0.1
@@ -309,6 +309,8 @@ def saturation_fraction(x: np.ndarray, *, tolerance_frac: float, min_run_samples
 
     A sample is at an extreme when it lies within ``tolerance_frac`` of the range (max - min) of the maximum
     (or minimum). Clipping by an amplifier or ADC leaves such flat tops; a real EMG peak is a single sample.
+    This assumes peaks that are sharp at the sampling rate (EMG, >= 20 Hz): the smooth crest of a slow wave
+    (a few Hz) would also count as flat.
 
     Returns:
         Fraction of samples (-) in flat-top runs; 1.0 for a constant signal (nothing but a flat top).
@@ -576,8 +578,8 @@ def margin(value: float, *, threshold: float, direction: Direction, scale: float
 
     >>> margin(0.1, threshold=0.2, direction="max", scale=None)
     0.5
-    >>> margin(0.9, threshold=0.95, direction="min", scale=0.05)
-    -1.0000000000000009
+    >>> round(margin(0.9, threshold=0.95, direction="min", scale=0.05), 12)
+    -1.0
     """
     if not math.isfinite(value):
         return math.nan
@@ -1197,8 +1199,7 @@ def heatmap_figure(table: pd.DataFrame, *, margin_limit: float = 2.0):
             values[i, j] = worst if math.isfinite(worst) else -margin_limit
             text[i][j] = ("FAIL\n" if failed else "") + (_fmt(worst) if math.isfinite(worst) else "n/a")
     fig, ax = plt.subplots(figsize=(1.0 + 0.85 * len(criteria), 1.2 + 0.55 * len(participants)))
-    cmap = plt.get_cmap("RdBu").copy()
-    cmap.set_bad("0.85")
+    cmap = plt.get_cmap("RdBu").with_extremes(bad="0.85")
     image = ax.imshow(
         np.ma.masked_invalid(values),
         cmap=cmap,
