@@ -64,4 +64,9 @@ def all_simulations():
 
 def all_outputs():
     """Every final output of the study (the target of `rule all`)."""
-    return preprocessed_outputs()
+    screening = expand(
+        "results/screening/{name}",
+        name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
+              "selected_cycles.tsv"],
+    )
+    return preprocessed_outputs() + screening
