@@ -14,6 +14,8 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 include: "workflow/rules/preprocess.smk"
 include: "workflow/rules/screening.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/outcomes.smk"
 
 
 rule all:

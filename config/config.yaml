@@ -6,6 +6,9 @@ participants: config/participants.tsv
 # Virtual-impairment scenarios (paper §2.4): healthy baseline + families x levels, each an ordered list of
 # activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.scenarios.load_scenarios.
 scenarios: config/scenarios.yaml
+# The elbow musculoskeletal model (paper §2.3): skeleton, muscles, passive joint and integrator options, each
+# value with its source. Validated by workflow/schemas/model.schema.yaml and emgsim.model.load_model.
+model: config/model.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)
 

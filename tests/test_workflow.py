@@ -27,7 +27,7 @@ def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
     (where / "config").mkdir()
     shutil.copy(raw / "participants.tsv", where / "config" / "participants.tsv")
     config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
-    for key in ("scenarios",):  # config files other than the sheet: copies, so a test may edit them
+    for key in ("scenarios", "model"):  # config files other than the sheet: copies, so a test may edit them
         shutil.copy(repo / config[key], where / config[key])
     (where / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     return where

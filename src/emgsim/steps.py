@@ -180,7 +180,7 @@ def simulate_family_step(
     """
     from emgsim.model import load_model
     from emgsim.scenarios import apply_scenario, load_scenarios
-    from emgsim.simulate import simulate, simulation_options
+    from emgsim.simulate import SimulationOptions, simulate
     from emgsim.stofile import write_sto
     from emgsim.tables import read_parquet
 
@@ -189,7 +189,6 @@ def simulate_family_step(
     cycle, selection = selected_cycle(act, selected, participant=participant)
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
     model = load_model(model_file)
-    options = simulation_options(config)
     absent = tuple(act_meta.get("absent_muscles", ()))
     for name, paths in outputs.items():
         scenario = scenarios[name]
@@ -213,13 +212,13 @@ def simulate_family_step(
             name=f"{participant}_{name}_controls",
             in_degrees=False,
         )
+        options = SimulationOptions.from_model(model, label=f"{participant} {name} ({activations})")
         sim = simulate(
             model,
             time_s=excitations["time_s"].to_numpy(),
             excitation={m: excitations[m].to_numpy() for m in MUSCLES if m not in absent},
             initial_angle_deg=float(selection["initial_angle_deg"]),
             options=options,
-            label=f"{participant}/{name}",
         )
         write_parquet(sim, paths["simulation"], metadata=meta)
         write_sto(paths["states"], sim, name=f"{participant}_{name}_states", in_degrees=True)
@@ -312,6 +311,8 @@ def _config_value(build: Any, section: Mapping[str, Any], *, where: str) -> Any:
         return build(section, where=where)
     except ValueError as err:
         raise ConfigError(str(err)) from None
+
+
 def screening_step(
     *,
     sheet: pd.DataFrame,

@@ -69,4 +69,8 @@ def all_outputs():
         name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
               "selected_cycles.tsv"],
     )
-    return preprocessed_outputs() + screening
+    return preprocessed_outputs() + screening + all_simulations() + expand(
+        "results/outcomes/{name}",
+        name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
+              "mqi_ranking_stability.tsv"],
+    )

@@ -12,7 +12,7 @@ rule outcomes:
         sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
         ranking="results/outcomes/mqi_ranking_stability.tsv",
     params:
-        keys=simulation_keys(),
+        simulation_keys=simulation_keys(),
     log:
         "results/logs/outcomes.log",
     benchmark:

@@ -8,6 +8,9 @@ properties:
   scenarios:
     type: string
     description: path of the scenario definitions (config/scenarios.yaml)
+  model:
+    type: string
+    description: path of the elbow model definition (config/model.yaml)
   raw_root:
     type: string
     description: folder the sheet's trial paths are relative to
@@ -182,5 +185,5 @@ properties:
     required: [representative, allow_flagged, rest_guard_s, spectral_segment_s, baseline, saturation, motion,
                mains, snr, timing, movement, forward_dynamics]
     additionalProperties: false
-required: [participants, scenarios, raw_root, io, preprocess, segmentation, screening, outcomes, similarity_points,
+required: [participants, scenarios, model, raw_root, io, preprocess, segmentation, screening, outcomes, similarity_points,
            mqi, claims]

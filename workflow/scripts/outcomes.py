@@ -9,7 +9,7 @@ from emgsim.workflow import run_step
 def main(smk) -> None:
     simulations = {
         tuple(key.split("/")): Path(path)
-        for key, path in zip(smk.params.keys, smk.input.simulations, strict=True)
+        for key, path in zip(smk.params.simulation_keys, smk.input.simulations, strict=True)
     }
     outcomes_step(
         config=smk.config,
