@@ -508,7 +508,7 @@ def _shade_windows(ax: Axes, windows_pct: Sequence[Sequence[float]] | None) -> N
             raise FigureInputError(
                 f"windows_pct: expected [start, end] with 0 <= start < end <= 100, got {w}"
             )
-        ax.axvspan(float(w[0]), float(w[1]), color="0.93", zorder=0, linewidth=0)
+        ax.axvspan(float(w[0]), float(w[1]), color="0.93", zorder=0, linewidth=0, gid="window")
 
 
 # ---- Figs. 3, 6, 8, 11 and 4, 7, 9, 12: kinematics and net moment ---------------------------------------
