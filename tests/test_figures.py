@@ -377,9 +377,22 @@ def test_activation_figure_rejects_bad_tables():
         fg.activation_figure(
             {**exc, "weakness_20": exc["weakness_20"].drop(columns="BRA")}, family="weakness"
         )
-    bad = exc["healthy"].assign(phase_pct=exc["healthy"]["phase_pct"] * 0.5)
-    with pytest.raises(fg.FigureInputError, match="phase_pct"):
-        fg.activation_figure({**exc, "healthy": bad}, family="weakness")
+    for bad_phase in (exc["healthy"]["phase_pct"] * 1.01, exc["healthy"]["phase_pct"] + 1.0):
+        bad = exc["healthy"].assign(phase_pct=bad_phase)
+        with pytest.raises(fg.FigureInputError, match=r"excitations\['healthy'\]: column 'phase_pct'"):
+            fg.activation_figure({**exc, "healthy": bad}, family="weakness")
+    flat = exc["healthy"].copy()
+    flat.loc[3, "phase_pct"] = flat.loc[2, "phase_pct"]
+    with pytest.raises(fg.FigureInputError, match="strictly"):
+        fg.activation_figure({**exc, "healthy": flat}, family="weakness")
+
+
+def test_activation_figure_accepts_a_grid_that_ends_before_100_pct():
+    # emgsim.preprocess.resample_cycle: grid 0, dt, 2 dt, ... of a 3.007 s cycle ends at 3.00 s (99.77 %)
+    t = np.arange(0.0, 3.007, 0.01)
+    table = pd.DataFrame({"time_s": t, "phase_pct": 100.0 * t / 3.007, **{m: 0.5 + 0 * t for m in MUSCLES}})
+    fig = fg.activation_figure({"healthy": table}, family="weakness")
+    np.testing.assert_array_equal(fig.axes[0].lines[0].get_xdata(), table["phase_pct"].to_numpy())
 
 
 # ---- cohort spread --------------------------------------------------------------------------------------
@@ -685,3 +698,51 @@ def test_saving_the_same_figure_twice_gives_identical_bytes(tmp_path, number, su
     assert len(data) > 1000
     assert data == second.read_bytes()
     assert (data[:4] == b"\x89PNG") if suffix == ".png" else data.startswith(b"%PDF")
+
+
+# ---- with the configured scenarios (emgsim.scenarios, config/scenarios.yaml) ----------------------------
+
+
+def test_activation_figures_of_the_configured_scenarios():
+    from emgsim.scenarios import apply_scenario, load_scenarios
+
+    scenarios = load_scenarios(REPO / "config" / "scenarios.yaml")
+    t = np.arange(0.0, 3.0, 0.01)
+    phase = 100.0 * t / 3.0
+    bell = np.sin(np.pi * t / 3.0) ** 2
+    cycle = pd.DataFrame(
+        {
+            "time_s": t,
+            "phase_pct": phase,
+            "BIClong": 0.5 * bell,
+            "TRIlong": 0.1 + 0.2 * bell,
+            "BRA": 0.4 * bell,
+        }
+    ).assign(BRD=0.3 * bell)
+    for family, factors in (
+        ("weakness", (0.8, 0.6, 0.4)),
+        ("coactivation", (1.2, 1.4, 1.6)),
+        ("tremor", None),
+    ):
+        members = scenarios.family(family)
+        excitations = {s.name: apply_scenario(cycle, s)[0] for s in members}
+        labels = {s.name: s.level_label for s in members}
+        fig = fg.activation_figure(excitations, family=family, labels=labels)
+        assert _legend_texts(fig.axes[0]) == [s.level_label for s in members]
+        by_muscle = {m: fig.axes[k].lines for k, m in enumerate(MUSCLES)}
+        healthy = {m: np.asarray(lines[0].get_ydata()) for m, lines in by_muscle.items()}
+        for k in (1, 2, 3):
+            y = {m: np.asarray(lines[k].get_ydata()) for m, lines in by_muscle.items()}
+            if family == "weakness":  # flexors scaled, antagonist unchanged (§2.4.1, §3.1)
+                for m in ("BIClong", "BRA", "BRD"):
+                    np.testing.assert_allclose(y[m], factors[k - 1] * healthy[m], atol=1e-12)
+                np.testing.assert_array_equal(y["TRIlong"], healthy["TRIlong"])
+            elif family == "coactivation":  # only TRIlong raised; flexor lines overlap (§3.2, Fig. 5)
+                np.testing.assert_allclose(y["TRIlong"], factors[k - 1] * healthy["TRIlong"], atol=1e-12)
+                for m in ("BIClong", "BRA", "BRD"):
+                    np.testing.assert_array_equal(y[m], healthy[m])
+            else:  # tremor only inside its 20-85 % episode (config/scenarios.yaml)
+                outside = (phase < 20.0) | (phase > 85.0)
+                for m in MUSCLES:
+                    np.testing.assert_allclose(y[m][outside], healthy[m][outside], atol=1e-12)
+                assert np.ptp(y["TRIlong"] - healthy["TRIlong"]) > 0.0

@@ -288,7 +288,9 @@ def _set_title(fig: Figure, title: str | None) -> None:
         fig.suptitle("\n".join(textwrap.wrap(title, width=width)), fontsize=9)
 
 
-def scenario_order(names: Iterable[str], *, baseline: str = "healthy", order: Sequence[str] | None = None):
+def scenario_order(
+    names: Iterable[str], *, baseline: str = "healthy", order: Sequence[str] | None = None
+) -> tuple[str, ...]:
     """Scenario names in figure order: the baseline first, then the levels in the given order.
 
     Args:
@@ -385,12 +387,17 @@ def cycle_phase_pct(table: pd.DataFrame, *, name: str = "simulation") -> np.ndar
 
 
 def _excitation_phase(table: pd.DataFrame, *, name: str) -> np.ndarray:
-    """The ``phase_pct`` column of an excitation table, checked: 0 to 100 %, strictly increasing."""
+    """The ``phase_pct`` column of an excitation table, checked: from 0, strictly increasing, at most 100 %.
+
+    The last sample may lie below 100 %: the simulation grid (``preprocess.resample_dt_s``) need not hit the
+    cycle's end exactly (``emgsim.preprocess.resample_cycle``).
+    """
     _check_table(table, name=name, columns=["time_s", "phase_pct"])
     phase = table["phase_pct"].to_numpy(dtype=float)
-    if abs(phase[0]) > 1e-9 or abs(phase[-1] - 100.0) > 1e-6 or np.any(np.diff(phase) <= 0.0):
+    if abs(phase[0]) > 1e-9 or phase[-1] > 100.0 + 1e-9 or np.any(np.diff(phase) <= 0.0):
         raise FigureInputError(
-            f"{name}: column 'phase_pct' must rise strictly from 0 to 100 %, got {phase[0]:g}..{phase[-1]:g}"
+            f"{name}: column 'phase_pct' must rise strictly from 0 % to at most 100 %, "
+            f"got {phase[0]:g}..{phase[-1]:g}"
         )
     return phase
 
