@@ -228,7 +228,7 @@ def scenario_style(
     n_levels: int = 3,
     label: str | None = None,
 ) -> dict[str, object]:
-    """Line style of one scenario, the same in every figure: healthy black, levels a ramp of the family colour
+    """Line style of one scenario, the same in every figure: healthy black, levels a family-colour ramp.
 
     Args:
         scenario_name: scenario name (used as the label when ``label`` is None).
