@@ -16,6 +16,7 @@ include: "workflow/rules/preprocess.smk"
 include: "workflow/rules/screening.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/outcomes.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:

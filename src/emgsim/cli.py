@@ -1,6 +1,7 @@
 """Command line of emgsim (none of these is part of the study run ``snakemake --cores 2``).
 
 - ``emgsim synth``: regenerate the synthetic cohort in ``data/raw/`` (seeded, byte-identical).
+- ``emgsim rulegraph``: canonical (deterministic) form of Snakemake's rule graph, used by the Fig. 1 rule.
 - ``emgsim validate``: envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
 """
 
@@ -37,6 +38,16 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rulegraph(args: argparse.Namespace) -> int:
+    from emgsim.figures import canonical_rulegraph
+
+    text = canonical_rulegraph(sys.stdin.read())
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
     parser = argparse.ArgumentParser(prog="emgsim", description=__doc__)
@@ -51,6 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--truth-root", default="data/raw")
     v.add_argument("--out", default="results/validation/envelope_recovery.tsv")
     v.set_defaults(func=_validate)
+    g = sub.add_parser("rulegraph", help="canonical form of `snakemake --rulegraph` DOT (stdin) for Fig. 1")
+    g.add_argument("--out", required=True)
+    g.set_defaults(func=_rulegraph)
     args = parser.parse_args(argv)
     return args.func(args)
 

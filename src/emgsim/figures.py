@@ -44,8 +44,11 @@ matplotlib.rcParams.update(
 MUSCLE_COLOURS = {"BIClong": "#1f77b4", "TRIlong": "#d62728", "BRA": "#2ca02c", "BRD": "#9467bd"}
 
 
-def save_figure(fig: plt.Figure, path: Path | str) -> None:
-    """Save ``fig`` with metadata stripped of dates and versions (deterministic files), then close it."""
+def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> None:
+    """Save ``fig`` with metadata stripped of dates and versions (deterministic files), then close it.
+
+    Pass ``close=False`` to save the same figure in several formats before closing it.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     suffix = path.suffix.lower()
@@ -55,7 +58,8 @@ def save_figure(fig: plt.Figure, path: Path | str) -> None:
         "svg": {"Date": None, "Creator": None},
     }.get(suffix.lstrip("."), {})
     fig.savefig(path, metadata=metadata, dpi=150 if suffix == ".png" else None)
-    plt.close(fig)
+    if close:
+        plt.close(fig)
 
 
 def qc_preprocessing(
@@ -1068,6 +1072,24 @@ def parse_rulegraph(dot: str) -> RuleGraph:
             if end not in labels:
                 raise FigureInputError(f"rule graph: edge {a} -> {b} names undeclared node {end!r}")
     return RuleGraph(labels=labels, edges=tuple(edges))
+
+
+def canonical_rulegraph(dot: str) -> str:
+    """A deterministic DOT text of a rule graph: nodes renumbered by rule name, edges sorted.
+
+    Snakemake numbers the nodes of ``--rulegraph`` in set-iteration order, which may differ between runs;
+    the canonical form depends only on the rules and their dependencies, so the file a rule writes is
+    byte-identical for the same workflow.
+    """
+    graph = parse_rulegraph(dot)
+    names = sorted(set(graph.labels.values()))
+    number = {name: k for k, name in enumerate(names)}
+    lines = ["digraph snakemake_dag {"]
+    lines += [f'    {number[name]}[label = "{name}"];' for name in names]
+    edges = sorted({(number[graph.labels[a]], number[graph.labels[b]]) for a, b in graph.edges})
+    lines += [f"    {a} -> {b}" for a, b in edges]
+    lines.append("}")
+    return "\n".join(lines) + "\n"
 
 
 def rulegraph_layers(graph: RuleGraph) -> list[list[str]]:

@@ -437,3 +437,172 @@ def screening_step(
     )
     save_figure(sc.heatmap_figure(long), heatmap)
     return chosen
+
+
+def _scenario_maps(scenarios: Any) -> dict[str, str]:
+    """Paper condition (Table 3/4 name) -> our scenario name, from ``paper_condition`` in scenarios.yaml."""
+    return {s.paper_condition: s.name for s in scenarios.scenarios if s.paper_condition}
+
+
+def paper_tables_step(
+    *, outcomes_parquet: Path, scores_tsv: Path, representative: Path, scenarios_file: Path, out_dir: Path
+) -> list[Path]:
+    """The paper's Tables 1–4 (and cohort mean ± SD versions) beside its published values (§3)."""
+    from emgsim import paper
+    from emgsim.scenarios import load_scenarios
+    from emgsim.screening import read_representative
+    from emgsim.tables import read_parquet
+
+    outcomes, _ = read_parquet(outcomes_parquet)
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    rep = read_representative(representative)["participant_id"]
+    frames = paper.build_tables(
+        outcomes,
+        scores,
+        participant_id=rep,
+        table3=paper.load_table3(),
+        table4=paper.load_table4(),
+        literature=paper.load_literature_tables(),
+        scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
+    )
+    return paper.write_table_files(frames, out_dir)
+
+
+def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
+    """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7)."""
+    from emgsim import paper
+
+    s = config["mqi"]["sensitivity"]
+    text = paper.audit_markdown(
+        paper.load_table4(),
+        paper.load_table3(),
+        sensitivity_samples=int(s["n_samples"]),
+        sensitivity_seed=int(s["seed"]),
+    )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text if text.endswith("\n") else text + "\n")
+
+
+def paper_comparison_step(
+    *,
+    config: Mapping[str, Any],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    representative: Path,
+    scenarios_file: Path,
+    out_md: Path,
+    out_tsv: Path,
+) -> None:
+    """``results/paper/comparison.md``: every claim of the paper's Results beside our value."""
+    from emgsim import paper
+    from emgsim.scenarios import load_scenarios
+    from emgsim.screening import read_representative
+    from emgsim.tables import read_parquet
+
+    outcomes, _ = read_parquet(outcomes_parquet)
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    rep = read_representative(representative)["participant_id"]
+    tolerances = _config_value(
+        paper.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
+    )
+    claims = paper.compare_claims(
+        outcomes,
+        scores,
+        participant_id=rep,
+        tolerances=tolerances,
+        scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
+    )
+    write_tsv(claims, out_tsv)
+    out_md.parent.mkdir(parents=True, exist_ok=True)
+    text = paper.comparison_markdown(claims, participant_id=rep)
+    out_md.write_text(text if text.endswith("\n") else text + "\n")
+
+
+def paper_figures_step(
+    *,
+    rulegraph: Path,
+    representative: Path,
+    scenarios_file: Path,
+    simulations: Mapping[tuple[str, str], Path],
+    excitations: Mapping[tuple[str, str], Path],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    out_dir: Path,
+    formats: tuple[str, ...],
+) -> None:
+    """The paper's Figures 1–13 for the representative participant, plus cohort mean ± SD variants.
+
+    ``simulations`` and ``excitations`` map (participant, scenario) to every simulation and excitation table
+    (the representative is only known once screening has run, so the rule takes all of them). Writes
+    ``figureNN.<fmt>`` and ``figureNN_cohort.<fmt>`` (the kinematics and moment figures over all
+    participants) to ``out_dir``.
+    """
+    from emgsim import figures as fg
+    from emgsim import paper
+    from emgsim.outcomes import outcomes_wide
+    from emgsim.scenarios import load_scenarios
+    from emgsim.screening import read_representative
+    from emgsim.tables import read_parquet
+
+    scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
+    rep = read_representative(representative)["participant_id"]
+    sims: dict[str, dict[str, pd.DataFrame]] = {}
+    for (participant, name), path in simulations.items():
+        sims.setdefault(participant, {})[name] = read_parquet(path)[0]
+    exc = {
+        name: read_parquet(path)[0] for (participant, name), path in excitations.items() if participant == rep
+    }
+    outcomes, _ = read_parquet(outcomes_parquet)
+    wide = outcomes_wide(outcomes)
+    wide = wide[wide["participant_id"] == rep]
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    table4 = paper.load_table4()
+    paper_mqi = {
+        (f, _scenario_maps(scenarios).get(c, c)): v
+        for f, c, v in table4[["family", "condition", "mqi"]].itertuples(index=False)
+    }
+
+    def family_data(family: str) -> dict[str, Any]:
+        members = [s.name for s in scenarios.family(family)]
+        labels = {s.name: s.level_label for s in scenarios.family(family)}
+        windows = next((w for s in scenarios.family(family) if (w := _tremor_of(s)[0])), None)
+        return {"members": members, "labels": labels, "windows_pct": windows}
+
+    built: dict[str, Any] = {}
+    for number, (kind, family) in fg.PAPER_FIGURES.items():
+        name = f"figure{number:02d}"
+        if kind == "workflow":
+            built[name] = fg.paper_figure(number, rulegraph_dot=rulegraph.read_text())
+            continue
+        if kind == "mqi":
+            rows = scores[scores["participant_id"] == rep][["family", "scenario", "mqi"]].copy()
+            rows["paper_mqi"] = [
+                paper_mqi.get((f, s), float("nan"))
+                for f, s in rows[["family", "scenario"]].itertuples(index=False)
+            ]
+            built[name] = fg.paper_figure(number, mqi=rows.reset_index(drop=True))
+            continue
+        d = family_data(family)
+        if kind == "activation":
+            built[name] = fg.paper_figure(
+                number,
+                excitations={s: exc[s] for s in d["members"]},
+                labels=d["labels"],
+                windows_pct=d["windows_pct"],
+            )
+            continue
+        rep_sims = {s: sims[rep][s] for s in d["members"]}
+        built[name] = fg.paper_figure(
+            number, simulations=rep_sims, outcomes=wide, labels=d["labels"], windows_pct=d["windows_pct"]
+        )
+        cohort = {p: {s: runs[s] for s in d["members"]} for p, runs in sims.items()}
+        cohort_fn = fg.cohort_kinematics_figure if kind == "kinematics" else fg.cohort_moment_figure
+        built[f"{name}_cohort"] = cohort_fn(
+            cohort,
+            family=family,
+            labels=d["labels"],
+            title=f"Figure {number} (cohort mean ± SD, n = {len(cohort)})",
+        )
+    for name, fig in built.items():
+        for fmt in formats:
+            fg.save_figure(fig, out_dir / f"{name}.{fmt}", close=fmt == formats[-1])

@@ -62,6 +62,11 @@ def all_simulations():
     return [f"results/simulations/{key}.parquet" for key in simulation_keys()]
 
 
+def all_excitations():
+    """Scenario excitation tables of every participant x scenario, in the order of simulation_keys()."""
+    return [f"results/scenarios/{key}.parquet" for key in simulation_keys()]
+
+
 def all_outputs():
     """Every final output of the study (the target of `rule all`)."""
     screening = expand(
@@ -73,4 +78,4 @@ def all_outputs():
         "results/outcomes/{name}",
         name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
               "mqi_ranking_stability.tsv"],
-    )
+    ) + paper_outputs()

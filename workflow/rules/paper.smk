@@ -1,0 +1,93 @@
+# Stage 6: the paper's tables, figures, audit and claim-by-claim comparison (paper §3), from results only.
+import sys
+
+TABLES = ["table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"]
+FIGURE_FORMATS = ["png", "pdf"]
+
+
+def figure_names():
+    """figure01..figure13 and the cohort (mean ± SD) variants of the kinematics and moment figures."""
+    return [f"figure{n:02d}" for n in range(1, 14)] + [
+        f"figure{n:02d}_cohort" for n in (3, 4, 6, 7, 8, 9, 11, 12)
+    ]
+
+
+def paper_outputs():
+    return (
+        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
+        + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
+        + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
+    )
+
+
+rule rulegraph:
+    output:
+        "results/paper/rulegraph.dot",
+    log:
+        "results/logs/rulegraph.log",
+    params:
+        python=sys.executable,
+        snakefile=workflow.main_snakefile,
+    shell:
+        "{params.python} -m snakemake -s {params.snakefile} --rulegraph --nolock all 2> {log}"
+        " | {params.python} -m emgsim.cli rulegraph --out {output}"
+
+
+rule paper_tables:
+    input:
+        outcomes="results/outcomes/outcomes.parquet",
+        scores="results/outcomes/mqi.tsv",
+        representative="results/screening/representative.txt",
+        scenarios=config["scenarios"],
+    output:
+        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"]),
+    log:
+        "results/logs/paper_tables.log",
+    script:
+        "../scripts/paper_tables.py"
+
+
+rule paper_audit:
+    output:
+        "results/paper/audit.md",
+    log:
+        "results/logs/paper_audit.log",
+    script:
+        "../scripts/paper_audit.py"
+
+
+rule paper_comparison:
+    input:
+        outcomes="results/outcomes/outcomes.parquet",
+        scores="results/outcomes/mqi.tsv",
+        representative="results/screening/representative.txt",
+        scenarios=config["scenarios"],
+    output:
+        md="results/paper/comparison.md",
+        tsv="results/paper/comparison.tsv",
+    log:
+        "results/logs/paper_comparison.log",
+    script:
+        "../scripts/paper_comparison.py"
+
+
+rule paper_figures:
+    input:
+        rulegraph="results/paper/rulegraph.dot",
+        representative="results/screening/representative.txt",
+        scenarios=config["scenarios"],
+        simulations=all_simulations(),
+        excitations=all_excitations(),
+        outcomes="results/outcomes/outcomes.parquet",
+        scores="results/outcomes/mqi.tsv",
+    output:
+        expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS),
+    params:
+        simulation_keys=simulation_keys(),
+        formats=FIGURE_FORMATS,
+    log:
+        "results/logs/paper_figures.log",
+    benchmark:
+        "results/benchmarks/paper_figures.tsv"
+    script:
+        "../scripts/paper_figures.py"

@@ -1,0 +1,14 @@
+"""Snakemake adapter: the audit of the paper's Table 4 (emgsim.steps.paper_audit_step)."""
+
+from pathlib import Path
+
+from emgsim.steps import paper_audit_step
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    paper_audit_step(config=smk.config, out=Path(smk.output[0]))
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))

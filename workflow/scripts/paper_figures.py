@@ -1,0 +1,25 @@
+"""Snakemake adapter: the paper's Figures 1-13 (emgsim.steps.paper_figures_step)."""
+
+from pathlib import Path
+
+from emgsim.steps import paper_figures_step
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    keys = [tuple(k.split("/")) for k in smk.params.simulation_keys]
+    paper_figures_step(
+        rulegraph=Path(smk.input.rulegraph),
+        representative=Path(smk.input.representative),
+        scenarios_file=Path(smk.input.scenarios),
+        simulations={k: Path(p) for k, p in zip(keys, smk.input.simulations, strict=True)},
+        excitations={k: Path(p) for k, p in zip(keys, smk.input.excitations, strict=True)},
+        outcomes_parquet=Path(smk.input.outcomes),
+        scores_tsv=Path(smk.input.scores),
+        out_dir=Path(smk.output[0]).parent,
+        formats=tuple(smk.params.formats),
+    )
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))

@@ -1,0 +1,20 @@
+"""Snakemake adapter: the paper's Tables 1-4 (emgsim.steps.paper_tables_step)."""
+
+from pathlib import Path
+
+from emgsim.steps import paper_tables_step
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    paper_tables_step(
+        outcomes_parquet=Path(smk.input.outcomes),
+        scores_tsv=Path(smk.input.scores),
+        representative=Path(smk.input.representative),
+        scenarios_file=Path(smk.input.scenarios),
+        out_dir=Path(smk.output[0]).parent,
+    )
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))
