@@ -69,3 +69,34 @@ def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_pa
     assert proc.returncode != 0
     assert "participants.tsv" in output and "BICEPS" in output and "channels" in output
     assert "Traceback" not in output
+
+
+def test_screening_outputs(tiny_run) -> None:
+    out = tiny_run / "results" / "screening"
+    for name in (
+        "screening.tsv",
+        "summary.tsv",
+        "representative.txt",
+        "selection.md",
+        "heatmap.png",
+        "selected_cycles.tsv",
+    ):
+        assert (out / name).is_file(), name
+    table = pd.read_csv(out / "screening.tsv", sep="\t", keep_default_na=False)
+    assert set(table["participant_id"]) == {"T01"}
+    # the forward-dynamics criterion is not evaluated before the engine lands, and never reported as passed
+    fd = table[table["family"] == "forward_dynamics"]
+    assert len(fd) == 3 and set(fd["status"]) == {"not_evaluated"}
+    assert set(table["status"]) <= {"pass", "not_evaluated"}
+    selected = pd.read_csv(out / "selected_cycles.tsv", sep="\t")
+    assert list(selected.columns) == [
+        "participant_id",
+        "trial",
+        "cycle",
+        "initial_angle_deg",
+        "distance_to_median",
+    ]
+    assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3)
+    lines = (out / "representative.txt").read_text().splitlines()
+    assert lines[0] == "T01" and "flagged: false" in lines
+    assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
