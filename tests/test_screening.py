@@ -487,3 +487,72 @@ def test_heatmap_has_a_labelled_colour_bar(cohort_tables) -> None:
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The step: outputs, determinism, all-fail error and flagged continuation
+# ----------------------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, dict[str, Path]]:
+    from emgsim.steps import preprocess_step
+
+    where = tmp_path_factory.mktemp("pre")
+    out = {}
+    for pid in ("P02", "P04"):
+        paths = {
+            k: where / pid / f
+            for k, f in [
+                ("activations", "activations.parquet"),
+                ("cycles", "cycles.tsv"),
+                ("report", "report.json"),
+            ]
+        }
+        preprocess_step(
+            row=sheet.loc[pid].to_dict(), config=study_config, root=repo, qc=where / pid / "qc.png", **paths
+        )
+        out[pid] = paths
+    return out
+
+
+def _run_step(repo, sheet, config, preprocessed, where: Path):
+    from emgsim.steps import screening_step
+
+    names = {
+        "table": "screening.tsv",
+        "summary": "summary.tsv",
+        "representative": "representative.txt",
+        "selection": "selection.md",
+        "heatmap": "heatmap.png",
+        "selected_cycles": "selected_cycles.tsv",
+    }
+    paths = {k: where / v for k, v in names.items()}
+    chosen = screening_step(sheet=sheet, config=config, root=repo, preprocessed=preprocessed, **paths)
+    return chosen, paths
+
+
+def test_step_writes_deterministic_outputs(repo, sheet, study_config, preprocessed_pair, tmp_path) -> None:
+    chosen, first = _run_step(repo, sheet, study_config, preprocessed_pair, tmp_path / "a")
+    _, second = _run_step(repo, sheet, study_config, preprocessed_pair, tmp_path / "b")
+    for key in first:
+        assert first[key].read_bytes() == second[key].read_bytes(), key
+    rep = sc.read_representative(first["representative"])
+    assert rep["participant_id"] == chosen.participant_id and rep["flagged"] is False
+    cycles = pd.read_csv(first["selected_cycles"], sep="\t")
+    assert cycles["participant_id"].tolist() == ["P02", "P04"]
+    assert rep["cycle"] == int(cycles.set_index("participant_id").loc[chosen.participant_id, "cycle"])
+    text = first["selection"].read_text()
+    assert f"**{chosen.participant_id}** was chosen" in text and "not evaluated" in text
+
+
+def test_step_all_fail_error_and_flagged_continuation(repo, sheet, study_config, preprocessed_pair, tmp_path):
+    strict = {**study_config, "screening": {**study_config["screening"], "snr": {"min_snr_db": 40.0}}}
+    with pytest.raises(sc.ScreeningError, match=r"P02: snr_db \(\d+\)"):
+        _run_step(repo, sheet, strict, preprocessed_pair, tmp_path / "strict")
+    flagged = {**strict, "screening": {**strict["screening"], "allow_flagged": True}}
+    chosen, paths = _run_step(repo, sheet, flagged, preprocessed_pair, tmp_path / "flagged")
+    assert chosen.flagged and chosen.reason == "flagged_median_closest"
+    rep = sc.read_representative(paths["representative"])
+    assert rep["flagged"] is True and "snr_db" in rep["failing_criteria"]
+    summary = pd.read_csv(paths["summary"], sep="\t")
+    assert summary.loc[summary["selected"], "flagged"].tolist() == [True]
+    assert "FLAGGED" in paths["selection"].read_text()
