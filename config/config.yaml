@@ -61,6 +61,8 @@ screening:                    # dataset screening and choice of the representati
   timing:                     # "consistent activation timing across repeated ... cycles", §3.1
     burst_threshold_frac: 0.3 # burst onset/offset at 30 % of the cycle's envelope range (-): below the
                               # triceps' secondary (braking) burst, so its offset is not bimodal
+    burst_pre_onset_s: 0.3    # burst window starts 0.3 s before movement onset (s): bursts lead the movement
+                              # (electromechanical delay, anticipatory activation), so onsets are not cut at 0 %
     max_jitter_pct: 5.0       # max SD of burst onset/offset across cycles (% cycle; ~135 ms); clean <= 3.3
   movement:                   # "cycle-to-cycle elbow angle trajectories", §3.1
     n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5

@@ -51,7 +51,7 @@ import pandas as pd
 from scipy import signal
 
 from emgsim.errors import ConfigError, EmgsimError
-from emgsim.preprocess import FilterSpec, band_pass, low_pass
+from emgsim.preprocess import FilterSpec, band_pass, linear_envelope, low_pass
 
 Direction = Literal["max", "min"]
 Status = Literal["pass", "fail", "not_evaluated", "not_applicable"]
@@ -113,6 +113,7 @@ class ScreeningSpec:
         min_snr_db: minimum active/rest RMS ratio of the band-passed EMG (dB).
         burst_threshold_frac: burst onset/offset where the cycle's envelope crosses this fraction of its
             range.
+        burst_pre_onset_s: the burst window starts this long before movement onset (s).
         max_jitter_pct: maximum SD of burst onset and offset across cycles (% of the cycle).
         n_phase_points: points of the time-normalised cycle (0-100 %).
         min_angle_correlation: minimum cycle-to-mean angle correlation (-).
@@ -137,6 +138,7 @@ class ScreeningSpec:
     spectral_segment_s: float = 2.0
     min_snr_db: float = 6.0
     burst_threshold_frac: float = 0.3
+    burst_pre_onset_s: float = 0.3
     max_jitter_pct: float = 5.0
     n_phase_points: int = 101
     min_angle_correlation: float = 0.95
@@ -152,9 +154,13 @@ class ScreeningSpec:
             if not all(isinstance(v, int | float) and math.isfinite(v) for v in items):
                 raise ConfigError(f"screening.{f.name}: expected finite numbers, got {value!r}")
         positive = ("rest_guard_s", "baseline_lowpass_hz", "spectral_segment_s", "mains_halfwidth_hz")
+        non_negative = ("burst_pre_onset_s",)
         for name in positive:
             if getattr(self, name) <= 0:
                 raise ConfigError(f"screening.{name}: expected a positive value, got {getattr(self, name)!r}")
+        for name in non_negative:
+            if getattr(self, name) < 0:
+                raise ConfigError(f"screening.{name}: expected a value >= 0, got {getattr(self, name)!r}")
         lo, hi = self.motion_band_hz
         if not 0 < lo < hi:
             raise ConfigError(f"screening.motion_band_hz: expected 0 < low < high, got {self.motion_band_hz}")
@@ -449,27 +455,46 @@ def cycle_trajectories(activations: pd.DataFrame, column: str, *, n_points: int)
 
 
 def timing_jitter_pct(
-    activations: pd.DataFrame, muscle: str, *, threshold_frac: float
+    envelope: np.ndarray,
+    cycles: pd.DataFrame,
+    *,
+    sampling_rate_hz: float,
+    threshold_frac: float,
+    pre_onset_s: float,
 ) -> tuple[float, float, int]:
     """SD across the cycles of one trial of the main burst's onset and offset (% cycle), ddof = 1.
 
+    Each cycle's window runs from ``pre_onset_s`` before movement onset to movement completion, so a burst
+    that starts before the movement (electromechanical delay, anticipatory activation) gets a negative onset
+    instead of being cut at 0 %. Phase is ``100 (sample - onset) / (completion - onset)``.
+
+    Args:
+        envelope: the whole-trial linear envelope of one muscle (any unit: the threshold is relative).
+        cycles: the trial's cycles (``start_sample``, ``end_sample``), as in ``cycles.tsv``.
+        sampling_rate_hz: sampling rate (Hz).
+        threshold_frac: burst threshold as a fraction of the window's envelope range (-).
+        pre_onset_s: window extension before movement onset (s).
+
     Returns:
-        ``(onset_sd, offset_sd, n_censored)``: ``n_censored`` counts cycles whose burst is already above
-        threshold at the cycle's start or still above it at the end (onset 0 % / offset 100 %: the burst
-        precedes movement onset, e.g. by the electromechanical delay), which narrows the measured jitter.
-        ``(nan, nan, 0)`` when fewer than two cycles have a burst.
+        ``(onset_sd, offset_sd, n_censored)``: ``n_censored`` counts cycles whose burst is above threshold at
+        the window's start or end (its onset or offset is then the window edge, which narrows the measured
+        jitter). ``(nan, nan, 0)`` when fewer than two cycles have a burst.
     """
-    onsets, offsets = [], []
-    for _, part in activations.groupby("cycle", sort=True):
-        on, off = burst_onset_offset(
-            part[muscle].to_numpy(), part["phase_pct"].to_numpy(), threshold_frac=threshold_frac
-        )
+    env = np.asarray(envelope, dtype=float)
+    pre = int(round(pre_onset_s * sampling_rate_hz))
+    onsets, offsets, censored = [], [], 0
+    for c in cycles.itertuples(index=False):
+        start, end = int(c.start_sample), int(c.end_sample)
+        lo = max(0, start - pre)
+        idx = np.arange(lo, end + 1)
+        phase = 100.0 * (idx - start) / (end - start)
+        on, off = burst_onset_offset(env[lo : end + 1], phase, threshold_frac=threshold_frac)
         if math.isfinite(on):
             onsets.append(on)
             offsets.append(off)
+            censored += int(on <= phase[0] or off >= phase[-1])
     if len(onsets) < 2:
         return math.nan, math.nan, 0
-    censored = sum(1 for on, off in zip(onsets, offsets, strict=True) if on <= 0.0 or off >= 100.0)
     return float(np.std(onsets, ddof=1)), float(np.std(offsets, ddof=1)), censored
 
 
@@ -732,11 +757,18 @@ def screen_trial(
                 value=snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters),
             )
         )
-        on, off, censored = timing_jitter_pct(activations, m, threshold_frac=spec.burst_threshold_frac)
-        n_cyc = int(activations["cycle"].nunique())
+        envelope = linear_envelope(x, sampling_rate_hz=fs, spec=filters)
+        on, off, censored = timing_jitter_pct(
+            envelope,
+            cycles,
+            sampling_rate_hz=fs,
+            threshold_frac=spec.burst_threshold_frac,
+            pre_onset_s=spec.burst_pre_onset_s,
+        )
+        n_cyc = len(cycles)
         note = "" if n_cyc >= 2 else f"{n_cyc} cycle(s): jitter needs at least 2"
         if censored:
-            note = f"{censored} of {n_cyc} cycles: burst active at the cycle's start or end (censored)"
+            note = f"{censored} of {n_cyc} cycles: burst above threshold at a window edge (censored)"
         rows.append(_row(spec, **common, criterion="onset_jitter_pct", value=on, note=note))
         rows.append(_row(spec, **common, criterion="offset_jitter_pct", value=off, note=note))
     common = {"participant": pid, "trial": trial, "muscle": ""}

@@ -108,8 +108,9 @@ properties:
         type: object
         properties:
           burst_threshold_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          burst_pre_onset_s: {type: number, minimum: 0, description: burst window start before onset (s)}
           max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100}
-        required: [burst_threshold_frac, max_jitter_pct]
+        required: [burst_threshold_frac, burst_pre_onset_s, max_jitter_pct]
         additionalProperties: false
       movement:
         type: object
