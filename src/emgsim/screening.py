@@ -1073,11 +1073,18 @@ REPRESENTATIVE_KEYS: tuple[str, ...] = (
 )
 
 
-def representative_text(selection: Selection, cycle_row: Mapping[str, Any], *, not_evaluated: str) -> str:
+def representative_text(
+    selection: Selection,
+    cycle_row: Mapping[str, Any],
+    *,
+    not_evaluated: str,
+    provenance: Mapping[str, Any] | None = None,
+) -> str:
     """``representative.txt``: the participant id on the first line, then ``key: value`` lines.
 
-    Keys: :data:`REPRESENTATIVE_KEYS`. ``flagged: true`` means the dataset fails a criterion (only with an
-    override or ``screening.allow_flagged``); downstream outputs carry it in their metadata.
+    Keys: :data:`REPRESENTATIVE_KEYS`, then the ``provenance`` items (e.g. config hash, code version).
+    ``flagged: true`` means the dataset fails a criterion (only with an override or
+    ``screening.allow_flagged``); downstream outputs carry it in their metadata.
     """
     values = {
         "trial": cycle_row["trial"],
@@ -1089,7 +1096,9 @@ def representative_text(selection: Selection, cycle_row: Mapping[str, Any], *, n
         "not_evaluated": not_evaluated,
         "distance_to_cohort_median": f"{selection.distance_to_cohort_median:.6g}",
     }
-    return selection.participant_id + "\n" + "".join(f"{k}: {values[k]}\n" for k in REPRESENTATIVE_KEYS)
+    extra = "".join(f"{k}: {v}\n" for k, v in sorted((provenance or {}).items()))
+    body = "".join(f"{k}: {values[k]}\n" for k in REPRESENTATIVE_KEYS)
+    return selection.participant_id + "\n" + body + extra
 
 
 def read_representative(path: Path | str) -> dict[str, Any]:

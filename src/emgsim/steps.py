@@ -227,7 +227,9 @@ def screening_step(
     write_tsv(cyc_table, selected_cycles)
     chosen_row = cyc_table.set_index("participant_id").loc[chosen.participant_id]
     not_eval = str(summ.set_index("participant_id").loc[chosen.participant_id, "not_evaluated"])
-    text = sc.representative_text(chosen, chosen_row.to_dict(), not_evaluated=not_eval)
+    text = sc.representative_text(
+        chosen, chosen_row.to_dict(), not_evaluated=not_eval, provenance=provenance_metadata(config)
+    )
     Path(representative).parent.mkdir(parents=True, exist_ok=True)
     Path(representative).write_text(text)
     Path(selection).write_text(
