@@ -284,7 +284,6 @@ def _irregular_cycles(rec: eio.Recording, cycles: pd.DataFrame) -> eio.Recording
     """Time-warp every channel so that each cycle's rise and return take a different, random time."""
     rng = np.random.default_rng(7)
     knots = [0]
-    lengths = []
     for c in cycles.itertuples(index=False):
         knots += [int(c.start_sample), int(c.peak_sample), int(c.end_sample)]
     knots.append(rec.n_samples - 1)
