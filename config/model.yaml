@@ -116,7 +116,7 @@ muscles:
 
 surrogate:
   # Chebyshev polynomial fits of musculotendon length versus elbow angle (used inside CasADi).
-  degree: 12
+  degree: 24                         # TRIlong needs >= 20 for < 0.03 % moment-arm error (co-contraction is sensitive)
   fit_range_deg: [-30.0, 155.0]      # wider than the joint range: the joint may press into its limits
   n_fit_points: 381
 

@@ -1,0 +1,138 @@
+"""Cross-checks against OpenSim 4.6 on an identical (exported) model; OpenSim runs in a subprocess.
+
+``emgsim.opensim_reference`` is the only module importing ``opensim``; it cannot share a process with
+``casadi`` (bundled CasADi libraries clash), so everything goes through files.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+import pytest
+
+from emgsim import muscle as mus
+from emgsim import simulate as sim
+from emgsim.model import load_model, moment_arm_m, musculotendon_length_m, with_muscle_parameters
+from emgsim.osim_export import write_osim
+from emgsim.stofile import write_sto
+
+pytestmark = pytest.mark.opensim
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_reference(*args: str) -> None:
+    """Run ``python -m emgsim.opensim_reference`` with this worktree's ``src`` first on the path."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run(
+        [sys.executable, "-m", "emgsim.opensim_reference", *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    if proc.returncode != 0:
+        raise AssertionError(f"opensim_reference {args[0]} failed:\n{proc.stderr[-3000:]}")
+
+
+@pytest.fixture(scope="module")
+def model():
+    # Zero fibre damping: OpenSim 4.6's explicit tendon mode ignores it (known behaviour).
+    return with_muscle_parameters(load_model(ROOT / "config" / "model.yaml"), fiber_damping=0.0)
+
+
+def test_opensim_process_does_not_import_casadi():
+    code = "import sys, emgsim.opensim_reference as r; print('casadi' in sys.modules)"
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_curves_equal_opensim(tmp_path):
+    out = tmp_path / "curves.csv"
+    run_reference("curves", "--out", str(out))
+    table = pd.read_csv(out)
+    fns = mus.curve_functions()
+    for name, group in table.groupby("curve"):
+        ours = np.asarray(fns[name](group["x"].to_numpy().reshape(1, -1))).ravel()
+        err = np.abs(ours - group["value"].to_numpy()).max()
+        assert err <= 1e-9, (name, err)
+
+
+def test_geometry_equals_opensim_on_exported_model(model, tmp_path):
+    osim = write_osim(model, tmp_path / "elbow.osim")
+    angles = np.arange(0.0, 130.1, 5.0)
+    out = tmp_path / "geometry.csv"
+    run_reference(
+        "geometry", "--osim", str(osim), "--out", str(out), "--angles-deg", ",".join(map(str, angles))
+    )
+    ref = pd.read_csv(out)
+    lengths = musculotendon_length_m(model, angles)
+    arms = moment_arm_m(model, angles)
+    for m in model.muscles:
+        assert np.abs(lengths[m] - ref[f"{m}_length_m"]).max() <= 1e-4, m
+        rel = np.abs(arms[m] - ref[f"{m}_moment_arm_m"]) / np.abs(ref[f"{m}_moment_arm_m"]).max()
+        assert rel.max() <= 0.01, m
+        # Far tighter in fact: same geometry, no wrapping.
+        assert np.abs(arms[m] - ref[f"{m}_moment_arm_m"]).max() < 1e-6, m
+
+
+PATTERNS = {
+    "flexion_extension": lambda t: {
+        "BIClong": 0.05 + 0.45 * np.sin(np.pi * np.clip(t / 1.3, 0, 1)) ** 2,
+        "BRA": 0.05 + 0.45 * np.sin(np.pi * np.clip(t / 1.3, 0, 1)) ** 2,
+        "BRD": 0.05 + 0.45 * np.sin(np.pi * np.clip(t / 1.3, 0, 1)) ** 2,
+        "TRIlong": 0.05 + 0.3 * np.exp(-(((t - 1.6) / 0.3) ** 2)),
+    },
+    "co_contraction": lambda t: {
+        "BIClong": 0.3 + 0.2 * np.sin(2 * np.pi * t / 3.0) ** 2,
+        "BRA": 0.3 + 0.2 * np.sin(2 * np.pi * t / 3.0) ** 2,
+        "BRD": 0.25 + 0.1 * np.sin(2 * np.pi * t / 1.5) ** 2,
+        "TRIlong": 0.35 + 0.25 * np.sin(2 * np.pi * t / 3.0 + 0.5) ** 2,
+    },
+}
+
+
+@pytest.mark.parametrize("pattern", sorted(PATTERNS))
+def test_forward_dynamics_equals_opensim(model, tmp_path, pattern):
+    t = np.round(np.arange(0.0, 3.0 + 1e-9, 0.01), 10)
+    exc = PATTERNS[pattern](t)
+    q0 = 20.0
+    opts = sim.SimulationOptions.from_model(model, rtol=1e-10, atol=1e-10, label=pattern)
+    ours = sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=q0, options=opts)
+    osim = write_osim(model, tmp_path / "elbow.osim", initial_angle_deg=q0)
+    controls = write_sto(
+        tmp_path / "controls.sto", pd.DataFrame({"time": t, **exc}), name="controls", in_degrees=False
+    )
+    out = tmp_path / "states.csv"
+    run_reference(
+        "forward",
+        "--osim",
+        str(osim),
+        "--controls",
+        str(controls),
+        "--initial-angle-deg",
+        str(q0),
+        "--out",
+        str(out),
+        "--accuracy",
+        "1e-8",
+    )
+    ref = pd.read_csv(out)
+    rms = float(np.sqrt(np.mean((np.rad2deg(ref["angle_rad"]) - ours["angle_deg"]) ** 2)))
+    peak = np.abs(ours["net_muscle_moment_nm"]).max()
+    moment_err = float(np.abs(ref["net_muscle_moment_nm"] - ours["net_muscle_moment_nm"]).max() / peak)
+    print(
+        f"{pattern}: angle RMS {rms:.4f} deg, max net muscle moment difference {100 * moment_err:.3f} % of peak"
+    )
+    assert rms <= 0.5
+    assert moment_err <= 0.02
+    for m in model.muscles:
+        np.testing.assert_allclose(ref[f"{m}_activation"], ours[f"{m}_activation"], atol=1e-6)
+    assert ca is not None  # casadi is loaded in this process, OpenSim was not
