@@ -64,7 +64,8 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    system = f"{platform.system()} {platform.release()}"
+    return f"{cpu}, {os.cpu_count()} logical cores, {system}, Python {platform.python_version()}"
 
 
 def run_opensim(
@@ -186,8 +187,9 @@ def main() -> None:
     sym6 = by[("emgsim symbolic", "rtol=atol=1e-06")]
     sym8 = by[("emgsim symbolic", "rtol=atol=1e-08")]
     print(
-        f"\nRatio OpenSim (accuracy 1e-8, error {osim8[4]:.1e} deg) / emgsim symbolic (1e-8, error {sym8[4]:.1e} deg):"
-        f" **{osim8[2] / sym8[2]:.1f}x** (run only), {osim8[2] / (sym8[2] + sym8[3]):.1f}x including graph build."
+        f"\nRatio OpenSim (accuracy 1e-8, error {osim8[4]:.1e} deg) / emgsim symbolic "
+        f"(1e-8, error {sym8[4]:.1e} deg): **{osim8[2] / sym8[2]:.1f}x** (run only), "
+        f"{osim8[2] / (sym8[2] + sym8[3]):.1f}x including graph build."
     )
     osim6 = by[("OpenSim 4.6 Manager (RK-Merson)", "accuracy=1e-06")]
     print(
@@ -214,7 +216,8 @@ def main() -> None:
         )
         r = sim.cycle_plausibility(df, base)
         print(
-            f"| {peak} | {r['peak_flexion_deg']:.1f} | {r['min_angle_deg']:.1f} | {r['return_error_deg']:.1f} | "
+            f"| {peak} | {r['peak_flexion_deg']:.1f} | {r['min_angle_deg']:.1f} | "
+            f"{r['return_error_deg']:.1f} | "
             f"{100 * r['fraction_at_limit']:.1f} |"
         )
 

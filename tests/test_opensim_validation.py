@@ -129,7 +129,8 @@ def test_forward_dynamics_equals_opensim(model, tmp_path, pattern):
     peak = np.abs(ours["net_muscle_moment_nm"]).max()
     moment_err = float(np.abs(ref["net_muscle_moment_nm"] - ours["net_muscle_moment_nm"]).max() / peak)
     print(
-        f"{pattern}: angle RMS {rms:.4f} deg, max net muscle moment difference {100 * moment_err:.3f} % of peak"
+        f"{pattern}: angle RMS {rms:.4f} deg, "
+        f"max net muscle moment difference {100 * moment_err:.3f} % of peak"
     )
     assert rms <= 0.5
     assert moment_err <= 0.02

@@ -96,7 +96,7 @@ def test_equation_of_motion_holds(model, pattern):
 
 
 def test_passive_arm_settles_in_static_equilibrium(model):
-    """No excitation: the forearm falls from 90 deg and comes to rest where passive moments balance gravity."""
+    """No excitation: the forearm falls from 90 deg and rests where passive moments balance gravity."""
     t = np.linspace(0.0, 4.0, 201)
     df = sim.simulate(
         model,

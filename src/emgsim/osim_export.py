@@ -61,6 +61,30 @@ def _body(name: str, body) -> str:
     )
 
 
+def _properties(p, *, tendon: str, default_activation: float) -> str:
+    """DeGrooteFregly2016Muscle property elements of one muscle."""
+    values = [
+        ("max_isometric_force", _num(p.max_isometric_force_n)),
+        ("optimal_fiber_length", _num(p.optimal_fiber_length_m)),
+        ("tendon_slack_length", _num(p.tendon_slack_length_m)),
+        ("pennation_angle_at_optimal", _num(p.pennation_at_optimal_rad)),
+        ("max_contraction_velocity", _num(p.max_contraction_velocity_lopt_per_s)),
+        ("ignore_tendon_compliance", "true" if tendon == "rigid" else "false"),
+        ("ignore_activation_dynamics", "false"),
+        ("activation_time_constant", _num(p.activation_time_constant_s)),
+        ("deactivation_time_constant", _num(p.deactivation_time_constant_s)),
+        ("default_activation", _num(default_activation)),
+        ("default_normalized_tendon_force", "0.5"),
+        ("active_force_width_scale", _num(p.active_force_width_scale)),
+        ("fiber_damping", _num(p.fiber_damping)),
+        ("passive_fiber_strain_at_one_norm_force", _num(p.passive_fiber_strain_at_one_norm_force)),
+        ("tendon_strain_at_one_norm_force", _num(p.tendon_strain_at_one_norm_force)),
+        ("tendon_compliance_dynamics_mode", "explicit"),
+        ("activation_dynamics_smoothing", _num(p.activation_smoothing)),
+    ]
+    return "".join(f"          <{tag}>{value}</{tag}>\n" for tag, value in values)
+
+
 def osim_xml(
     model: ElbowModel,
     *,
@@ -108,39 +132,17 @@ def osim_xml(
             f'          <GeometryPath name="path">\n'
             f"            <PathPointSet>\n"
             f"              <objects>\n" + "".join(points) + "              </objects>\n"
-            f"            </PathPointSet>\n"
-            f"          </GeometryPath>\n"
-            f"          <max_isometric_force>{_num(p.max_isometric_force_n)}</max_isometric_force>\n"
-            f"          <optimal_fiber_length>{_num(p.optimal_fiber_length_m)}</optimal_fiber_length>\n"
-            f"          <tendon_slack_length>{_num(p.tendon_slack_length_m)}</tendon_slack_length>\n"
-            f"          <pennation_angle_at_optimal>{_num(p.pennation_at_optimal_rad)}</pennation_angle_at_optimal>\n"
-            f"          <max_contraction_velocity>{_num(p.max_contraction_velocity_lopt_per_s)}"
-            f"</max_contraction_velocity>\n"
-            f"          <ignore_tendon_compliance>{'true' if tendon == 'rigid' else 'false'}"
-            f"</ignore_tendon_compliance>\n"
-            f"          <ignore_activation_dynamics>false</ignore_activation_dynamics>\n"
-            f"          <activation_time_constant>{_num(p.activation_time_constant_s)}</activation_time_constant>\n"
-            f"          <deactivation_time_constant>{_num(p.deactivation_time_constant_s)}"
-            f"</deactivation_time_constant>\n"
-            f"          <default_activation>{_num(default_activation)}</default_activation>\n"
-            f"          <default_normalized_tendon_force>0.5</default_normalized_tendon_force>\n"
-            f"          <active_force_width_scale>{_num(p.active_force_width_scale)}</active_force_width_scale>\n"
-            f"          <fiber_damping>{_num(p.fiber_damping)}</fiber_damping>\n"
-            f"          <passive_fiber_strain_at_one_norm_force>{_num(p.passive_fiber_strain_at_one_norm_force)}"
-            f"</passive_fiber_strain_at_one_norm_force>\n"
-            f"          <tendon_strain_at_one_norm_force>{_num(p.tendon_strain_at_one_norm_force)}"
-            f"</tendon_strain_at_one_norm_force>\n"
-            f"          <tendon_compliance_dynamics_mode>explicit</tendon_compliance_dynamics_mode>\n"
-            f"          <activation_dynamics_smoothing>{_num(p.activation_smoothing)}"
-            f"</activation_dynamics_smoothing>\n"
-            f"        </DeGrooteFregly2016Muscle>\n"
+            "            </PathPointSet>\n"
+            "          </GeometryPath>\n"
+            + _properties(p, tendon=tendon, default_activation=default_activation)
+            + "        </DeGrooteFregly2016Muscle>\n"
         )
     return (
         '<?xml version="1.0" encoding="UTF-8" ?>\n'
         '<OpenSimDocument Version="40000">\n'
         '  <Model name="emgsim_elbow">\n'
-        "    <credits>emgsim elbow model (exported by emgsim.osim_export); geometry and inertia from OpenSim Arm26 "
-        "(Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)</credits>\n"
+        "    <credits>emgsim elbow model (exported by emgsim.osim_export); geometry and inertia from OpenSim "
+        "Arm26 (Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)</credits>\n"
         f"    <gravity>{_vec(model.gravity_m_s2)}</gravity>\n"
         "    <length_units>meters</length_units>\n"
         "    <force_units>N</force_units>\n"
