@@ -137,3 +137,62 @@ def test_forward_dynamics_equals_opensim(model, tmp_path, pattern):
     for m in model.muscles:
         np.testing.assert_allclose(ref[f"{m}_activation"], ours[f"{m}_activation"], atol=1e-6)
     assert ca is not None  # casadi is loaded in this process, OpenSim was not
+
+
+def test_opensim_reads_our_sto_files(model, tmp_path):
+    t = np.linspace(0.0, 1.0, 51)
+    exc = PATTERNS["flexion_extension"](t)
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=15.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    paths = sim.write_outputs(df, model, tmp_path, stem="check")
+    for kind in ("states", "controls"):
+        out = tmp_path / f"{kind}.csv"
+        run_reference("read-sto", "--sto", str(paths[kind]), "--out", str(out))
+        back = pd.read_csv(out)
+        expected = sim.states_table(df, model) if kind == "states" else sim.controls_table(df, model)
+        assert list(back.columns) == list(expected.columns)
+        np.testing.assert_allclose(back.to_numpy(), expected.to_numpy(), rtol=1e-15, atol=0)
+
+
+def test_rigid_tendon_forward_equals_opensim(model, tmp_path):
+    t = np.round(np.arange(0.0, 1.5 + 1e-9, 0.01), 10)
+    exc = PATTERNS["flexion_extension"](t)
+    ours = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model, tendon="rigid", rtol=1e-10, atol=1e-10),
+    )
+    osim = write_osim(model, tmp_path / "rigid.osim", tendon="rigid", initial_angle_deg=20.0)
+    controls = write_sto(
+        tmp_path / "c.sto", pd.DataFrame({"time": t, **exc}), name="controls", in_degrees=False
+    )
+    run_reference(
+        "forward",
+        "--osim",
+        str(osim),
+        "--controls",
+        str(controls),
+        "--initial-angle-deg",
+        "20",
+        "--out",
+        str(tmp_path / "o.csv"),
+        "--accuracy",
+        "1e-8",
+    )
+    ref = pd.read_csv(tmp_path / "o.csv")
+    rms = float(np.sqrt(np.mean((np.rad2deg(ref["angle_rad"]) - ours["angle_deg"]) ** 2)))
+    print(f"rigid tendon: angle RMS {rms:.4f} deg")
+    assert rms <= 0.5
+
+
+def test_export_is_deterministic(model, tmp_path):
+    a = write_osim(model, tmp_path / "a.osim").read_bytes()
+    b = write_osim(model, tmp_path / "b.osim").read_bytes()
+    assert a == b

@@ -202,3 +202,62 @@ def test_cycle_plausibility_metrics(model):
     assert r["peak_flexion_deg"] == 131.0
     assert r["return_error_deg"] == pytest.approx(2.0)
     assert r["fraction_at_limit"] == pytest.approx(3 / 11)
+
+
+def test_sto_round_trip_and_determinism(model, pattern, tmp_path):
+    from emgsim.stofile import StoFormatError, read_sto, write_sto
+
+    t, exc = pattern
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    p1 = sim.write_outputs(df, model, tmp_path / "a", stem="x")
+    p2 = sim.write_outputs(df, model, tmp_path / "b", stem="x")
+    for key in ("table", "states", "controls"):
+        assert p1[key].read_bytes() == p2[key].read_bytes(), key
+    back = read_sto(p1["states"])
+    assert back.attrs["in_degrees"] is True
+    np.testing.assert_array_equal(back["/jointset/r_elbow/r_elbow_flex/value"], df["angle_deg"])
+    table = pd.read_parquet(p1["table"])
+    assert list(table.columns) == list(df.columns)
+    np.testing.assert_array_equal(table.to_numpy(), df.to_numpy())
+    with pytest.raises(StoFormatError, match="time"):
+        write_sto(tmp_path / "bad.sto", pd.DataFrame({"x": [1.0]}), name="bad", in_degrees=False)
+    with pytest.raises(StoFormatError, match="strictly increasing"):
+        write_sto(tmp_path / "bad.sto", pd.DataFrame({"time": [0.0, 0.0]}), name="bad", in_degrees=False)
+    broken = tmp_path / "broken.sto"
+    broken.write_text("x\nversion=1\nnRows=2\nendheader\ntime\ta\n0\t1\n", encoding="utf-8")
+    with pytest.raises(StoFormatError, match="nRows=2"):
+        read_sto(broken)
+
+
+def test_callback_jacobian_is_pinocchio_analytical(model):
+    """The callback's Jacobian (computeABADerivatives) equals central differences of pin.aba."""
+    import casadi as ca
+    import pinocchio as pin
+
+    from emgsim.model import build_pinocchio_model
+
+    pm = build_pinocchio_model(model)
+    cb = sim.PinocchioAbaCallback("aba_test", pm)
+    q, v, tau = ca.MX.sym("q"), ca.MX.sym("v"), ca.MX.sym("tau")
+    jac = ca.Function("j", [q, v, tau], [ca.jacobian(cb(q, v, tau), ca.vertcat(q, v, tau))])
+    data = pm.createData()
+    for x in ([0.3, 1.0, 2.0], [1.7, -4.0, -10.0]):
+        got = np.asarray(jac(*x)).ravel()
+        fd = []
+        for k in range(3):
+            h = np.zeros(3)
+            h[k] = 1e-6
+            plus = pin.aba(
+                pm, data, np.array([x[0] + h[0]]), np.array([x[1] + h[1]]), np.array([x[2] + h[2]])
+            )[0]
+            minus = pin.aba(
+                pm, data, np.array([x[0] - h[0]]), np.array([x[1] - h[1]]), np.array([x[2] - h[2]])
+            )[0]
+            fd.append((plus - minus) / 2e-6)
+        np.testing.assert_allclose(got, fd, rtol=1e-6, atol=1e-8)

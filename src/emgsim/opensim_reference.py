@@ -7,6 +7,7 @@ with undefined symbols). Everything is exchanged through files:
 * ``curves --out curves.csv``: OpenSim's own DeGrooteFregly2016Muscle curve functions on fixed grids.
 * ``geometry --osim M --out g.csv [--angles-deg a,b,...]``: musculotendon length and moment arm of every
   muscle versus elbow angle (``GeometryPath.getLength``, ``computeMomentArm``).
+* ``read-sto --sto f.sto --out f.csv``: OpenSim's ``TimeSeriesTable`` reading of a ``.sto`` file.
 * ``forward --osim M --controls c.sto --initial-angle-deg A --out states.csv [--accuracy 1e-8]
   [--repeats N] [--timing timing.json]``: forward dynamics (``Manager``, RK-Merson with the given
   accuracy) driven by piecewise-linear excitations from ``c.sto``; one configuration per process (OpenSim
@@ -167,6 +168,21 @@ def forward(
         )
 
 
+def read_sto_with_opensim(sto: Path, out: Path) -> None:
+    """Load a ``.sto`` with OpenSim's ``TimeSeriesTable`` and write it back as CSV (``time`` + labels)."""
+    osim = _opensim()
+    table = osim.TimeSeriesTable(str(sto))
+    labels = list(table.getColumnLabels())
+    times = list(table.getIndependentColumn())
+    lines = [",".join(["time", *labels])]
+    for i, t in enumerate(times):
+        row = table.getRowAtIndex(i)
+        lines.append(",".join(repr(float(v)) for v in [t, *[row[j] for j in range(len(labels))]]))
+    in_degrees = table.getTableMetaDataAsString("inDegrees") if table.hasTableMetaDataKey("inDegrees") else ""
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out.with_suffix(".meta.json").write_text(json.dumps({"inDegrees": in_degrees}), encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point (see module docstring)."""
     parser = argparse.ArgumentParser(
@@ -179,6 +195,9 @@ def main(argv: list[str] | None = None) -> int:
     p_geo.add_argument("--osim", type=Path, required=True)
     p_geo.add_argument("--out", type=Path, required=True)
     p_geo.add_argument("--angles-deg", default=",".join(str(a) for a in range(0, 131, 5)))
+    p_sto = sub.add_parser("read-sto")
+    p_sto.add_argument("--sto", type=Path, required=True)
+    p_sto.add_argument("--out", type=Path, required=True)
     p_fwd = sub.add_parser("forward")
     p_fwd.add_argument("--osim", type=Path, required=True)
     p_fwd.add_argument("--controls", type=Path, required=True)
@@ -190,6 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "curves":
         curves(args.out)
+    elif args.command == "read-sto":
+        read_sto_with_opensim(args.sto, args.out)
     elif args.command == "geometry":
         geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")])
     else:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
@@ -456,3 +457,78 @@ def cycle_plausibility(
         "return_error_deg": float(abs(angle[-1] - angle[0])),
         "fraction_at_limit": float(at_limit.mean()),
     }
+
+
+def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
+    """OpenSim-style states table (angles in degrees) of a simulation: coordinate value/speed, activations.
+
+    Column names follow OpenSim 4 state paths, e.g. ``/jointset/r_elbow/r_elbow_flex/value`` and
+    ``/forceset/BRA/activation``.
+
+    Args:
+        df: output of :func:`simulate`.
+        model: the model simulated.
+
+    Returns:
+        Table whose first column is ``time``.
+    """
+    coord = f"/jointset/r_elbow/{model.elbow_name}"
+    data = {
+        "time": df["time_s"].to_numpy(),
+        f"{coord}/value": df["angle_deg"].to_numpy(),
+        f"{coord}/speed": df["velocity_deg_s"].to_numpy(),
+    }
+    for m in model.muscles:
+        data[f"/forceset/{m}/activation"] = df[f"{m}_activation"].to_numpy()
+    if "norm_tendon_force" in df.attrs:
+        for m in model.muscles:
+            data[f"/forceset/{m}/normalized_tendon_force"] = np.asarray(df.attrs["norm_tendon_force"][m])
+    return pd.DataFrame(data)
+
+
+def controls_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
+    """OpenSim controls table (one column per muscle excitation) of a simulation.
+
+    Args:
+        df: output of :func:`simulate` (or any table with ``time_s`` and ``{m}_excitation`` columns).
+        model: the model.
+
+    Returns:
+        Table with ``time`` and one column per muscle.
+    """
+    return pd.DataFrame(
+        {"time": df["time_s"].to_numpy(), **{m: df[f"{m}_excitation"].to_numpy() for m in model.muscles}}
+    )
+
+
+def write_outputs(
+    df: pd.DataFrame, model: ElbowModel, directory: Path | str, *, stem: str
+) -> dict[str, Path]:
+    """Write a simulation as ``{stem}.parquet``, ``{stem}_states.sto`` and ``{stem}_controls.sto``.
+
+    Args:
+        df: output of :func:`simulate`.
+        model: the model simulated.
+        directory: output directory (created).
+        stem: file-name stem, e.g. ``"P03_healthy"``.
+
+    Returns:
+        ``{"table", "states", "controls"}`` paths.
+    """
+    from emgsim.stofile import write_sto
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    table = directory / f"{stem}.parquet"
+    plain = pd.DataFrame({c: df[c].to_numpy() for c in df.columns})  # attrs are not part of the table
+    plain.to_parquet(table, index=False)
+    states = write_sto(
+        directory / f"{stem}_states.sto", states_table(df, model), name=f"{stem}_states", in_degrees=True
+    )
+    controls = write_sto(
+        directory / f"{stem}_controls.sto",
+        controls_table(df, model),
+        name=f"{stem}_controls",
+        in_degrees=False,
+    )
+    return {"table": table, "states": states, "controls": controls}
