@@ -196,3 +196,33 @@ def test_export_is_deterministic(model, tmp_path):
     a = write_osim(model, tmp_path / "a.osim").read_bytes()
     b = write_osim(model, tmp_path / "b.osim").read_bytes()
     assert a == b
+
+
+def test_paths_versus_opensim_arm26_wrapped_paths(model, tmp_path):
+    """Our via-point paths against OpenSim's wrapped Arm26 paths (deviations in docs/notes/engine.md)."""
+    angles = np.arange(0.0, 130.1, 5.0)
+    out = tmp_path / "arm26.csv"
+    run_reference(
+        "geometry",
+        "--osim",
+        str(ROOT / "data/reference/arm26.osim"),
+        "--out",
+        str(out),
+        "--angles-deg",
+        ",".join(map(str, angles)),
+        "--coordinate",
+        "r_elbow_flex",
+    )
+    arm26 = pd.read_csv(out)
+    lengths = musculotendon_length_m(model, angles)
+    arms = moment_arm_m(model, angles)
+    # BIClong: shoulder wrap omitted -> constant offset, identical moment arm.
+    offset = lengths["BIClong"] - arm26["BIClong_length_m"]
+    assert np.ptp(offset) < 1e-6 and -0.004 < offset.mean() < -0.003
+    np.testing.assert_allclose(arms["BIClong"], arm26["BIClong_moment_arm_m"], atol=1e-6)
+    # TRIlong: elbow wrap not approximated -> exact while unwrapped, at most 6.1 mm shorter when wrapped.
+    low = angles <= 70
+    np.testing.assert_allclose(lengths["TRIlong"][low], arm26["TRIlong_length_m"][low], atol=1e-6)
+    assert np.abs(lengths["TRIlong"] - arm26["TRIlong_length_m"]).max() < 0.0062
+    # BRA: fitted via point -> within 2.2 mm of the wrapped length everywhere.
+    assert np.abs(lengths["BRA"] - arm26["BRA_length_m"]).max() < 0.0022

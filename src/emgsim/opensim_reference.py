@@ -68,12 +68,12 @@ def curves(out: Path) -> None:
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-def geometry(osim_path: Path, out: Path, angles_deg: list[float]) -> None:
-    """Write ``angle_deg, {m}_length_m, {m}_moment_arm_m`` for every muscle of the model."""
+def geometry(osim_path: Path, out: Path, angles_deg: list[float], coordinate: str = "r_elbow_flex") -> None:
+    """Write ``angle_deg, {m}_length_m, {m}_moment_arm_m`` for every muscle (other coordinates at default)."""
     osim = _opensim()
     model = osim.Model(str(osim_path))
     state = model.initSystem()
-    coord = model.getCoordinateSet().get(0)
+    coord = model.getCoordinateSet().get(coordinate)
     muscles = model.getMuscles()
     names = [muscles.get(i).getName() for i in range(muscles.getSize())]
     header = ["angle_deg"] + [f"{n}_length_m" for n in names] + [f"{n}_moment_arm_m" for n in names]
@@ -195,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     p_geo.add_argument("--osim", type=Path, required=True)
     p_geo.add_argument("--out", type=Path, required=True)
     p_geo.add_argument("--angles-deg", default=",".join(str(a) for a in range(0, 131, 5)))
+    p_geo.add_argument("--coordinate", default="r_elbow_flex")
     p_sto = sub.add_parser("read-sto")
     p_sto.add_argument("--sto", type=Path, required=True)
     p_sto.add_argument("--out", type=Path, required=True)
@@ -212,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "read-sto":
         read_sto_with_opensim(args.sto, args.out)
     elif args.command == "geometry":
-        geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")])
+        geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")], args.coordinate)
     else:
         forward(
             args.osim,
