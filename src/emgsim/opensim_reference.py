@@ -28,6 +28,9 @@ import numpy as np
 def _opensim():
     import opensim  # noqa: PLC0415 - only here, never at emgsim import time
 
+    # No opensim.log files next to models or in the working directory; warnings go to stderr.
+    opensim.Logger.removeFileSink()
+    opensim.Logger.setLevelString("warn")
     return opensim
 
 
