@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import casadi as ca
 import jsonschema
 import numpy as np
 import pinocchio as pin
@@ -27,8 +28,6 @@ from numpy.polynomial import chebyshev as cheb
 _REPO_ROOT = Path(__file__).resolve().parents[2]
 SCHEMA_PATH = _REPO_ROOT / "workflow" / "schemas" / "model.schema.yaml"
 DEFAULT_MODEL_PATH = _REPO_ROOT / "config" / "model.yaml"
-
-FRAMES = ("humerus", "forearm")
 
 
 class ModelConfigError(ValueError):
@@ -542,7 +541,7 @@ def dynamics_terms(model: ElbowModel) -> ElbowDynamicsTerms:
 def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any) -> Any:
     """Passive elbow moment (N m): ``k exp((lo - q)/w) - k exp((q - hi)/w) - c qdot``.
 
-    Works on numpy arrays and CasADi expressions (uses only ``exp`` via the argument's type).
+    Works on numpy arrays and CasADi expressions.
 
     Args:
         model: the elbow model.
@@ -556,17 +555,12 @@ def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any)
     lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
     w = np.deg2rad(p.limit_width_deg)
     k = p.limit_stiffness_nm
-    try:
-        import casadi as ca  # local: numpy callers need not pay for it
-
-        if isinstance(angle_rad, ca.SX | ca.MX | ca.DM):
-            return (
-                k * ca.exp((lo - angle_rad) / w)
-                - k * ca.exp((angle_rad - hi) / w)
-                - (p.damping_nm_s_per_rad * velocity_rad_s)
-            )
-    except ImportError:  # pragma: no cover - casadi is a hard dependency of the engine
-        pass
+    if isinstance(angle_rad, ca.SX | ca.MX | ca.DM):
+        return (
+            k * ca.exp((lo - angle_rad) / w)
+            - k * ca.exp((angle_rad - hi) / w)
+            - p.damping_nm_s_per_rad * velocity_rad_s
+        )
     q = np.asarray(angle_rad, dtype=float)
     return (
         k * np.exp((lo - q) / w)

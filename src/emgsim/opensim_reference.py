@@ -128,9 +128,8 @@ def forward(
         coord = model.getCoordinateSet().get(coord_name)
         coord.setValue(state, float(np.deg2rad(initial_angle_deg)))
         coord.setSpeedValue(state, 0.0)
-        for i, name in enumerate(names):
+        for name in names:
             muscles.get(name).setActivation(state, float(values[0, columns.index(name)]))
-            del i
         state.setTime(float(t[0]))
         model.equilibrateMuscles(state)
         manager = osim.Manager(model)

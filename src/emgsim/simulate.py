@@ -26,7 +26,13 @@ import pandas as pd
 import pinocchio as pin
 
 from emgsim import muscle as mus
-from emgsim.model import ElbowModel, build_pinocchio_model, dynamics_terms, passive_moment_nm
+from emgsim.model import (
+    ElbowModel,
+    build_pinocchio_model,
+    dynamics_terms,
+    passive_moment_nm,
+    surrogate_length_m,
+)
 
 
 class SimulationError(RuntimeError):
@@ -216,7 +222,6 @@ def _build(model: ElbowModel, options: SimulationOptions) -> _Built:
         callback = PinocchioAbaCallback("pinocchio_aba", build_pinocchio_model(model))
         qm, qdm, taum = ca.MX.sym("q"), ca.MX.sym("qd"), ca.MX.sym("tau")
         aba = ca.Function("aba", [qm, qdm, taum], [callback(qm, qdm, taum)], ["q", "qd", "tau"], ["qdd"])
-        qdd = None
     x = ca.vertcat(q, qd, act, ftn)
     if callback is None:
         rhs = ca.vertcat(qd, qdd, *dact, *dft)
@@ -298,8 +303,6 @@ def initial_state(
         State vector ``[q, qd, activations..., normalised tendon forces...]``.
     """
     q0 = np.deg2rad(initial_angle_deg)
-    from emgsim.model import surrogate_length_m
-
     state = [q0, 0.0, *excitation0]
     if tendon == "compliant":
         for i, name in enumerate(model.muscles):
