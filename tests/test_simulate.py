@@ -261,3 +261,20 @@ def test_callback_jacobian_is_pinocchio_analytical(model):
             )[0]
             fd.append((plus - minus) / 2e-6)
         np.testing.assert_allclose(got, fd, rtol=1e-6, atol=1e-8)
+
+
+def test_leaving_the_surrogate_range_is_an_error(model):
+    """Without range-limit torques a full flexor drive carries the arm past the fitted path range."""
+    import dataclasses
+
+    free = dataclasses.replace(model, passive=dataclasses.replace(model.passive, limit_stiffness_nm=0.0))
+    t = np.linspace(0.0, 1.0, 101)
+    full = np.ones_like(t)
+    with pytest.raises(sim.SimulationError, match=r"free-arm: elbow angle .* left the validity range"):
+        sim.simulate(
+            free,
+            time_s=t,
+            excitation={"BIClong": full, "BRA": full, "BRD": full},
+            initial_angle_deg=30.0,
+            options=sim.SimulationOptions.from_model(free, label="free-arm"),
+        )

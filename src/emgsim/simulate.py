@@ -375,6 +375,16 @@ class Simulator:
         if bad.any():
             k = int(np.argmax(bad))
             raise SimulationError(f"{label}: non-finite state at t = {t[k]:.6g} s")
+        sur = model.surrogates[model.muscles[0]]
+        outside = (states[0] < sur.lo_rad) | (states[0] > sur.hi_rad)
+        if outside.any():
+            k = int(np.argmax(outside))
+            lo_deg, hi_deg = np.rad2deg(sur.lo_rad), np.rad2deg(sur.hi_rad)
+            raise SimulationError(
+                f"{label}: elbow angle {np.rad2deg(states[0, k]):.1f} deg at t = {t[k]:.6g} s left the "
+                f"validity range of the path surrogates [{lo_deg:.0f}, {hi_deg:.0f}] deg "
+                "(surrogate.fit_range_deg in model.yaml)"
+            )
         fib, force, moment, passive, net_muscle = (
             np.asarray(v) for v in self._built.outputs.map(t.size)(states)
         )
@@ -430,7 +440,8 @@ def simulate(
 
     Raises:
         ValueError: invalid inputs (names ``options.label`` and the field).
-        SimulationError: integrator failure or non-finite state (names ``options.label`` and the time).
+        SimulationError: integrator failure, non-finite state, or an angle outside the surrogates' fit range
+            (names ``options.label`` and the time).
     """
     return Simulator(model, options).run(
         time_s=time_s, excitation=excitation, initial_angle_deg=initial_angle_deg
