@@ -165,3 +165,12 @@ def test_with_muscle_parameters(model):
     assert model.parameters["BRA"].fiber_damping == 0.1
     with pytest.raises(ValueError, match="path"):
         mdl.with_muscle_parameters(model, path=())
+
+
+def test_model_is_immutable(model):
+    import dataclasses
+
+    with pytest.raises(TypeError):
+        model.parameters["BRA"] = model.parameters["BIClong"]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        model.range_deg = (0.0, 150.0)

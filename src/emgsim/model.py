@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import casadi as ca
@@ -244,7 +245,7 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
     passive = elbow["passive"]
     model = ElbowModel(
         muscles=tuple(config["muscles"].keys()),
-        parameters=parameters,
+        parameters=MappingProxyType(parameters),
         humerus=Body(
             float(config["humerus"]["mass_kg"]),
             _vec3(config["humerus"]["com_m"]),
@@ -266,13 +267,13 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         ),
         gravity_m_s2=_vec3(config["gravity_m_s2"]),
         surrogates={},
-        simulation=dict(config["simulation"]),
+        simulation=MappingProxyType(dict(config["simulation"])),
         source=source,
     )
     surrogates = fit_length_surrogates(
         model, fit_range_deg=(fit_lo, fit_hi), degree=int(sur["degree"]), n_points=int(sur["n_fit_points"])
     )
-    object.__setattr__(model, "surrogates", surrogates)
+    object.__setattr__(model, "surrogates", MappingProxyType(surrogates))
     return model
 
 
@@ -593,7 +594,7 @@ def with_muscle_parameters(model: ElbowModel, **changes: float) -> ElbowModel:
             f"with_muscle_parameters: unknown or non-scalar field(s) {bad}; allowed {sorted(allowed)}"
         )
     params = {m: dataclasses.replace(p, **changes) for m, p in model.parameters.items()}
-    return dataclasses.replace(model, parameters=params)
+    return dataclasses.replace(model, parameters=MappingProxyType(params))
 
 
 def moment_arm_comparison(model: ElbowModel, reference_csv: Path | str) -> Any:
