@@ -106,6 +106,12 @@ def run_opensim(
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--cohort",
+        type=Path,
+        default=None,
+        help="results/preprocessed directory: also simulate the first 3 cycles of every participant",
+    )
     args = parser.parse_args()
     base = load_model(ROOT / "config" / "model.yaml")
     model = with_muscle_parameters(base, fiber_damping=0.0)  # identical to what OpenSim integrates
@@ -220,6 +226,38 @@ def main() -> None:
             f"{r['return_error_deg']:.1f} | "
             f"{100 * r['fraction_at_limit']:.1f} |"
         )
+
+    if args.cohort is not None:
+        cohort_report(base, args.cohort)
+
+
+def cohort_report(model, preprocessed: Path) -> None:
+    """Healthy baseline from each participant's normalised envelopes versus the recorded goniometer angle."""
+    print("\n## Healthy baseline from preprocessed envelopes (first 3 cycles per participant)\n")
+    print(
+        "| participant | trial | cycle | recorded peak (deg) | simulated peak (deg) | min (deg) "
+        "| return error (deg) | at/over limit (%) | RMS vs goniometer (deg) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for f in sorted(preprocessed.glob("*/activations.parquet")):
+        act = pd.read_parquet(f)
+        for (trial, cycle), g in list(act.groupby(["trial", "cycle"]))[:3]:
+            t = g["time_s"].to_numpy()
+            exc = {m: g[m].to_numpy() for m in model.muscles}
+            df = sim.simulate(
+                model,
+                time_s=t,
+                excitation=exc,
+                initial_angle_deg=float(g["angle_deg"].iloc[0]),
+                options=sim.SimulationOptions.from_model(model, label=f"{f.parent.name} {trial}"),
+            )
+            r = sim.cycle_plausibility(df, model)
+            rms = float(np.sqrt(np.mean((df["angle_deg"].to_numpy() - g["angle_deg"].to_numpy()) ** 2)))
+            print(
+                f"| {f.parent.name} | {trial} | {cycle} | {g['angle_deg'].max():.1f} "
+                f"| {r['peak_flexion_deg']:.1f} | {r['min_angle_deg']:.1f} | {r['return_error_deg']:.1f} "
+                f"| {100 * r['fraction_at_limit']:.1f} | {rms:.1f} |"
+            )
 
 
 if __name__ == "__main__":
