@@ -35,8 +35,9 @@ elbow:
     # range-limit torques at the arm26 range [lo, hi] plus viscous damping. ENGINEERING CHOICE, not fitted
     # to data: k and w make the limit torque 1 N m at the limit and ~55 N m 20 deg beyond it (of the order
     # of the maximal flexor moment of this model, so a fully driven flexion stops within ~20 deg of the
-    # limit); c is of the order of the passive elbow viscosity reported for relaxed elbows
-    # (0.1-0.3 N m s/rad range). The same form is exported to OpenSim as ExpressionBasedCoordinateForce.
+    # limit); c is an assumed order of magnitude for a relaxed elbow, NOT taken from a cited measurement.
+    # Replace all three by a published set when one is agreed. Exported to OpenSim as the same expression
+    # (ExpressionBasedCoordinateForce).
     limit_stiffness_nm: 1.0          # k
     limit_width_deg: 5.0             # w
     damping_nm_s_per_rad: 0.1        # c
