@@ -15,8 +15,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
+import casadi as ca
 import jsonschema
 import numpy as np
 import pinocchio as pin
@@ -27,8 +29,6 @@ from numpy.polynomial import chebyshev as cheb
 _REPO_ROOT = Path(__file__).resolve().parents[2]
 SCHEMA_PATH = _REPO_ROOT / "workflow" / "schemas" / "model.schema.yaml"
 DEFAULT_MODEL_PATH = _REPO_ROOT / "config" / "model.yaml"
-
-FRAMES = ("humerus", "forearm")
 
 
 class ModelConfigError(ValueError):
@@ -245,7 +245,7 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
     passive = elbow["passive"]
     model = ElbowModel(
         muscles=tuple(config["muscles"].keys()),
-        parameters=parameters,
+        parameters=MappingProxyType(parameters),
         humerus=Body(
             float(config["humerus"]["mass_kg"]),
             _vec3(config["humerus"]["com_m"]),
@@ -267,13 +267,13 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         ),
         gravity_m_s2=_vec3(config["gravity_m_s2"]),
         surrogates={},
-        simulation=dict(config["simulation"]),
+        simulation=MappingProxyType(dict(config["simulation"])),
         source=source,
     )
     surrogates = fit_length_surrogates(
         model, fit_range_deg=(fit_lo, fit_hi), degree=int(sur["degree"]), n_points=int(sur["n_fit_points"])
     )
-    object.__setattr__(model, "surrogates", surrogates)
+    object.__setattr__(model, "surrogates", MappingProxyType(surrogates))
     return model
 
 
@@ -542,7 +542,7 @@ def dynamics_terms(model: ElbowModel) -> ElbowDynamicsTerms:
 def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any) -> Any:
     """Passive elbow moment (N m): ``k exp((lo - q)/w) - k exp((q - hi)/w) - c qdot``.
 
-    Works on numpy arrays and CasADi expressions (uses only ``exp`` via the argument's type).
+    Works on numpy arrays and CasADi expressions.
 
     Args:
         model: the elbow model.
@@ -556,17 +556,12 @@ def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any)
     lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
     w = np.deg2rad(p.limit_width_deg)
     k = p.limit_stiffness_nm
-    try:
-        import casadi as ca  # local: numpy callers need not pay for it
-
-        if isinstance(angle_rad, ca.SX | ca.MX | ca.DM):
-            return (
-                k * ca.exp((lo - angle_rad) / w)
-                - k * ca.exp((angle_rad - hi) / w)
-                - (p.damping_nm_s_per_rad * velocity_rad_s)
-            )
-    except ImportError:  # pragma: no cover - casadi is a hard dependency of the engine
-        pass
+    if isinstance(angle_rad, ca.SX | ca.MX | ca.DM):
+        return (
+            k * ca.exp((lo - angle_rad) / w)
+            - k * ca.exp((angle_rad - hi) / w)
+            - p.damping_nm_s_per_rad * velocity_rad_s
+        )
     q = np.asarray(angle_rad, dtype=float)
     return (
         k * np.exp((lo - q) / w)
@@ -599,7 +594,7 @@ def with_muscle_parameters(model: ElbowModel, **changes: float) -> ElbowModel:
             f"with_muscle_parameters: unknown or non-scalar field(s) {bad}; allowed {sorted(allowed)}"
         )
     params = {m: dataclasses.replace(p, **changes) for m, p in model.parameters.items()}
-    return dataclasses.replace(model, parameters=params)
+    return dataclasses.replace(model, parameters=MappingProxyType(params))
 
 
 def moment_arm_comparison(model: ElbowModel, reference_csv: Path | str) -> Any:

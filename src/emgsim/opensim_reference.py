@@ -7,6 +7,7 @@ with undefined symbols). Everything is exchanged through files:
 * ``curves --out curves.csv``: OpenSim's own DeGrooteFregly2016Muscle curve functions on fixed grids.
 * ``geometry --osim M --out g.csv [--angles-deg a,b,...]``: musculotendon length and moment arm of every
   muscle versus elbow angle (``GeometryPath.getLength``, ``computeMomentArm``).
+* ``read-sto --sto f.sto --out f.csv``: OpenSim's ``TimeSeriesTable`` reading of a ``.sto`` file.
 * ``forward --osim M --controls c.sto --initial-angle-deg A --out states.csv [--accuracy 1e-8]
   [--repeats N] [--timing timing.json]``: forward dynamics (``Manager``, RK-Merson with the given
   accuracy) driven by piecewise-linear excitations from ``c.sto``; one configuration per process (OpenSim
@@ -27,6 +28,9 @@ import numpy as np
 def _opensim():
     import opensim  # noqa: PLC0415 - only here, never at emgsim import time
 
+    # No opensim.log files next to models or in the working directory; warnings go to stderr.
+    opensim.Logger.removeFileSink()
+    opensim.Logger.setLevelString("warn")
     return opensim
 
 
@@ -67,12 +71,12 @@ def curves(out: Path) -> None:
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-def geometry(osim_path: Path, out: Path, angles_deg: list[float]) -> None:
-    """Write ``angle_deg, {m}_length_m, {m}_moment_arm_m`` for every muscle of the model."""
+def geometry(osim_path: Path, out: Path, angles_deg: list[float], coordinate: str = "r_elbow_flex") -> None:
+    """Write ``angle_deg, {m}_length_m, {m}_moment_arm_m`` for every muscle (other coordinates at default)."""
     osim = _opensim()
     model = osim.Model(str(osim_path))
     state = model.initSystem()
-    coord = model.getCoordinateSet().get(0)
+    coord = model.getCoordinateSet().get(coordinate)
     muscles = model.getMuscles()
     names = [muscles.get(i).getName() for i in range(muscles.getSize())]
     header = ["angle_deg"] + [f"{n}_length_m" for n in names] + [f"{n}_moment_arm_m" for n in names]
@@ -124,9 +128,8 @@ def forward(
         coord = model.getCoordinateSet().get(coord_name)
         coord.setValue(state, float(np.deg2rad(initial_angle_deg)))
         coord.setSpeedValue(state, 0.0)
-        for i, name in enumerate(names):
+        for name in names:
             muscles.get(name).setActivation(state, float(values[0, columns.index(name)]))
-            del i
         state.setTime(float(t[0]))
         model.equilibrateMuscles(state)
         manager = osim.Manager(model)
@@ -167,6 +170,21 @@ def forward(
         )
 
 
+def read_sto_with_opensim(sto: Path, out: Path) -> None:
+    """Load a ``.sto`` with OpenSim's ``TimeSeriesTable`` and write it back as CSV (``time`` + labels)."""
+    osim = _opensim()
+    table = osim.TimeSeriesTable(str(sto))
+    labels = list(table.getColumnLabels())
+    times = list(table.getIndependentColumn())
+    lines = [",".join(["time", *labels])]
+    for i, t in enumerate(times):
+        row = table.getRowAtIndex(i)
+        lines.append(",".join(repr(float(v)) for v in [t, *[row[j] for j in range(len(labels))]]))
+    in_degrees = table.getTableMetaDataAsString("inDegrees") if table.hasTableMetaDataKey("inDegrees") else ""
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out.with_suffix(".meta.json").write_text(json.dumps({"inDegrees": in_degrees}), encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point (see module docstring)."""
     parser = argparse.ArgumentParser(
@@ -179,6 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     p_geo.add_argument("--osim", type=Path, required=True)
     p_geo.add_argument("--out", type=Path, required=True)
     p_geo.add_argument("--angles-deg", default=",".join(str(a) for a in range(0, 131, 5)))
+    p_geo.add_argument("--coordinate", default="r_elbow_flex")
+    p_sto = sub.add_parser("read-sto")
+    p_sto.add_argument("--sto", type=Path, required=True)
+    p_sto.add_argument("--out", type=Path, required=True)
     p_fwd = sub.add_parser("forward")
     p_fwd.add_argument("--osim", type=Path, required=True)
     p_fwd.add_argument("--controls", type=Path, required=True)
@@ -190,8 +212,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "curves":
         curves(args.out)
+    elif args.command == "read-sto":
+        read_sto_with_opensim(args.sto, args.out)
     elif args.command == "geometry":
-        geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")])
+        geometry(args.osim, args.out, [float(a) for a in args.angles_deg.split(",")], args.coordinate)
     else:
         forward(
             args.osim,

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import casadi as ca
@@ -25,7 +26,13 @@ import pandas as pd
 import pinocchio as pin
 
 from emgsim import muscle as mus
-from emgsim.model import ElbowModel, build_pinocchio_model, dynamics_terms, passive_moment_nm
+from emgsim.model import (
+    ElbowModel,
+    build_pinocchio_model,
+    dynamics_terms,
+    passive_moment_nm,
+    surrogate_length_m,
+)
 
 
 class SimulationError(RuntimeError):
@@ -215,7 +222,6 @@ def _build(model: ElbowModel, options: SimulationOptions) -> _Built:
         callback = PinocchioAbaCallback("pinocchio_aba", build_pinocchio_model(model))
         qm, qdm, taum = ca.MX.sym("q"), ca.MX.sym("qd"), ca.MX.sym("tau")
         aba = ca.Function("aba", [qm, qdm, taum], [callback(qm, qdm, taum)], ["q", "qd", "tau"], ["qdd"])
-        qdd = None
     x = ca.vertcat(q, qd, act, ftn)
     if callback is None:
         rhs = ca.vertcat(qd, qdd, *dact, *dft)
@@ -297,8 +303,6 @@ def initial_state(
         State vector ``[q, qd, activations..., normalised tendon forces...]``.
     """
     q0 = np.deg2rad(initial_angle_deg)
-    from emgsim.model import surrogate_length_m
-
     state = [q0, 0.0, *excitation0]
     if tendon == "compliant":
         for i, name in enumerate(model.muscles):
@@ -371,6 +375,16 @@ class Simulator:
         if bad.any():
             k = int(np.argmax(bad))
             raise SimulationError(f"{label}: non-finite state at t = {t[k]:.6g} s")
+        sur = model.surrogates[model.muscles[0]]
+        outside = (states[0] < sur.lo_rad) | (states[0] > sur.hi_rad)
+        if outside.any():
+            k = int(np.argmax(outside))
+            lo_deg, hi_deg = np.rad2deg(sur.lo_rad), np.rad2deg(sur.hi_rad)
+            raise SimulationError(
+                f"{label}: elbow angle {np.rad2deg(states[0, k]):.1f} deg at t = {t[k]:.6g} s left the "
+                f"validity range of the path surrogates [{lo_deg:.0f}, {hi_deg:.0f}] deg "
+                "(surrogate.fit_range_deg in model.yaml)"
+            )
         fib, force, moment, passive, net_muscle = (
             np.asarray(v) for v in self._built.outputs.map(t.size)(states)
         )
@@ -426,7 +440,8 @@ def simulate(
 
     Raises:
         ValueError: invalid inputs (names ``options.label`` and the field).
-        SimulationError: integrator failure or non-finite state (names ``options.label`` and the time).
+        SimulationError: integrator failure, non-finite state, or an angle outside the surrogates' fit range
+            (names ``options.label`` and the time).
     """
     return Simulator(model, options).run(
         time_s=time_s, excitation=excitation, initial_angle_deg=initial_angle_deg
@@ -456,3 +471,78 @@ def cycle_plausibility(
         "return_error_deg": float(abs(angle[-1] - angle[0])),
         "fraction_at_limit": float(at_limit.mean()),
     }
+
+
+def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
+    """OpenSim-style states table (angles in degrees) of a simulation: coordinate value/speed, activations.
+
+    Column names follow OpenSim 4 state paths, e.g. ``/jointset/r_elbow/r_elbow_flex/value`` and
+    ``/forceset/BRA/activation``.
+
+    Args:
+        df: output of :func:`simulate`.
+        model: the model simulated.
+
+    Returns:
+        Table whose first column is ``time``.
+    """
+    coord = f"/jointset/r_elbow/{model.elbow_name}"
+    data = {
+        "time": df["time_s"].to_numpy(),
+        f"{coord}/value": df["angle_deg"].to_numpy(),
+        f"{coord}/speed": df["velocity_deg_s"].to_numpy(),
+    }
+    for m in model.muscles:
+        data[f"/forceset/{m}/activation"] = df[f"{m}_activation"].to_numpy()
+    if "norm_tendon_force" in df.attrs:
+        for m in model.muscles:
+            data[f"/forceset/{m}/normalized_tendon_force"] = np.asarray(df.attrs["norm_tendon_force"][m])
+    return pd.DataFrame(data)
+
+
+def controls_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
+    """OpenSim controls table (one column per muscle excitation) of a simulation.
+
+    Args:
+        df: output of :func:`simulate` (or any table with ``time_s`` and ``{m}_excitation`` columns).
+        model: the model.
+
+    Returns:
+        Table with ``time`` and one column per muscle.
+    """
+    return pd.DataFrame(
+        {"time": df["time_s"].to_numpy(), **{m: df[f"{m}_excitation"].to_numpy() for m in model.muscles}}
+    )
+
+
+def write_outputs(
+    df: pd.DataFrame, model: ElbowModel, directory: Path | str, *, stem: str
+) -> dict[str, Path]:
+    """Write a simulation as ``{stem}.parquet``, ``{stem}_states.sto`` and ``{stem}_controls.sto``.
+
+    Args:
+        df: output of :func:`simulate`.
+        model: the model simulated.
+        directory: output directory (created).
+        stem: file-name stem, e.g. ``"P03_healthy"``.
+
+    Returns:
+        ``{"table", "states", "controls"}`` paths.
+    """
+    from emgsim.stofile import write_sto
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    table = directory / f"{stem}.parquet"
+    plain = pd.DataFrame({c: df[c].to_numpy() for c in df.columns})  # attrs are not part of the table
+    plain.to_parquet(table, index=False)
+    states = write_sto(
+        directory / f"{stem}_states.sto", states_table(df, model), name=f"{stem}_states", in_degrees=True
+    )
+    controls = write_sto(
+        directory / f"{stem}_controls.sto",
+        controls_table(df, model),
+        name=f"{stem}_controls",
+        in_degrees=False,
+    )
+    return {"table": table, "states": states, "controls": controls}
