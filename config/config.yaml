@@ -75,7 +75,12 @@ screening:                    # dataset screening and choice of the representati
   # clear margin to the clean synthetic cohort (docs/notes/screening.md lists the measured ranges) and so that
   # the defect-injected recordings of tests/test_screening.py fail the intended criterion.
   representative: null        # participant id forced as the representative (override); null = automatic
-  allow_flagged: false        # no dataset passes: false = stop with an error; true = continue, outputs flagged
+  # No dataset passes: false = stop with an error naming the failing criteria; true = continue with the
+  # dataset closest to the cohort median, flagged in representative.txt, selection.md and the paper outputs.
+  # true here because with the paper's normalisation (envelopes scaled to their maximum, §2.2) and the
+  # published muscle strengths, every synthetic participant's healthy simulation is pinned at a range limit
+  # (forward_dynamics criterion); the study is still run, and the flag says so (README "Results").
+  allow_flagged: true
   rest_guard_s: 0.3           # rest = samples farther than this from every cycle (s): bursts precede onset
   baseline:                   # "stable baseline activity after detrending", §3.1
     baseline_lowpass_hz: 1.0  # slow baseline = zero-lag low-pass of the linearly detrended raw EMG (Hz)

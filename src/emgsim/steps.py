@@ -319,12 +319,12 @@ def screening_step(
     config: Mapping[str, Any],
     root: Path,
     preprocessed: Mapping[str, Mapping[str, Path]],
-    table: Path,
-    summary: Path,
-    representative: Path,
-    selection: Path,
-    heatmap: Path,
-    selected_cycles: Path,
+    table: Path | None = None,
+    summary: Path | None = None,
+    representative: Path | None = None,
+    selection: Path | None = None,
+    heatmap: Path | None = None,
+    selected_cycles: Path | None = None,
     simulations: Mapping[str, Path] | None = None,
 ):
     """Screen every participant (paper §3.1) and choose the representative dataset; write the outputs.
@@ -336,7 +336,11 @@ def screening_step(
         preprocessed: per participant the paths ``activations``, ``cycles`` and ``report`` of preprocessing.
         table, summary, representative, selection, heatmap, selected_cycles: output paths
             (``screening.tsv``, ``summary.tsv``, ``representative.txt``, ``selection.md``, ``heatmap.png``,
-            ``selected_cycles.tsv``).
+            ``selected_cycles.tsv``). The workflow runs the step twice: first for ``selected_cycles`` alone
+            (the cycle every participant's scenarios are simulated on, chosen among trials that pass the
+            signal criteria), then, with the healthy simulations of those cycles, for the other outputs
+            (the forward-dynamics criterion enters the choice of the representative). ``None``: not written;
+            without ``representative`` no representative is chosen and the step returns ``None``.
         simulations: hook for the forward-dynamics criterion: per participant the healthy baseline simulation
             table (parquet). ``None`` (the default until ``emgsim.simulate`` lands): the criterion is
             reported ``not_evaluated``.
@@ -416,9 +420,12 @@ def screening_step(
     summ["selected"] = summ["participant_id"] == chosen.participant_id
     summ["flagged"] = summ["selected"] & chosen.flagged
     cyc_table = pd.DataFrame(cycle_rows, columns=list(sc.SELECTED_CYCLE_COLUMNS))
+    if selected_cycles is not None:
+        write_tsv(cyc_table, selected_cycles)
+    if representative is None:
+        return None
     write_tsv(long, table)
     write_tsv(summ, summary)
-    write_tsv(cyc_table, selected_cycles)
     chosen_row = cyc_table.set_index("participant_id").loc[chosen.participant_id]
     not_eval = str(summ.set_index("participant_id").loc[chosen.participant_id, "not_evaluated"])
     text = sc.representative_text(

@@ -16,6 +16,26 @@ def screening_preprocessed(name):
     return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
 
 
+rule select_cycles:
+    input:
+        trials=screening_raw_trials,
+        sheet=config["participants"],
+        activations=screening_preprocessed("activations.parquet"),
+        cycles=screening_preprocessed("cycles.tsv"),
+        reports=screening_preprocessed("report.json"),
+    output:
+        selected_cycles="results/screening/selected_cycles.tsv",
+    params:
+        participants=PARTICIPANTS,
+        root=config["raw_root"],
+    log:
+        "results/logs/screening/select_cycles.log",
+    benchmark:
+        "results/benchmarks/screening/select_cycles.tsv"
+    script:
+        "../scripts/screening.py"
+
+
 rule screening:
     input:
         trials=screening_raw_trials,
@@ -23,9 +43,12 @@ rule screening:
         activations=screening_preprocessed("activations.parquet"),
         cycles=screening_preprocessed("cycles.tsv"),
         reports=screening_preprocessed("report.json"),
-        # hook: once emgsim.simulate lands, add the healthy baseline simulation of every participant here
-        # (simulations=expand("results/simulations/{participant}/healthy.parquet", ...)); the script passes
-        # it to screening_step(simulations=...), which then evaluates the forward-dynamics criterion.
+        # the forward-dynamics criterion: the healthy baseline simulation of every participant's cycle
+        simulations=expand(
+            "results/simulations/{participant}/{scenario}.parquet",
+            participant=PARTICIPANTS,
+            scenario=SCENARIOS.baseline.name,
+        ),
     output:
         table="results/screening/screening.tsv",
         summary="results/screening/summary.tsv",
@@ -42,7 +65,6 @@ rule screening:
             category="2. Screening",
             labels={"figure": "heat map"},
         ),
-        selected_cycles="results/screening/selected_cycles.tsv",
     params:
         participants=PARTICIPANTS,
         root=config["raw_root"],

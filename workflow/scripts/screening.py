@@ -5,6 +5,8 @@ from pathlib import Path
 from emgsim.steps import participants_table, screening_step
 from emgsim.workflow import run_step
 
+OUTPUTS = ("table", "summary", "representative", "selection", "heatmap", "selected_cycles")
+
 
 def main(smk) -> None:
     pids = list(smk.params.participants)
@@ -17,21 +19,18 @@ def main(smk) -> None:
         for i, pid in enumerate(pids)
     }
     simulations = None
-    if hasattr(smk.input, "simulations"):  # hook for the forward-dynamics criterion (see screening.smk)
+    if hasattr(smk.input, "simulations"):  # the forward-dynamics criterion (rule screening)
         simulations = {pid: Path(smk.input.simulations[i]) for i, pid in enumerate(pids)}
     root = Path(smk.params.root)
+    # rule select_cycles writes only selected_cycles; rule screening (with the simulations) the others
+    outputs = {k: Path(smk.output[k]) for k in OUTPUTS if hasattr(smk.output, k)}
     screening_step(
         sheet=participants_table(Path(smk.input.sheet), root=root),
         config=smk.config,
         root=root,
         preprocessed=preprocessed,
-        table=Path(smk.output.table),
-        summary=Path(smk.output.summary),
-        representative=Path(smk.output.representative),
-        selection=Path(smk.output.selection),
-        heatmap=Path(smk.output.heatmap),
-        selected_cycles=Path(smk.output.selected_cycles),
         simulations=simulations,
+        **outputs,
     )
 
 
