@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import os
 import shutil
 import subprocess
 import sys
@@ -33,11 +35,16 @@ def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
 
 def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("snakemake")
+    # The rule scripts must import this checkout's package (not another editable install), whatever the
+    # caller's PYTHONPATH says; a relative PYTHONPATH would break under --directory.
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(repo / "src"), *filter(None, [env.get("PYTHONPATH")])])
     return subprocess.run(
         [str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2", *args],
         capture_output=True,
         text=True,
         timeout=900,
+        env=env,
     )
 
 
@@ -58,6 +65,14 @@ def test_preprocessing_outputs(tiny_run) -> None:
     act = pd.read_parquet(out / "activations.parquet")
     assert sorted(act["cycle"].unique()) == [1, 2, 3]
     assert (tiny_run / "results" / "logs" / "preprocess" / "T01.log").is_file()
+
+
+def test_provenance_manifest_is_the_last_output(tiny_run) -> None:
+    manifest = json.loads((tiny_run / "results" / "provenance.json").read_text())
+    made = {p: r["rule"] for p, r in manifest["outputs"].items()}
+    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json"):
+        assert made[f"results/preprocessed/T01/{name}"] == "preprocess"
+    assert "data/raw/T01/trial01.csv" in manifest["inputs"]
 
 
 def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_path) -> None:

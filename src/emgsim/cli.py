@@ -1,4 +1,5 @@
-"""Command line: ``emgsim synth`` regenerates the synthetic cohort (not part of the study run)."""
+"""Command line: ``emgsim synth`` regenerates the synthetic cohort (not part of the study run);
+``emgsim audit`` re-verifies a run's results against its provenance manifest (``make audit``)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,31 @@ def _synth(args: argparse.Namespace) -> int:
     return 0
 
 
+def _audit(args: argparse.Namespace) -> int:
+    import time
+
+    from emgsim.errors import EmgsimError
+    from emgsim.provenance import audit, read_manifest
+
+    start = time.perf_counter()
+    try:
+        manifest = read_manifest(args.manifest)
+        found = audit(args.manifest, root=args.root)
+    except EmgsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    elapsed_s = time.perf_counter() - start
+    n_out, n_in = len(manifest["outputs"]), len(manifest["inputs"])
+    for mismatch in found:
+        print(f"MISMATCH {mismatch}")
+    verdict = f"{len(found)} mismatch(es)" if found else "OK"
+    print(
+        f"audit {verdict}: {n_out} outputs and {n_in} inputs of {args.manifest} checked in {elapsed_s:.2f} s"
+        f" (code {manifest['code'].get('emgsim_version')}, config {manifest['config_sha256'][:12]})"
+    )
+    return 1 if found else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
     parser = argparse.ArgumentParser(prog="emgsim", description=__doc__)
@@ -29,6 +55,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="data/raw")
     p.add_argument("--repo-root", default=".", help="trial paths in the sheet are relative to this folder")
     p.set_defaults(func=_synth)
+    a = sub.add_parser("audit", help="recompute every hash in the provenance manifest and report mismatches")
+    a.add_argument("--manifest", default="results/provenance.json", help="the run's provenance manifest")
+    a.add_argument(
+        "--root",
+        default=None,
+        help="folder the manifest's paths are relative to (default: the folder containing results/)",
+    )
+    a.set_defaults(func=_audit)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -12,9 +12,10 @@ from typing import Any
 
 import pandas as pd
 
-from emgsim import MUSCLES, __version__
+from emgsim import MUSCLES
 from emgsim import io as eio
 from emgsim import preprocess as pp
+from emgsim.provenance import code_version_string
 from emgsim.tables import config_hash, write_json, write_parquet, write_tsv
 
 
@@ -44,8 +45,13 @@ def segmentation_spec(config: Mapping[str, Any]) -> pp.SegmentationSpec:
 
 
 def provenance_metadata(config: Mapping[str, Any], **fields: Any) -> dict[str, Any]:
-    """Metadata every data file carries: what it is about, the config hash and the code version."""
-    return {**fields, "config_sha256": config_hash(config), "emgsim_version": __version__}
+    """Metadata every data file carries: what it is about, the config hash and the code version.
+
+    ``emgsim_version`` is the package version with the git commit (and ``.dirty`` for an uncommitted tree) as
+    PEP 440 local part, e.g. ``0.1.0+g1a2b3c4d5e6f``; without git, a hash of the package source
+    (:func:`emgsim.provenance.code_version_string`). Two clean runs of the same commit give the same value.
+    """
+    return {**fields, "config_sha256": config_hash(config), "emgsim_version": code_version_string()}
 
 
 def preprocess_step(

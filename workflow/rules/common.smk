@@ -1,7 +1,10 @@
 # Helpers shared by the rules: the participants sheet, wildcard constraints, input functions.
 from pathlib import Path
 
+from snakemake.exceptions import WorkflowError
+
 import emgsim
+from emgsim.provenance import config_input_files, relative_posix
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
 
@@ -38,6 +41,40 @@ def preprocessed_outputs():
     )
 
 
-def all_outputs():
-    """Every final output of the study (the target of `rule all`)."""
+def final_outputs():
+    """Every final output of the study except the provenance manifest (which hashes all of these)."""
     return preprocessed_outputs()
+
+
+def all_outputs():
+    """Every output of the study (the target of `rule all`): the final outputs and their manifest."""
+    return final_outputs() + ["results/provenance.json", "results/provenance.html"]
+
+
+def raw_inputs():
+    """Every raw trial file of every participant in the sheet (paths relative to the working directory)."""
+    root = Path(config["raw_root"])
+    return sorted({str(root / p) for trials in participants["trials"] for p in trials.split(";")})
+
+
+def provenance_inputs():
+    """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data)."""
+    kinds = {relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles}
+    for path, kind in config_input_files(config, root=Path.cwd()).items():
+        kinds.setdefault(path, kind)
+    for path in raw_inputs():
+        kinds.setdefault(relative_posix(path, root=Path.cwd()), "raw data")
+    return dict(sorted(kinds.items()))
+
+
+def output_producers(wildcards):
+    """Final output -> {"rule", "wildcards"}: the rule whose output pattern makes it (Snakemake's matching)."""
+    producers = {}
+    for path in final_outputs():
+        makers = [r for r in workflow.rules if any(o.match(path) for o in r.output)]
+        if len(makers) != 1:
+            names = ", ".join(sorted(r.name for r in makers)) or "none"
+            raise WorkflowError(f"{path}: expected exactly one rule to make it, found {names}")
+        wc = makers[0].get_wildcards(path)
+        producers[path] = {"rule": makers[0].name, "wildcards": {k: str(v) for k, v in wc.items()}}
+    return producers
