@@ -1,0 +1,144 @@
+"""Determinism: two clean runs give byte-identical results, and the file writers are byte-stable.
+
+The end-to-end test runs the tiny workflow twice, in two fresh folders and with different hash seeds (so that
+neither the folder's path nor set/dict iteration order can leak into a result), and compares the SHA-256 of
+every result file: tables, data files, figures and the provenance manifest (apart from its ``run`` section,
+the only place a wall-clock time is allowed). The unit tests write the same figure (PNG, PDF, SVG) and the
+same tables in two separate Python processes and compare the bytes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from emgsim import provenance as prov
+
+#: Not results: Snakemake's logs and benchmark timings (run times are data, but not deterministic data).
+NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html")
+MANIFEST = "results/provenance.json"
+
+
+def _hashes(workdir: Path) -> dict[str, str]:
+    out = {}
+    for p in sorted((workdir / "results").rglob("*")):
+        rel = p.relative_to(workdir).as_posix()
+        if p.is_file() and not rel.startswith(NOT_RESULTS) and rel != MANIFEST:
+            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+@pytest.fixture(scope="module")
+def two_runs(repo, synth_config, tmp_path_factory) -> tuple[Path, Path]:
+    from test_workflow import make_tiny_study, run_snakemake
+
+    runs = []
+    for seed in ("1", "2"):
+        workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp(f"determinism{seed}"))
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setenv("PYTHONHASHSEED", seed)
+            proc = run_snakemake(repo, workdir)
+        assert proc.returncode == 0, proc.stderr[-4000:]
+        runs.append(workdir)
+    return runs[0], runs[1]
+
+
+@pytest.mark.workflow
+def test_two_clean_runs_give_identical_result_files(two_runs) -> None:
+    a, b = two_runs
+    ha, hb = _hashes(a), _hashes(b)
+    assert set(ha) == set(hb), set(ha) ^ set(hb)
+    kinds = {Path(p).suffix for p in ha}
+    assert {".parquet", ".tsv", ".json", ".png"} <= kinds, (
+        f"the tiny run should cover every file kind: {kinds}"
+    )
+    differ = sorted(p for p in ha if ha[p] != hb[p])
+    assert not differ, f"not byte-identical between two clean runs: {differ}"
+
+
+@pytest.mark.workflow
+def test_two_clean_runs_give_the_same_manifest_apart_from_the_run_section(two_runs) -> None:
+    a, b = two_runs
+    ma, mb = (json.loads((w / MANIFEST).read_text()) for w in (a, b))
+    assert prov.deterministic_part(ma) == prov.deterministic_part(mb)
+    assert set(ma["outputs"]) == set(_hashes(a)), "the manifest lists every result file"
+    # The manifest's own hashes agree with the files (the comparison above is not between two wrong lists).
+    assert {p: r["sha256"] for p, r in ma["outputs"].items()} == _hashes(a)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The writers, in two separate processes (fresh font caches, fresh hash seeds, fresh matplotlib ids)
+# ---------------------------------------------------------------------------------------------------------
+
+_WRITE_FIGURES = """
+import sys
+from pathlib import Path
+import numpy as np
+from emgsim.figures import save_figure
+import matplotlib.pyplot as plt
+
+out = Path(sys.argv[1])
+for suffix in ("png", "pdf", "svg"):
+    fig, ax = plt.subplots(1, 2, figsize=(4, 2))
+    t = np.linspace(0, 1, 200)
+    ax[0].plot(t, np.sin(2 * np.pi * 3 * t), label="BIClong")
+    ax[0].fill_between(t, 0, np.cos(t), alpha=0.3)
+    ax[1].imshow(np.outer(t, t), cmap="viridis")
+    ax[0].legend()
+    ax[0].set_title("elbow angle (deg)")
+    save_figure(fig, out / f"figure.{suffix}")
+"""
+
+_WRITE_TABLES = """
+import sys
+from pathlib import Path
+import numpy as np
+import pandas as pd
+from emgsim.tables import write_json, write_parquet, write_tsv
+
+out = Path(sys.argv[1])
+rng = np.random.default_rng(7)
+df = pd.DataFrame({"trial": ["trial01"] * 50, "cycle": np.arange(50), "BIClong": rng.random(50)})
+meta = {"participant_id": "P01", "scenario": "healthy", "set": sorted({"b", "a", "c"})}
+write_parquet(df, out / "table.parquet", metadata=meta)
+write_tsv(df, out / "table.tsv")
+write_json({"z": 1, "a": [0.1, 1 / 3], "m": {"y": 2, "b": 1}}, out / "table.json")
+"""
+
+
+def _run_in_fresh_process(code: str, out: Path, *, seed: str) -> None:
+    out.mkdir(parents=True)
+    src = str(Path(prov.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": src, "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-c", code, str(out)], capture_output=True, text=True, env=env, check=False
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+@pytest.mark.parametrize("script", [_WRITE_FIGURES, _WRITE_TABLES], ids=["figures", "tables"])
+def test_writers_are_byte_identical_across_processes(script, tmp_path) -> None:
+    _run_in_fresh_process(script, tmp_path / "a", seed="1")
+    _run_in_fresh_process(script, tmp_path / "b", seed="2")
+    names = sorted(p.name for p in (tmp_path / "a").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "b").iterdir()) and names
+    differ = [n for n in names if (tmp_path / "a" / n).read_bytes() != (tmp_path / "b" / n).read_bytes()]
+    assert not differ, f"differ between two processes: {differ}"
+
+
+def test_figure_files_carry_no_date_or_version(tmp_path) -> None:
+    _run_in_fresh_process(_WRITE_FIGURES, tmp_path / "f", seed="0")
+    import matplotlib
+
+    pdf = (tmp_path / "f" / "figure.pdf").read_bytes()
+    svg = (tmp_path / "f" / "figure.svg").read_text()
+    png = (tmp_path / "f" / "figure.png").read_bytes()
+    assert b"/CreationDate" not in pdf and b"/Producer" not in pdf
+    assert "<dc:date>" not in svg and matplotlib.__version__ not in svg
+    assert matplotlib.__version__.encode() not in png and b"Software" not in png
