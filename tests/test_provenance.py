@@ -268,6 +268,53 @@ def test_audit_names_an_edited_manifest_config(tmp_path) -> None:
     assert {f.path for f in found} == {"results/provenance.json"}
 
 
+def test_audit_notes_an_unchanged_result_from_an_earlier_code_version(tmp_path, capsys) -> None:
+    root, config = _study(tmp_path)
+    newer = prov.CodeVersion("0.1.0", "f" * 40, False, "0" * 64)
+    outputs = {"results/P01/a.parquet": prov.OutputInfo("preprocess", {"participant": "P01"})}
+    m = prov.build_manifest(config=config, outputs=outputs, inputs={}, root=root, code=newer, environment={})
+    path = root / "results" / "provenance.json"
+    prov.write_manifest(m, path)
+    found = prov.audit(path)
+    assert [(f.path, f.fatal) for f in found] == [("results/P01/a.parquet", False)]
+    assert NO_CODE.version_string in found[0].problem and newer.version_string in found[0].problem
+    assert cli.main(["audit", "--manifest", str(path)]) == 0
+    assert "NOTE results/P01/a.parquet: made by another code version" in capsys.readouterr().out
+    assert cli.main(["audit", "--manifest", str(path), "--strict"]) == 1
+
+
+def test_provenance_step_records_directory_outputs_file_by_file_and_the_summary(tmp_path) -> None:
+    root, config = _study(tmp_path)
+    nb = root / "results" / "notebooks"
+    nb.mkdir()
+    (nb / "b.ipynb").write_text("{}")
+    (nb / "a.ipynb").write_text("[]")
+    m = prov.provenance_step(
+        config=config,
+        outputs={
+            "results/notebooks": {"rule": "notebooks", "wildcards": {}},
+            str(root / "results" / "P01" / "cycles.tsv"): {
+                "rule": "preprocess",
+                "wildcards": {"participant": "P01"},
+            },
+        },
+        inputs={"data/trial01.csv": "raw data"},
+        manifest=root / "results" / "provenance.json",
+        summary=root / "results" / "provenance.html",
+        root=root,
+    )
+    assert list(m["outputs"]) == [
+        "results/P01/cycles.tsv",
+        "results/notebooks/a.ipynb",
+        "results/notebooks/b.ipynb",
+        "results/provenance.html",
+    ]
+    assert m["outputs"]["results/notebooks/a.ipynb"]["rule"] == "notebooks"
+    assert m["outputs"]["results/provenance.html"]["rule"] == "provenance"
+    assert json.loads((root / "results" / "provenance.json").read_text()) == m
+    assert prov.audit(root / "results" / "provenance.json") == []
+
+
 def test_read_manifest_errors_name_the_file(tmp_path) -> None:
     with pytest.raises(prov.ManifestError, match="none.json: manifest not found"):
         prov.read_manifest(tmp_path / "none.json")

@@ -36,14 +36,17 @@ def _audit(args: argparse.Namespace) -> int:
         return 2
     elapsed_s = time.perf_counter() - start
     n_out, n_in = len(manifest["outputs"]), len(manifest["inputs"])
+    fatal = [m for m in found if m.fatal or args.strict]
     for mismatch in found:
-        print(f"MISMATCH {mismatch}")
-    verdict = f"{len(found)} mismatch(es)" if found else "OK"
+        print(f"{'MISMATCH' if mismatch in fatal else 'NOTE'} {mismatch}")
+    verdict = f"{len(fatal)} mismatch(es)" if fatal else "OK"
+    notes = len(found) - len(fatal)
     print(
-        f"audit {verdict}: {n_out} outputs and {n_in} inputs of {args.manifest} checked in {elapsed_s:.2f} s"
-        f" (code {manifest['code'].get('emgsim_version')}, config {manifest['config_sha256'][:12]})"
+        f"audit {verdict}{f' ({notes} note(s))' if notes else ''}: {n_out} outputs and {n_in} inputs of "
+        f"{args.manifest} checked in {elapsed_s:.2f} s (code {manifest['code'].get('emgsim_version')}, "
+        f"config {manifest['config_sha256'][:12]})"
     )
-    return 1 if found else 0
+    return 1 if fatal else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,6 +64,11 @@ def main(argv: list[str] | None = None) -> int:
         "--root",
         default=None,
         help="folder the manifest's paths are relative to (default: the folder containing results/)",
+    )
+    a.add_argument(
+        "--strict",
+        action="store_true",
+        help="also fail on notes (an unchanged result made by an earlier code version)",
     )
     a.set_defaults(func=_audit)
     args = parser.parse_args(argv)

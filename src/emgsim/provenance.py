@@ -133,11 +133,16 @@ class OutputInfo:
 
 @dataclass(frozen=True)
 class Mismatch:
-    """One audit finding: the file (relative to the study root), the manifest section and what is wrong."""
+    """One audit finding: the file (relative to the study root), the manifest section and what is wrong.
+
+    ``fatal`` is False for a finding that does not make the results wrong but is worth a reviewer's note: a
+    result file made by an earlier code version that Snakemake did not need to rerun (its hash is unchanged).
+    """
 
     path: str
     section: str
     problem: str
+    fatal: bool = True
 
     def __str__(self) -> str:
         return f"{self.path}: {self.problem}"
@@ -457,9 +462,11 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
     Returns:
         One :class:`Mismatch` per problem (empty: the results are exactly what the manifest describes):
         a missing or changed output or input file (a hand-edited table, a changed raw file or config), a
-        parquet/JSON result whose embedded ``config_sha256`` or ``emgsim_version`` differs from the manifest
-        (a result from another configuration or code version), or a manifest whose recorded configuration
-        does not hash to its ``config_sha256``.
+        parquet/JSON result whose embedded ``config_sha256`` differs from the manifest's (a result from
+        another configuration), or a manifest whose recorded configuration does not hash to its
+        ``config_sha256``. A result whose embedded ``emgsim_version`` differs from the manifest's is reported
+        as non-fatal when its hash is unchanged (an up-to-date file Snakemake kept from an earlier commit),
+        fatal otherwise.
 
     Raises:
         ManifestError: if the manifest cannot be read.
@@ -503,6 +510,7 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
                     rel,
                     "outputs",
                     f"made by another code version: {meta['emgsim_version']}, manifest {version}",
+                    fatal=problem is not None,
                 )
             )
     for rel, rec in manifest["inputs"].items():
@@ -578,7 +586,8 @@ def provenance_step(
 
     Args:
         config: The resolved configuration (Snakemake's ``config``).
-        outputs: Output path -> ``{"rule": name, "wildcards": {...}}`` (from the Snakefile's rules).
+        outputs: Output path -> ``{"rule": name, "wildcards": {...}}`` (from the Snakefile's rules); a
+            directory stands for every file below it.
         inputs: Input path -> kind.
         manifest: Where to write the manifest (``results/provenance.json``).
         summary: Where to write the HTML summary (``results/provenance.html``); it is listed in the manifest
@@ -590,12 +599,14 @@ def provenance_step(
     Returns:
         The manifest written.
     """
-    infos = {
-        relative_posix(p, root=root): OutputInfo(
-            str(v["rule"]), {str(k): str(w) for k, w in v["wildcards"].items()}
-        )
-        for p, v in outputs.items()
-    }
+    infos: dict[str, OutputInfo] = {}
+    for p, v in outputs.items():
+        info = OutputInfo(str(v["rule"]), {str(k): str(w) for k, w in v["wildcards"].items()})
+        path = Path(p) if Path(p).is_absolute() else Path(root) / p
+        # A directory() output is recorded file by file, each with the rule that made the directory.
+        files = sorted(f for f in path.rglob("*") if f.is_file()) if path.is_dir() else [path]
+        for f in files:
+            infos[relative_posix(f, root=root)] = info
     rel_inputs = {relative_posix(p, root=root): kind for p, kind in inputs.items()}
     environment = environment_info(snakemake_version=snakemake_version)
     first = build_manifest(

@@ -57,14 +57,34 @@ def raw_inputs():
     return sorted({str(root / p) for trials in participants["trials"] for p in trials.split(";")})
 
 
-def provenance_inputs():
-    """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data)."""
+def static_rule_inputs():
+    """Fixed-path input files of any rule that no rule makes (e.g. a model or reference table): path -> kind."""
+    found = {}
+    for r in workflow.rules:
+        for item in r.input:
+            if callable(item) or not isinstance(item, str) or "{" in item or not Path(item).is_file():
+                continue
+            if not any(o.match(item) for other in workflow.rules for o in other.output):
+                found.setdefault(relative_posix(item, root=Path.cwd()), f"input of rule {r.name}")
+    return found
+
+
+def provenance_inputs(wildcards=None):
+    """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data,
+    fixed input of a rule). Evaluated when the DAG is built, so rules included later are seen too."""
     kinds = {relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles}
     for path, kind in config_input_files(config, root=Path.cwd()).items():
         kinds.setdefault(path, kind)
     for path in raw_inputs():
         kinds.setdefault(relative_posix(path, root=Path.cwd()), "raw data")
+    for path, kind in static_rule_inputs().items():
+        kinds.setdefault(path, kind)
     return dict(sorted(kinds.items()))
+
+
+def provenance_input_files(wildcards):
+    """The paths of :func:`provenance_inputs` (input function of rule provenance)."""
+    return list(provenance_inputs(wildcards))
 
 
 def output_producers(wildcards):

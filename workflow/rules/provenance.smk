@@ -5,7 +5,7 @@
 rule provenance:
     input:
         outputs=final_outputs(),
-        inputs=list(provenance_inputs()),
+        inputs=provenance_input_files,
     output:
         manifest=report(
             "results/provenance.json",
@@ -21,7 +21,7 @@ rule provenance:
         ),
     params:
         producers=output_producers,
-        kinds=provenance_inputs(),
+        kinds=provenance_inputs,
     log:
         "results/logs/provenance.log",
     script:
