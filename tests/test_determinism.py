@@ -122,23 +122,34 @@ def _run_in_fresh_process(code: str, out: Path, *, seed: str) -> None:
     assert proc.returncode == 0, proc.stderr[-3000:]
 
 
-@pytest.mark.parametrize("script", [_WRITE_FIGURES, _WRITE_TABLES], ids=["figures", "tables"])
-def test_writers_are_byte_identical_across_processes(script, tmp_path) -> None:
-    _run_in_fresh_process(script, tmp_path / "a", seed="1")
-    _run_in_fresh_process(script, tmp_path / "b", seed="2")
-    names = sorted(p.name for p in (tmp_path / "a").iterdir())
-    assert names == sorted(p.name for p in (tmp_path / "b").iterdir()) and names
-    differ = [n for n in names if (tmp_path / "a" / n).read_bytes() != (tmp_path / "b" / n).read_bytes()]
+@pytest.fixture(scope="module")
+def written_twice(tmp_path_factory) -> dict[str, tuple[Path, Path]]:
+    """Each writer script run in two fresh processes with different hash seeds: name -> (folder a, b)."""
+    out = {}
+    for name, script in (("figures", _WRITE_FIGURES), ("tables", _WRITE_TABLES)):
+        base = tmp_path_factory.mktemp(f"writers-{name}")
+        _run_in_fresh_process(script, base / "a", seed="1")
+        _run_in_fresh_process(script, base / "b", seed="2")
+        out[name] = (base / "a", base / "b")
+    return out
+
+
+@pytest.mark.parametrize("name", ["figures", "tables"])
+def test_writers_are_byte_identical_across_processes(written_twice, name) -> None:
+    a, b = written_twice[name]
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir()) and names
+    differ = [n for n in names if (a / n).read_bytes() != (b / n).read_bytes()]
     assert not differ, f"differ between two processes: {differ}"
 
 
-def test_figure_files_carry_no_date_or_version(tmp_path) -> None:
-    _run_in_fresh_process(_WRITE_FIGURES, tmp_path / "f", seed="0")
+def test_figure_files_carry_no_date_or_version(written_twice) -> None:
     import matplotlib
 
-    pdf = (tmp_path / "f" / "figure.pdf").read_bytes()
-    svg = (tmp_path / "f" / "figure.svg").read_text()
-    png = (tmp_path / "f" / "figure.png").read_bytes()
+    folder = written_twice["figures"][0]
+    pdf = (folder / "figure.pdf").read_bytes()
+    svg = (folder / "figure.svg").read_text()
+    png = (folder / "figure.png").read_bytes()
     assert b"/CreationDate" not in pdf and b"/Producer" not in pdf
     assert "<dc:date>" not in svg and matplotlib.__version__ not in svg
     assert matplotlib.__version__.encode() not in png and b"Software" not in png

@@ -544,7 +544,7 @@ def render_summary_html(manifest: Mapping[str, Any]) -> str:
         ("Snakemake", env.get("snakemake")),
         ("platform", env.get("platform")),
         ("installed packages", len(env.get("packages", {}))),
-        ("outputs / inputs", f"{summary.get('n_outputs')} / {summary.get('n_inputs')}"),
+        ("outputs (besides this page) / inputs", f"{summary.get('n_outputs')} / {summary.get('n_inputs')}"),
     ]
     outputs = [
         (p, r["rule"], ", ".join(f"{k}={v}" for k, v in r["wildcards"].items()), r["bytes"], r["sha256"])
