@@ -43,7 +43,12 @@ def test_relative_posix_inside_and_outside_the_root(tmp_path) -> None:
     assert prov.relative_posix("a/../a/b.txt", root=tmp_path) == "a/b.txt"
     assert prov.relative_posix(tmp_path / "a" / "b.txt", root=tmp_path) == "a/b.txt"
     outside = tmp_path.parent / "elsewhere.txt"
-    assert prov.relative_posix(outside, root=tmp_path) == outside.resolve().as_posix()
+    assert prov.relative_posix(outside, root=tmp_path) == outside.as_posix()
+    assert prov.relative_posix("../elsewhere.txt", root=tmp_path) == outside.as_posix()
+    # a data folder that is a symbolic link to another disk keeps its path inside the study
+    (tmp_path.parent / "disk").mkdir(exist_ok=True)
+    (tmp_path / "data").symlink_to(tmp_path.parent / "disk", target_is_directory=True)
+    assert prov.relative_posix(tmp_path / "data" / "P01" / "t.csv", root=tmp_path) == "data/P01/t.csv"
 
 
 def test_config_input_files_finds_files_named_by_config_values(tmp_path) -> None:
@@ -424,6 +429,15 @@ def test_every_data_file_carries_participant_scenario_config_and_code_version(ti
         for wildcard, value in m["outputs"][path]["wildcards"].items():
             field = WILDCARD_FIELDS.get(wildcard, wildcard)
             assert meta.get(field) == value, f"{path}: metadata {field!r} should be {value!r}"
+    json_results = [p for p, r in m["outputs"].items() if p.endswith(".json") and r["rule"] != "provenance"]
+    assert json_results, "the tiny run wrote no JSON result"
+    for path in json_results:
+        meta = json.loads((tiny / path).read_text())
+        assert meta["config_sha256"] == m["config_sha256"], path
+        assert meta["emgsim_version"] == m["code"]["emgsim_version"], path
+        for wildcard, value in m["outputs"][path]["wildcards"].items():
+            field = WILDCARD_FIELDS.get(wildcard, wildcard)
+            assert meta.get(field) == value, f"{path}: field {field!r} should be {value!r}"
     # TSV and PNG results carry no metadata of their own: the manifest is their sidecar (rule, wildcards,
     # and the run's config hash and code version).
     for path, rec in m["outputs"].items():

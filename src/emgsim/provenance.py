@@ -38,6 +38,7 @@ import hashlib
 import html
 import importlib.metadata
 import json
+import os
 import platform
 import subprocess
 import sys
@@ -170,12 +171,12 @@ def sha256_file(path: Path | str) -> str:
 def relative_posix(path: Path | str, *, root: Path | str) -> str:
     """``path`` relative to ``root`` in POSIX form if it lies below ``root``, else absolute POSIX.
 
-    Manifest keys are relative so that the same study run in two folders gives the same manifest.
+    Manifest keys are relative so that the same study run in two folders gives the same manifest. Symbolic
+    links are not resolved (``..`` is collapsed lexically), so a linked data folder keeps its study path.
     """
-    p = Path(path)
-    base = Path(root).resolve()
-    absolute = p if p.is_absolute() else (base / p)
-    absolute = Path(*absolute.parts).resolve()
+    # Normalise lexically (no symlink resolution): a raw-data folder linked into data/raw/ stays data/raw/...
+    base = Path(os.path.abspath(root))
+    absolute = Path(os.path.normpath(base / Path(path)))
     try:
         return absolute.relative_to(base).as_posix()
     except ValueError:
