@@ -531,3 +531,10 @@ def test_report_builds_with_captions_and_renders_in_chromium(repo, tiny, tmp_pat
     assert done.returncode == 0 and png.is_file(), done.stderr[-2000:]
     fraction, n_colours = shot.content_stats(png)
     assert not shot.is_blank(png), f"blank screenshot: {fraction:.1%} content, {n_colours} colours"
+
+
+def test_module_docstring_example_runs() -> None:
+    import doctest
+
+    result = doctest.testmod(prov, optionflags=doctest.ELLIPSIS)
+    assert result.attempted >= 8 and result.failed == 0, result
