@@ -280,7 +280,7 @@ def test_audit_notes_an_unchanged_result_from_an_earlier_code_version(tmp_path, 
     m = prov.build_manifest(config=config, outputs=outputs, inputs={}, root=root, code=newer, environment={})
     path = root / "results" / "provenance.json"
     prov.write_manifest(m, path)
-    found = prov.audit(path)
+    found = [f for f in prov.audit(path) if f.section != "unlisted"]  # cycles.tsv, report.json: not listed
     assert [(f.path, f.fatal) for f in found] == [("results/P01/a.parquet", False)]
     assert NO_CODE.version_string in found[0].problem and newer.version_string in found[0].problem
     assert cli.main(["audit", "--manifest", str(path)]) == 0
@@ -317,7 +317,26 @@ def test_provenance_step_records_directory_outputs_file_by_file_and_the_summary(
     assert m["outputs"]["results/notebooks/a.ipynb"]["rule"] == "notebooks"
     assert m["outputs"]["results/provenance.html"]["rule"] == "provenance"
     assert json.loads((root / "results" / "provenance.json").read_text()) == m
-    assert prov.audit(root / "results" / "provenance.json") == []
+    found = prov.audit(root / "results" / "provenance.json")
+    assert [(f.path, f.section) for f in found] == [
+        ("results/P01/a.parquet", "unlisted"),
+        ("results/P01/report.json", "unlisted"),
+    ]
+
+
+def test_audit_notes_a_file_in_results_that_the_manifest_does_not_list(tmp_path, capsys) -> None:
+    root, config = _study(tmp_path)
+    manifest = _manifest(root, config)
+    (root / "results" / "logs").mkdir()
+    (root / "results" / "logs" / "x.log").write_text("not a result\n")
+    (root / "results" / "report.html").write_text("<html></html>\n")
+    assert prov.audit(manifest) == []
+    (root / "results" / "P01" / "by_hand.tsv").write_text("x\n1\n")
+    found = prov.audit(manifest)
+    assert [(f.path, f.section, f.fatal) for f in found] == [("results/P01/by_hand.tsv", "unlisted", False)]
+    assert cli.main(["audit", "--manifest", str(manifest)]) == 0
+    assert "NOTE results/P01/by_hand.tsv: in results/ but not in the manifest" in capsys.readouterr().out
+    assert cli.main(["audit", "--manifest", str(manifest), "--strict"]) == 1
 
 
 def test_read_manifest_errors_name_the_file(tmp_path) -> None:
@@ -360,9 +379,8 @@ def test_cli_audit_exit_codes_and_messages(tmp_path, capsys) -> None:
 # The tiny end-to-end run: manifest completeness, metadata of every data file, audit, report
 # ---------------------------------------------------------------------------------------------------------
 
-#: Files under results/ that are not study results: Snakemake logs and benchmark timings, and the report,
-#: which `snakemake --report` builds after the run from the results the manifest lists.
-NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html")
+#: Files under results/ that are not study results (logs, benchmark timings, the report built afterwards).
+NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html", "results/report.png")
 #: Wildcard of a rule -> the metadata field a data file made with it must carry.
 WILDCARD_FIELDS = {"participant": "participant_id", "scenario": "scenario"}
 

@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     a.add_argument(
         "--strict",
         action="store_true",
-        help="also fail on notes (an unchanged result made by an earlier code version)",
+        help="also fail on notes (an unchanged result of an earlier code version, a file the manifest lacks)",
     )
     a.set_defaults(func=_audit)
     args = parser.parse_args(argv)

@@ -71,6 +71,8 @@ __all__ = [
     "read_manifest",
     "deterministic_part",
     "audit",
+    "unlisted_results",
+    "NOT_RESULTS",
     "render_summary_html",
     "provenance_step",
 ]
@@ -79,6 +81,15 @@ __all__ = [
 MANIFEST_FORMAT = "emgsim-provenance/1"
 #: Package folder whose source files make up the code hash (this file's own package).
 PACKAGE_DIR = Path(__file__).resolve().parent
+#: Files below results/ that are not results and so not in the manifest: Snakemake logs, benchmark timings,
+#: the manifest itself and the report built from the results afterwards (with its screenshot).
+NOT_RESULTS: tuple[str, ...] = (
+    "results/logs/",
+    "results/benchmarks/",
+    "results/provenance.json",
+    "results/report.html",
+    "results/report.png",
+)
 _CHUNK_BYTES = 1 << 20
 _GIT_TIMEOUT_S = 30.0
 
@@ -467,7 +478,8 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
         another configuration), or a manifest whose recorded configuration does not hash to its
         ``config_sha256``. A result whose embedded ``emgsim_version`` differs from the manifest's is reported
         as non-fatal when its hash is unchanged (an up-to-date file Snakemake kept from an earlier commit),
-        fatal otherwise.
+        fatal otherwise; a file below ``results/`` that the manifest does not list is a non-fatal note
+        (see :func:`unlisted_results`).
 
     Raises:
         ManifestError: if the manifest cannot be read.
@@ -518,7 +530,30 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
         problem = _check_file(rel, rec, base, "inputs", f"input, {rec.get('kind')}")
         if problem is not None:
             found.append(problem)
+    for rel in unlisted_results(manifest, root=base):
+        found.append(
+            Mismatch(rel, "unlisted", "in results/ but not in the manifest (made by no rule?)", fatal=False)
+        )
     return found
+
+
+def unlisted_results(manifest: Mapping[str, Any], *, root: Path | str) -> list[str]:
+    """Files below ``results/`` that the manifest does not list (besides :data:`NOT_RESULTS`), sorted.
+
+    Such a file was not made by the run the manifest describes: a table copied in by hand, or a leftover of
+    a rule that no longer exists. The audit reports them as non-fatal notes.
+    """
+    base = Path(root)
+    folder = base / "results"
+    if not folder.is_dir():
+        return []
+    listed = set(manifest["outputs"])
+    found = []
+    for p in folder.rglob("*"):
+        rel = relative_posix(p, root=base)
+        if p.is_file() and rel not in listed and not rel.startswith(NOT_RESULTS):
+            found.append(rel)
+    return sorted(found)
 
 
 def render_summary_html(manifest: Mapping[str, Any]) -> str:

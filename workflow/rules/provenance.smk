@@ -19,10 +19,10 @@ rule provenance:
             category="9. Provenance",
             labels={"file": "summary"},
         ),
+    log:
+        "results/logs/provenance.log",
     params:
         producers=output_producers,
         kinds=provenance_inputs,
-    log:
-        "results/logs/provenance.log",
     script:
         "../scripts/provenance.py"
