@@ -3,6 +3,7 @@
 - ``emgsim synth``: regenerate the synthetic cohort in ``data/raw/`` (seeded, byte-identical).
 - ``emgsim rulegraph``: canonical (deterministic) form of Snakemake's rule graph, used by the Fig. 1 rule.
 - ``emgsim validate``: envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
+- ``emgsim audit``: re-verify a run's results against its provenance manifest (``make audit``).
 """
 
 from __future__ import annotations
@@ -48,6 +49,34 @@ def _rulegraph(args: argparse.Namespace) -> int:
     return 0
 
 
+def _audit(args: argparse.Namespace) -> int:
+    import time
+
+    from emgsim.errors import EmgsimError
+    from emgsim.provenance import audit, read_manifest
+
+    start = time.perf_counter()
+    try:
+        manifest = read_manifest(args.manifest)
+        found = audit(args.manifest, root=args.root)
+    except EmgsimError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    elapsed_s = time.perf_counter() - start
+    n_out, n_in = len(manifest["outputs"]), len(manifest["inputs"])
+    fatal = [m for m in found if m.fatal or args.strict]
+    for mismatch in found:
+        print(f"{'MISMATCH' if mismatch in fatal else 'NOTE'} {mismatch}")
+    verdict = f"{len(fatal)} mismatch(es)" if fatal else "OK"
+    notes = len(found) - len(fatal)
+    print(
+        f"audit {verdict}{f' ({notes} note(s))' if notes else ''}: {n_out} outputs and {n_in} inputs of "
+        f"{args.manifest} checked in {elapsed_s:.2f} s (code {manifest['code'].get('emgsim_version')}, "
+        f"config {manifest['config_sha256'][:12]})"
+    )
+    return 1 if fatal else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
     parser = argparse.ArgumentParser(prog="emgsim", description=__doc__)
@@ -65,6 +94,19 @@ def main(argv: list[str] | None = None) -> int:
     g = sub.add_parser("rulegraph", help="canonical form of `snakemake --rulegraph` DOT (stdin) for Fig. 1")
     g.add_argument("--out", required=True)
     g.set_defaults(func=_rulegraph)
+    a = sub.add_parser("audit", help="recompute every hash in the provenance manifest and report mismatches")
+    a.add_argument("--manifest", default="results/provenance.json", help="the run's provenance manifest")
+    a.add_argument(
+        "--root",
+        default=None,
+        help="folder the manifest's paths are relative to (default: the folder containing results/)",
+    )
+    a.add_argument(
+        "--strict",
+        action="store_true",
+        help="also fail on notes (an unchanged result of an earlier code version, a file the manifest lacks)",
+    )
+    a.set_defaults(func=_audit)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -1,7 +1,10 @@
 # Helpers shared by the rules: the participants sheet, wildcard constraints, input functions.
 from pathlib import Path
 
+from snakemake.exceptions import WorkflowError
+
 import emgsim
+from emgsim.provenance import config_input_files, relative_posix
 from emgsim.scenarios import load_scenarios
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
@@ -67,8 +70,8 @@ def all_excitations():
     return [f"results/scenarios/{key}.parquet" for key in simulation_keys()]
 
 
-def all_outputs():
-    """Every final output of the study (the target of `rule all`)."""
+def final_outputs():
+    """Every final output of the study except the provenance manifest (which hashes all of these)."""
     screening = expand(
         "results/screening/{name}",
         name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
@@ -79,3 +82,57 @@ def all_outputs():
         name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
               "mqi_ranking_stability.tsv"],
     ) + paper_outputs()
+
+
+def all_outputs():
+    """Every output of the study (the target of `rule all`): the final outputs and their manifest."""
+    return final_outputs() + ["results/provenance.json", "results/provenance.html"]
+
+
+def raw_inputs():
+    """Every raw trial file of every participant in the sheet (paths relative to the working directory)."""
+    root = Path(config["raw_root"])
+    return sorted({str(root / p) for trials in participants["trials"] for p in trials.split(";")})
+
+
+def static_rule_inputs():
+    """Fixed-path input files of any rule that no rule makes (e.g. a model or reference table): path -> kind."""
+    found = {}
+    for r in workflow.rules:
+        for item in r.input:
+            if callable(item) or not isinstance(item, str) or "{" in item or not Path(item).is_file():
+                continue
+            if not any(o.match(item) for other in workflow.rules for o in other.output):
+                found.setdefault(relative_posix(item, root=Path.cwd()), f"input of rule {r.name}")
+    return found
+
+
+def provenance_inputs(wildcards=None):
+    """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data,
+    fixed input of a rule). Evaluated when the DAG is built, so rules included later are seen too."""
+    kinds = {relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles}
+    for path, kind in config_input_files(config, root=Path.cwd()).items():
+        kinds.setdefault(path, kind)
+    for path in raw_inputs():
+        kinds.setdefault(relative_posix(path, root=Path.cwd()), "raw data")
+    for path, kind in static_rule_inputs().items():
+        kinds.setdefault(path, kind)
+    return dict(sorted(kinds.items()))
+
+
+def provenance_input_files(wildcards):
+    """The paths of :func:`provenance_inputs` (input function of rule provenance)."""
+    return list(provenance_inputs(wildcards))
+
+
+def output_producers(wildcards):
+    """Final output -> {"rule", "wildcards"}: the rule whose output pattern makes it (Snakemake's matching)."""
+    producers = {}
+    for path in final_outputs():
+        makers = [r for r in workflow.rules if any(o.match(path) for o in r.output)]
+        if len(makers) != 1:
+            names = ", ".join(sorted(r.name for r in makers)) or "none"
+            raise WorkflowError(f"{path}: expected exactly one rule to make it, found {names}")
+        wc = makers[0].get_wildcards(path)
+        producers[path] = {"rule": makers[0].name, "wildcards": {k: str(v) for k, v in wc.items()}}
+    return producers

@@ -12,6 +12,8 @@ rule outcomes:
         sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
         ranking="results/outcomes/mqi_ranking_stability.tsv",
     params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings={k: config[k] for k in ("outcomes", "similarity_points", "mqi")},
         simulation_keys=simulation_keys(),
     log:
         "results/logs/outcomes.log",

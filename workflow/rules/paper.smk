@@ -50,6 +50,9 @@ rule paper_tables:
 rule paper_audit:
     output:
         "results/paper/audit.md",
+    params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["mqi"]["sensitivity"],
     log:
         "results/logs/paper_audit.log",
     script:
@@ -65,6 +68,9 @@ rule paper_comparison:
     output:
         md="results/paper/comparison.md",
         tsv="results/paper/comparison.tsv",
+    params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["claims"],
     log:
         "results/logs/paper_comparison.log",
     script:

@@ -26,6 +26,8 @@ rule select_cycles:
     output:
         selected_cycles="results/screening/selected_cycles.tsv",
     params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings={k: config[k] for k in ("io", "preprocess", "screening")},
         participants=PARTICIPANTS,
         root=config["raw_root"],
     log:
@@ -66,6 +68,8 @@ rule screening:
             labels={"figure": "heat map"},
         ),
     params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings={k: config[k] for k in ("io", "preprocess", "screening")},
         participants=PARTICIPANTS,
         root=config["raw_root"],
     log:
