@@ -70,6 +70,12 @@ def all_excitations():
     return [f"results/scenarios/{key}.parquet" for key in simulation_keys()]
 
 
+def all_opensim_files():
+    """The OpenSim files of every participant x scenario: controls (.sto) and simulated states (.sto)."""
+    keys = simulation_keys()
+    return [f"results/scenarios/{k}.sto" for k in keys] + [f"results/simulations/{k}_states.sto" for k in keys]
+
+
 def final_outputs():
     """Every final output of the study except the provenance manifest (which hashes all of these)."""
     screening = expand(
@@ -77,11 +83,13 @@ def final_outputs():
         name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
               "selected_cycles.tsv"],
     )
-    return preprocessed_outputs() + screening + all_simulations() + expand(
+    outcomes = expand(
         "results/outcomes/{name}",
         name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
               "mqi_ranking_stability.tsv"],
-    ) + paper_outputs()
+    )
+    return (preprocessed_outputs() + screening + all_excitations() + all_simulations() + all_opensim_files()
+            + outcomes + paper_outputs())
 
 
 def all_outputs():
