@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
+
+from emgsim.synth import write_cohort
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -23,3 +29,47 @@ def study_config() -> dict:
 @pytest.fixture(scope="session")
 def synth_config() -> dict:
     return yaml.safe_load((REPO / "config" / "synth.yaml").read_text())
+
+
+def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
+    """A working directory with a one-participant, one-trial synthetic study and its config."""
+    tiny = dict(synth_config)
+    tiny["participants"] = [{"id": "T01", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}]
+    tiny["cycles_per_trial"] = [3, 3]
+    raw = where / "data" / "raw"
+    raw.mkdir(parents=True)
+    write_cohort(tiny, raw, repo_root=where)
+    (where / "config").mkdir()
+    shutil.copy(raw / "participants.tsv", where / "config" / "participants.tsv")
+    config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    for key in ("scenarios", "model"):  # config files other than the sheet: copies, so a test may edit them
+        shutil.copy(repo / config[key], where / config[key])
+    (where / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    return where
+
+
+def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("snakemake")
+    # The rule scripts must import this checkout's package (not another editable install), whatever the
+    # caller's PYTHONPATH says; a relative PYTHONPATH would break under --directory.
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(repo / "src"), *filter(None, [env.get("PYTHONPATH")])])
+    return subprocess.run(
+        [str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2", *args],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=env,
+    )
+
+
+@pytest.fixture(scope="session")
+def tiny_study(repo, synth_config, tmp_path_factory) -> Path:
+    """The tiny study run once through the whole workflow, shared by the end-to-end tests (read-only:
+    a test that modifies files works on a copy)."""
+    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("tiny"))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PYTHONHASHSEED", "1")
+        proc = run_snakemake(repo, workdir)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return workdir

@@ -35,18 +35,16 @@ def _hashes(workdir: Path) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def two_runs(repo, synth_config, tmp_path_factory) -> tuple[Path, Path]:
-    from test_workflow import make_tiny_study, run_snakemake
+def two_runs(repo, synth_config, tiny_study, tmp_path_factory) -> tuple[Path, Path]:
+    """The shared tiny run (PYTHONHASHSEED=1) and a second clean run elsewhere with PYTHONHASHSEED=2."""
+    from conftest import make_tiny_study, run_snakemake
 
-    runs = []
-    for seed in ("1", "2"):
-        workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp(f"determinism{seed}"))
-        with pytest.MonkeyPatch.context() as mp:
-            mp.setenv("PYTHONHASHSEED", seed)
-            proc = run_snakemake(repo, workdir)
-        assert proc.returncode == 0, proc.stderr[-4000:]
-        runs.append(workdir)
-    return runs[0], runs[1]
+    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("determinism2"))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PYTHONHASHSEED", "2")
+        proc = run_snakemake(repo, workdir)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return tiny_study, workdir
 
 
 @pytest.mark.workflow

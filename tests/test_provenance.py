@@ -394,13 +394,8 @@ def _result_files(workdir: Path) -> set[str]:
 
 
 @pytest.fixture(scope="module")
-def tiny(repo, synth_config, tmp_path_factory) -> Path:
-    from test_workflow import make_tiny_study, run_snakemake
-
-    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("prov"))
-    proc = run_snakemake(repo, workdir)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    return workdir
+def tiny(tiny_study) -> Path:
+    return tiny_study
 
 
 @pytest.mark.workflow
@@ -532,11 +527,12 @@ def test_blank_detector_tells_a_blank_page_from_a_rendered_one(repo, tmp_path) -
 
 @pytest.mark.workflow
 def test_report_builds_with_captions_and_renders_in_chromium(repo, tiny, tmp_path) -> None:
-    from test_workflow import run_snakemake
+    from conftest import run_snakemake
 
-    proc = run_snakemake(repo, tiny, "--report", "results/report.html")
+    report = tmp_path / "report.html"  # outside the shared run's results/, which other tests compare
+    proc = run_snakemake(repo, tiny, "--report", str(report))
     assert proc.returncode == 0, proc.stderr[-4000:]
-    page = (tiny / "results" / "report.html").read_text(encoding="utf-8")
+    page = report.read_text(encoding="utf-8")
     for text in ("Preprocessing QC of participant", "Provenance manifest of this run", "Methods."):
         assert text in page, text
     assert "9. Provenance" in page and "1. Preprocessing" in page
@@ -545,7 +541,7 @@ def test_report_builds_with_captions_and_renders_in_chromium(repo, tiny, tmp_pat
     if chromium is None:
         pytest.skip("no Chromium on PATH (apt-get install chromium) - the report was built but not rendered")
     png = tmp_path / "report.png"
-    done = shot.screenshot(tiny / "results" / "report.html", png, chromium=chromium)
+    done = shot.screenshot(report, png, chromium=chromium)
     assert done.returncode == 0 and png.is_file(), done.stderr[-2000:]
     fraction, n_colours = shot.content_stats(png)
     assert not shot.is_blank(png), f"blank screenshot: {fraction:.1%} content, {n_colours} colours"

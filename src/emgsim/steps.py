@@ -186,7 +186,7 @@ def simulate_family_step(
     """
     from emgsim.model import load_model
     from emgsim.scenarios import apply_scenario, load_scenarios
-    from emgsim.simulate import SimulationOptions, simulate
+    from emgsim.simulate import SimulationOptions, simulate, states_table
     from emgsim.stofile import write_sto
     from emgsim.tables import read_parquet
 
@@ -208,7 +208,6 @@ def simulate_family_step(
             family=family,
             trial=selection["trial"],
             cycle=int(selection["cycle"]),
-            screening_flag=selection.get("flag", ""),
             scenario_metadata=scen_meta,
         )
         write_parquet(excitations, paths["excitations"], metadata=meta)
@@ -227,7 +226,9 @@ def simulate_family_step(
             options=options,
         )
         write_parquet(sim, paths["simulation"], metadata=meta)
-        write_sto(paths["states"], sim, name=f"{participant}_{name}_states", in_degrees=True)
+        write_sto(
+            paths["states"], states_table(sim, model), name=f"{participant}_{name}_states", in_degrees=True
+        )
 
 
 def _tremor_of(scenario: Any) -> tuple[list[tuple[float, float]] | None, float | None]:
@@ -516,7 +517,8 @@ def paper_comparison_step(
 
     outcomes, _ = read_parquet(outcomes_parquet)
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
-    rep = read_representative(representative)["participant_id"]
+    rep_info = read_representative(representative)
+    rep = rep_info["participant_id"]
     tolerances = _config_value(
         paper.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
     )
@@ -530,6 +532,12 @@ def paper_comparison_step(
     write_tsv(claims, out_tsv)
     out_md.parent.mkdir(parents=True, exist_ok=True)
     text = paper.comparison_markdown(claims, participant_id=rep)
+    if rep_info["flagged"]:
+        text += (
+            f"\n**Flagged dataset.** No participant passed every screening criterion; {rep} was used with "
+            f"the flag `screening.allow_flagged: true`. Failing criteria: {rep_info['failing_criteria']} "
+            "(see results/screening/selection.md).\n"
+        )
     out_md.write_text(text if text.endswith("\n") else text + "\n")
 
 

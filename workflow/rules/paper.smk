@@ -17,6 +17,7 @@ def paper_outputs():
         expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
         + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
         + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
+        + ["results/paper/rulegraph.dot"]
     )
 
 
