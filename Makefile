@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: reproduce test lint lock cohort validate clean
+.PHONY: reproduce test lint lock cohort validate audit report-check clean
 
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -14,9 +14,18 @@ $(STAMP): environment.lock pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
-## Run the whole study: preprocessing -> ... -> every table and figure (results/).
+## Run the whole study (preprocessing -> ... -> every table and figure in results/), then the report.
 reproduce: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES)
+	$(BIN)/snakemake --report results/report.html
+
+## Recompute every hash in results/provenance.json; names each changed/missing file, exit 1 on a mismatch.
+audit: $(STAMP)
+	$(BIN)/emgsim audit --manifest results/provenance.json
+
+## Render results/report.html in headless Chromium and check it is not blank (needs: apt-get install chromium).
+report-check: $(STAMP)
+	$(BIN)/python scripts/report_screenshot.py results/report.html --out results/report.png
 
 ## Run the test suite (unit tests, OpenSim cross-checks, end-to-end workflow on a tiny config).
 test: $(STAMP)

@@ -544,7 +544,10 @@ def test_step_writes_deterministic_outputs(repo, sheet, study_config, preprocess
 
 
 def test_step_all_fail_error_and_flagged_continuation(repo, sheet, study_config, preprocessed_pair, tmp_path):
-    strict = {**study_config, "screening": {**study_config["screening"], "snr": {"min_snr_db": 40.0}}}
+    strict = {
+        **study_config,
+        "screening": {**study_config["screening"], "snr": {"min_snr_db": 40.0}, "allow_flagged": False},
+    }
     with pytest.raises(sc.ScreeningError, match=r"P02: snr_db \(\d+\)"):
         _run_step(repo, sheet, strict, preprocessed_pair, tmp_path / "strict")
     flagged = {**strict, "screening": {**strict["screening"], "allow_flagged": True}}

@@ -59,10 +59,18 @@ def test_screening_outputs(tiny_run) -> None:
         assert (out / name).is_file(), name
     table = pd.read_csv(out / "screening.tsv", sep="\t", keep_default_na=False)
     assert set(table["participant_id"]) == {"T01"}
-    # the forward-dynamics criterion is not evaluated before the engine lands, and never reported as passed
-    fd = table[table["family"] == "forward_dynamics"]
-    assert len(fd) == 3 and set(fd["status"]) == {"not_evaluated"}
-    assert set(table["status"]) <= {"pass", "not_evaluated"}
+    # the forward-dynamics criterion is evaluated on the healthy simulation: the integrator succeeds, and with
+    # the paper's normalisation the forearm is thrown past the range limit (README "What the numbers are"),
+    # so the tiny study, like the cohort, continues flagged (screening.allow_flagged: true)
+    fd = table[table["family"] == "forward_dynamics"].set_index("criterion")["status"]
+    assert fd.to_dict() == {
+        "fd_integrator_success": "pass",
+        "fd_range_excess_deg": "fail",
+        "fd_pinned_fraction": "fail",
+    }
+    assert set(table.loc[table["family"] != "forward_dynamics", "status"]) == {"pass"}
+    representative = (out / "representative.txt").read_text()
+    assert representative.startswith("T01\n") and "flagged: true" in representative
     selected = pd.read_csv(out / "selected_cycles.tsv", sep="\t")
     assert list(selected.columns) == [
         "participant_id",
@@ -75,3 +83,53 @@ def test_screening_outputs(tiny_run) -> None:
     lines = (out / "representative.txt").read_text().splitlines()
     assert lines[0] == "T01" and "flagged: false" in lines
     assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
+
+
+NEW_FAMILY = """
+  spastic_tremor:
+    description: Spastic flexors with a superimposed 5 Hz tremor (not in the paper; test of the language).
+    levels:
+      - name: spastic_tremor_mild
+        level_label: mild
+        operators:
+          - {op: spasticity, muscles: [BIClong, BRA, BRD], tonic_level: 0.05, phasic_gain: 1.1,
+             modulation_depth: 0.8}
+          - {op: tremor, phase_deg: {BIClong: 0, BRD: 0, TRIlong: 180}, amplitude: 0.3, frequency_hz: 5.0,
+             windows_pct: [[20, 60], [60, 85]], edge_width_pct: 5}
+"""
+
+
+def _planned_jobs(proc: subprocess.CompletedProcess) -> dict[str, int]:
+    """Rule -> job count of a `snakemake -n` run (its 'Job stats' table)."""
+    lines = (proc.stdout + proc.stderr).splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("Job stats"))
+    jobs = {}
+    for line in lines[start + 3 :]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit() or parts[0] == "total":
+            break
+        jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path) -> None:
+    """Issue 5: a new family (and a new level) through config/scenarios.yaml alone; only its jobs run."""
+    copy = tmp_path / "extended"
+    shutil.copytree(tiny_study, copy, symlinks=True)
+    scenarios = copy / "config" / "scenarios.yaml"
+    text = scenarios.read_text()
+    marker = "\nfamilies:\n"
+    assert marker in text
+    scenarios.write_text(text.replace(marker, marker + NEW_FAMILY.lstrip("\n") + "\n", 1))
+    proc = run_snakemake(repo, copy, "-n")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    jobs = _planned_jobs(proc)
+    simulations = {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")}
+    assert simulations == {"simulate_spastic_tremor": 1}, jobs
+    assert "preprocess" not in jobs and "select_cycles" not in jobs, jobs
+    proc = run_snakemake(repo, copy)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    sim = pd.read_parquet(copy / "results" / "simulations" / "T01" / "spastic_tremor_mild.parquet")
+    assert len(sim) > 100 and sim["angle_deg"].notna().all()
+    mqi = pd.read_csv(copy / "results" / "outcomes" / "mqi.tsv", sep="\t")
+    assert "spastic_tremor_mild" in set(mqi["scenario"])

@@ -25,6 +25,15 @@ SCENARIOS = load_or_exit(load_scenarios, config["scenarios"])
 JOB_FAMILIES = ["baseline", *SCENARIOS.families]
 
 
+def family_definition(family):
+    """The operators of a family job's scenarios, as plain data: a rule parameter, so that editing one family
+    in config/scenarios.yaml re-runs that family's jobs only (Snakemake's params trigger)."""
+    return {
+        name: [op.to_config() for op in SCENARIOS[name].operators]
+        for name in family_scenarios(family)
+    }
+
+
 def family_scenarios(family):
     """Scenario names simulated by one family job ('baseline' is the healthy scenario alone)."""
     if family == "baseline":

@@ -3,7 +3,8 @@
 # One job per participant and scenario family: it applies the family's operators to the participant's
 # selected cycle, writes each scenario's control file, and simulates it. Grouping by family keeps Python
 # start-up from dominating the run, and adding a family (or a level to a family) in config/scenarios.yaml
-# creates (or re-runs) only that family's jobs. The healthy baseline is its own job ("baseline").
+# creates (or re-runs) only that family's jobs: the family's operators are a rule parameter, and the scenarios
+# file is read but not declared as an input (it is hashed in the provenance manifest as a config file). The healthy baseline is its own job ("baseline").
 
 
 def family_outputs(family, kind):
@@ -25,7 +26,6 @@ for _family in JOB_FAMILIES:
         input:
             activations="results/preprocessed/{participant}/activations.parquet",
             selected="results/screening/selected_cycles.tsv",
-            scenarios=config["scenarios"],
             model=config["model"],
         output:
             excitations=family_outputs(_family, "excitations"),
@@ -35,6 +35,9 @@ for _family in JOB_FAMILIES:
         params:
             family=_family,
             scenarios=family_scenarios(_family),
+            # the family's definition, not the whole scenarios file, decides when its jobs re-run
+            definition=family_definition(_family),
+            scenarios_file=config["scenarios"],
         log:
             f"results/logs/simulate/{{participant}}_{_family}.log",
         benchmark:

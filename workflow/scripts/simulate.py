@@ -23,7 +23,7 @@ def main(smk) -> None:
         config=smk.config,
         activations=Path(smk.input.activations),
         selected_cycles=Path(smk.input.selected),
-        scenarios_file=Path(smk.input.scenarios),
+        scenarios_file=Path(smk.params.scenarios_file),
         model_file=Path(smk.input.model),
         outputs=outputs,
     )
