@@ -17,6 +17,7 @@ include: "workflow/rules/screening.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/outcomes.smk"
 include: "workflow/rules/paper.smk"
+include: "workflow/rules/notebooks.smk"
 
 
 rule all:

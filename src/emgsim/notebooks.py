@@ -146,6 +146,15 @@ def _kernel_env(results_dir: Path, ipython_dir: Path) -> dict[str, str]:
     return env
 
 
+def _file_stream(stream: Any) -> Any:
+    """``stream`` if it is backed by a file descriptor (a rule's log file), else None (inherit fd 2)."""
+    try:
+        stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
+    return stream
+
+
 def execute_notebook(
     src: Path | str,
     dst: Path | str,
@@ -163,6 +172,9 @@ def execute_notebook(
         results_dir: the results folder the notebook reads (passed as ``EMGSIM_RESULTS_DIR``); must exist.
         timeout_s: longest run time of one cell (s, > 0).
         cwd: working directory of the kernel; default the folder of ``src``.
+
+    The kernel's own stderr (start-up warnings, a crash) goes to ``sys.stderr`` when that is a file (the
+    rule's log, ``emgsim.workflow.run_step``).
 
     Returns:
         ``dst``.
@@ -205,6 +217,7 @@ def execute_notebook(
         client = NotebookClient(
             nb,
             km=km,
+            kernel_name=KERNELSPEC["name"],
             timeout=timeout_s,
             record_timing=False,
             store_widget_state=True,
@@ -212,7 +225,10 @@ def execute_notebook(
         )
         try:
             client.execute(
-                cleanup_kc=True, cwd=str(work_dir), env=_kernel_env(results_dir, Path(tmp) / "ipython")
+                cleanup_kc=True,
+                cwd=str(work_dir),
+                env=_kernel_env(results_dir, Path(tmp) / "ipython"),
+                stderr=_file_stream(sys.stderr),
             )
         except CellTimeoutError as exc:
             raise NotebookError(f"{src}: a cell ran longer than timeout_s = {timeout_s} s ({exc})") from exc

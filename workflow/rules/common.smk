@@ -78,4 +78,4 @@ def all_outputs():
         "results/outcomes/{name}",
         name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
               "mqi_ranking_stability.tsv"],
-    ) + paper_outputs()
+    ) + paper_outputs() + notebook_outputs()

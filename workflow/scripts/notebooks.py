@@ -1,0 +1,19 @@
+"""Snakemake adapter: execute one notebook headless into results/notebooks (emgsim.notebooks)."""
+
+from pathlib import Path
+
+from emgsim.notebooks import execute_notebook
+from emgsim.workflow import run_step
+
+
+def main(smk) -> None:
+    execute_notebook(
+        Path(smk.input.notebook),
+        Path(smk.output[0]),
+        results_dir=Path(smk.params.results_dir),
+        timeout_s=float(smk.params.timeout_s),
+    )
+
+
+if __name__ == "__main__" or "snakemake" in globals():
+    run_step(main, globals().get("snakemake"))
