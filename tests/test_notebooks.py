@@ -411,3 +411,19 @@ def test_paper_audit_reports_the_audit_and_the_sensitivity(tiny_notebooks) -> No
     stability = pd.read_csv(results / "outcomes" / "mqi_ranking_stability.tsv", sep="\t")
     shown = _text(_cell(nb, "paper_audit-14")["outputs"][0], "text/plain")
     assert all(order in shown for order in stability["reference_order"].str.slice(0, 20))
+
+
+def test_execute_notebook_is_reproducible_for_notebooks_without_cell_ids(tmp_path) -> None:
+    # nbformat 4.4 has no cell ids: none may be invented (randomly) on the way.
+    (tmp_path / "results").mkdir()
+    old = {"nbformat": 4, "nbformat_minor": 4, "metadata": {},
+           "cells": [{"cell_type": "code", "metadata": {}, "source": "1 + 1", "outputs": [],
+                      "execution_count": None}]}
+    src = tmp_path / "old.ipynb"
+    src.write_text(json.dumps(old))
+    one = execute_notebook(src, tmp_path / "a.ipynb", results_dir=tmp_path / "results", timeout_s=60)
+    two = execute_notebook(src, tmp_path / "b.ipynb", results_dir=tmp_path / "results", timeout_s=60)
+    assert one.read_bytes() == two.read_bytes()
+    nb = json.loads(one.read_text())
+    assert "id" not in nb["cells"][0] and nb["nbformat_minor"] == 4
+    assert _text(nb["cells"][0]["outputs"][0], "text/plain") == "2"

@@ -109,7 +109,7 @@ def canonical_notebook(nb: Mapping[str, Any]) -> dict[str, Any]:
         nb: an nbformat v4 notebook (``NotebookNode`` or plain dict).
 
     Returns:
-        A plain dict; serialise it with :func:`_notebook_text`.
+        A plain dict (write it with ``nbformat.writes``, which sorts the keys).
     """
     out = json.loads(json.dumps(nb))
     for cell in out.get("cells", []):
