@@ -98,7 +98,7 @@ def final_outputs():
               "mqi_ranking_stability.tsv"],
     )
     return (preprocessed_outputs() + screening + all_excitations() + all_simulations() + all_opensim_files()
-            + outcomes + paper_outputs())
+            + outcomes + paper_outputs() + notebook_outputs())
 
 
 def all_outputs():
