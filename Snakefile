@@ -20,8 +20,9 @@ include: "workflow/rules/screening.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/outcomes.smk"
 include: "workflow/rules/paper.smk"
-include: "workflow/rules/provenance.smk"
 include: "workflow/rules/notebooks.smk"
+# last: the manifest hashes the outputs of every rule included above
+include: "workflow/rules/provenance.smk"
 
 
 rule all:

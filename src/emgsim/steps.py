@@ -550,6 +550,7 @@ def paper_figures_step(
     excitations: Mapping[tuple[str, str], Path],
     outcomes_parquet: Path,
     scores_tsv: Path,
+    sensitivity_tsv: Path,
     out_dir: Path,
     formats: tuple[str, ...],
 ) -> None:
@@ -558,7 +559,8 @@ def paper_figures_step(
     ``simulations`` and ``excitations`` map (participant, scenario) to every simulation and excitation table
     (the representative is only known once screening has run, so the rule takes all of them). Writes
     ``figureNN.<fmt>`` and ``figureNN_cohort.<fmt>`` (the kinematics and moment figures over all
-    participants) to ``out_dir``.
+    participants) and ``mqi_weight_sensitivity.<fmt>`` (the MQI range of the representative under Dirichlet-
+    sampled weights, the paper's future work) to ``out_dir``.
     """
     from emgsim import figures as fg
     from emgsim import paper
@@ -626,6 +628,15 @@ def paper_figures_step(
             labels=d["labels"],
             title=f"Figure {number} (cohort mean ± SD, n = {len(cohort)})",
         )
+    from emgsim.sensitivity_figures import mqi_range_figure
+
+    sensitivity = pd.read_csv(sensitivity_tsv, sep="\t", dtype={"participant_id": str})
+    built["mqi_weight_sensitivity"] = mqi_range_figure(
+        sensitivity,
+        participant_id=rep,
+        paper_mqi=paper_mqi,
+        title=f"MQI under Dirichlet-sampled weights (5-95 % range), participant {rep}",
+    )
     for name, fig in built.items():
         for fmt in formats:
             fg.save_figure(fig, out_dir / f"{name}.{fmt}", close=fmt == formats[-1])

@@ -3,12 +3,10 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
-import emgsim
 from emgsim.provenance import config_input_files, relative_posix
 from emgsim.scenarios import load_scenarios
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
-
 
 
 # load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic

@@ -7,9 +7,11 @@ FIGURE_FORMATS = ["png", "pdf"]
 
 def figure_names():
     """figure01..figure13 and the cohort (mean ± SD) variants of the kinematics and moment figures."""
-    return [f"figure{n:02d}" for n in range(1, 14)] + [
-        f"figure{n:02d}_cohort" for n in (3, 4, 6, 7, 8, 9, 11, 12)
-    ]
+    return (
+        [f"figure{n:02d}" for n in range(1, 14)]
+        + [f"figure{n:02d}_cohort" for n in (3, 4, 6, 7, 8, 9, 11, 12)]
+        + ["mqi_weight_sensitivity"]
+    )
 
 
 def paper_outputs():
@@ -87,6 +89,7 @@ rule paper_figures:
         excitations=all_excitations(),
         outcomes="results/outcomes/outcomes.parquet",
         scores="results/outcomes/mqi.tsv",
+        sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
     output:
         expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS),
     params:

@@ -16,6 +16,7 @@ def main(smk) -> None:
         excitations={k: Path(p) for k, p in zip(keys, smk.input.excitations, strict=True)},
         outcomes_parquet=Path(smk.input.outcomes),
         scores_tsv=Path(smk.input.scores),
+        sensitivity_tsv=Path(smk.input.sensitivity),
         out_dir=Path(smk.output[0]).parent,
         formats=tuple(smk.params.formats),
     )
