@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: reproduce test lint lock cohort validate audit report-check clean
+.PHONY: reproduce test lint lock cohort validate audit report-check lab clean
 
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -49,6 +49,10 @@ cohort: $(STAMP)
 ## Envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
 validate: $(STAMP)
 	$(BIN)/emgsim validate
+
+## Open the notebooks in JupyterLab with the project's environment (after `make reproduce`).
+lab: $(STAMP)
+	cd notebooks && ../$(BIN)/jupyter lab
 
 clean:
 	rm -rf results .snakemake
