@@ -135,3 +135,20 @@ def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path
     assert len(sim) > 100 and sim["angle_deg"].notna().all()
     mqi = pd.read_csv(copy / "results" / "outcomes" / "mqi.tsv", sep="\t")
     assert "spastic_tremor_mild" in set(mqi["scenario"])
+
+
+def test_paper_tables_and_all_thirteen_figures(tiny_run) -> None:
+    """Issue 6: the tiny run regenerates the paper's tables and Figures 1-13 from results."""
+    tables = tiny_run / "results" / "tables"
+    for n in (1, 2, 3, 4):
+        for fmt in ("csv", "md", "tex"):
+            assert (tables / f"table{n}.{fmt}").stat().st_size > 0, (n, fmt)
+    table3 = pd.read_csv(tables / "table3.csv")
+    assert list(table3["condition"]) == ["healthy", "weakness_20", "weakness_40", "weakness_60"]
+    assert table3["peak_flexion_deg_paper"].tolist() == [85.18, 64.83, 53.67, 43.69]
+    figures = tiny_run / "results" / "figures"
+    for n in range(1, 14):
+        for fmt in ("png", "pdf"):
+            assert (figures / f"figure{n:02d}.{fmt}").stat().st_size > 1000, (n, fmt)
+    comparison = (tiny_run / "results" / "paper" / "comparison.md").read_text()
+    assert "claims:" in comparison and "Flagged dataset" in comparison
