@@ -460,10 +460,32 @@ def _scenario_maps(scenarios: Any) -> dict[str, str]:
     return {s.paper_condition: s.name for s in scenarios.scenarios if s.paper_condition}
 
 
+def dataset_metadata(config: Mapping[str, Any], representative: Mapping[str, Any]) -> dict[str, Any]:
+    """Sidecar metadata of the paper outputs: the representative dataset and its screening flag (§3.1)."""
+    return provenance_metadata(
+        config,
+        participant_id=representative["participant_id"],
+        trial=representative["trial"],
+        cycle=int(representative["cycle"]),
+        screening_flagged=bool(representative["flagged"]),
+        screening_failing_criteria=representative["failing_criteria"],
+    )
+
+
 def paper_tables_step(
-    *, outcomes_parquet: Path, scores_tsv: Path, representative: Path, scenarios_file: Path, out_dir: Path
+    *,
+    config: Mapping[str, Any],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    representative: Path,
+    scenarios_file: Path,
+    out_dir: Path,
 ) -> list[Path]:
-    """The paper's Tables 1–4 (and cohort mean ± SD versions) beside its published values (§3)."""
+    """The paper's Tables 1–4 (and cohort mean ± SD versions) beside its published values (§3).
+
+    Also writes ``metadata.json`` beside them: the representative dataset, its screening flag (when no
+    dataset passed every criterion), the config hash and the code version.
+    """
     from emgsim import paper
     from emgsim.scenarios import load_scenarios
     from emgsim.screening import read_representative
@@ -471,7 +493,9 @@ def paper_tables_step(
 
     outcomes, _ = read_parquet(outcomes_parquet)
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
-    rep = read_representative(representative)["participant_id"]
+    rep_info = read_representative(representative)
+    rep = rep_info["participant_id"]
+    write_json(dataset_metadata(config, rep_info), out_dir / "metadata.json")
     frames = paper.build_tables(
         outcomes,
         scores,

@@ -17,6 +17,7 @@ def figure_names():
 def paper_outputs():
     return (
         expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
+        + ["results/tables/metadata.json"]
         + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
         + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
         + ["results/paper/rulegraph.dot"]
@@ -44,6 +45,8 @@ rule paper_tables:
         scenarios=config["scenarios"],
     output:
         expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"]),
+        # the representative dataset, its screening flag, config hash and code version
+        "results/tables/metadata.json",
     log:
         "results/logs/paper_tables.log",
     script:

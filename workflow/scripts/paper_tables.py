@@ -8,6 +8,7 @@ from emgsim.workflow import run_step
 
 def main(smk) -> None:
     paper_tables_step(
+        config=smk.config,
         outcomes_parquet=Path(smk.input.outcomes),
         scores_tsv=Path(smk.input.scores),
         representative=Path(smk.input.representative),
