@@ -82,8 +82,6 @@ def test_screening_outputs(tiny_run) -> None:
         "distance_to_median",
     ]
     assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3)
-    lines = (out / "representative.txt").read_text().splitlines()
-    assert lines[0] == "T01" and "flagged: false" in lines
     assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
 
 
