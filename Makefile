@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: reproduce test lint lock cohort audit benchmark clean
+.PHONY: reproduce test test-cluster benchmark-scaling lint lock cohort audit benchmark clean
 
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,16 @@ reproduce: $(STAMP)
 ## Run the test suite (unit tests, OpenSim cross-checks, end-to-end workflow on a tiny config).
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+## Real-Slurm test (root; installs Debian's slurm-wlm and munge if missing, starts a private single-node
+## cluster, runs the tiny study through profiles/slurm and checks it is byte-identical to a local run).
+test-cluster: $(STAMP)
+	PYTHON=$(BIN)/python tests/cluster/run_slurm_test.sh
+
+## Scaling benchmark: synthetic cohorts of 5, 20 and 100 participants on $(CORES) cores (~15 min);
+## writes the "Scaling" section of benchmarks/RESULTS.md and benchmarks/scaling.png.
+benchmark-scaling: $(STAMP)
+	$(BIN)/python benchmarks/scaling.py --cores $(CORES)
 
 lint: $(STAMP)
 	$(BIN)/snakemake --lint
