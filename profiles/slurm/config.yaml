@@ -1,32 +1,26 @@
 # Slurm cluster: `snakemake --profile profiles/slurm` from the repository root on a login node, with the
-# repository and .venv on a filesystem the compute nodes share. Results are byte-identical to a local run
-# (checked by `make test-cluster`, tests/cluster/run_slurm_test.sh).
-# Runtime settings only (threads, memory, time, executor); scientific parameters live in config/config.yaml.
-# Resources are measured from the rules' benchmark files (results/benchmarks/**.tsv): benchmarks/RESULTS.md.
-executor: slurm               # snakemake-executor-plugin-slurm (pinned in environment.lock)
+# repository and its .venv on a filesystem the compute nodes share. Results are byte-identical to a local
+# run (checked by `make test-cluster`: tests/cluster/run_slurm_test.sh).
+# Snakemake also loads the workflow profile profiles/default/ (threads, per-rule memory and time, `cores`);
+# its keys override the keys of this file, so do not repeat them here. Runtime settings only; scientific
+# parameters live in config/config.yaml.
+executor: slurm               # snakemake-executor-plugin-slurm 2.8.0 (pinned in environment.lock)
 jobs: 50                      # at most this many Slurm jobs queued or running at once
 latency-wait: 60              # seconds to wait for outputs to appear on the shared filesystem
-rerun-incomplete: true
-printshellcmds: true
-show-failed-logs: true
-# Your site's account and partition. Uncomment and fill in, or pass on the command line, e.g.
-#   snakemake --profile profiles/slurm --default-resources slurm_account=myproj slurm_partition=cpu
-# Without slurm_partition the plugin uses the cluster's default partition (the one `sinfo` marks with *).
-# On a cluster without accounting, add --slurm-no-account (and --slurm-status-command squeue).
+# Resources of every rule that profiles/default/ does not list under set-resources (sbatch --mem, -t),
+# and the site's account and partition. Fill in your own (`sacctmgr show assoc user=$USER` lists your
+# accounts, `sinfo -s` the partitions). Without slurm_partition the plugin uses the cluster's default
+# partition (the one `sinfo` marks with *); without slurm_account it tries to guess one with sacct.
+# A cluster without accounting needs `--slurm-no-account` (and `--slurm-status-command squeue`).
 default-resources:
-  mem_mb: 1000                # MB per job (sbatch --mem)
-  runtime: 15                 # minutes per job (sbatch -t)
+  mem_mb: 1000                # MB per job
+  runtime: 15                 # minutes per job
   # slurm_account: "myproject"
   # slurm_partition: "cpu"
-set-threads:
-  preprocess: 1               # sbatch --cpus-per-task
-set-resources:
-  preprocess:                 # measured: max_rss 295-313 MB, 7-14 s per participant (5-participant cohort)
-    mem_mb: 1000
-    runtime: 5                # minutes
-# Cluster overhead: one preprocessing job takes ~10 s, while a Slurm job costs seconds of queueing and
-# Snakemake start-up. Jobs of the group `participants` are therefore batched: up to 10 independent
-# participants per Slurm job (their group jobs then run one after the other inside the allocation).
+# Cluster overhead: a preprocessing job takes ~10 s, a Slurm job seconds of queueing plus a Snakemake start
+# (~3 s). The per-participant jobs of the group `participants` are therefore batched: up to 10 independent
+# participants per Slurm job. Snakemake sizes such a group job to fit `cores` of profiles/default/ (2): it
+# asks for 2 CPUs, the sum of memory of 2 concurrent jobs, and runtime summed over the 5 layers of 2 jobs.
 groups:
   preprocess: participants
 group-components:

@@ -15,13 +15,15 @@
 # which then only finds the configuration at the default path (on a real cluster it is there already).
 #
 # Environment: PYTHON (default: .venv/bin/python of this checkout), KEEP_TMP=1 keeps the temporary folder,
-# SLURM_TEST_TIMEOUT_S (default 900) bounds each workflow run.
+# SLURM_TEST_TIMEOUT_S (default 900) bounds each workflow run, SLURM_TEST_PARTICIPANTS (default 3) sets the
+# size of the tiny study (participants of one short trial each; 1 = the study of tests/test_workflow.py).
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 PYTHON="${PYTHON:-$REPO/.venv/bin/python}"
 SNAKEMAKE="$(dirname "$PYTHON")/snakemake"
 TIMEOUT_S="${SLURM_TEST_TIMEOUT_S:-900}"
+N_PARTICIPANTS="${SLURM_TEST_PARTICIPANTS:-3}"
 # The checkout's package first, whatever is installed in the environment (also inherited by Slurm jobs).
 export PYTHONPATH="$REPO/src${PYTHONPATH:+:$PYTHONPATH}"
 
@@ -177,7 +179,8 @@ srun -N1 -n1 -t 1 true || fail "a trivial srun job did not run"
 log "cluster up: $(sinfo -h -o '%P %a %D %T %c CPUs %m MB')"
 
 # --- 4. The tiny study, twice ------------------------------------------------------------------------------
-"$PYTHON" "$REPO/tests/cluster/tiny_study.py" "$TMP/slurm-run" "$TMP/local-run"
+# Several participants, so that the slurm profile batches them into one group job.
+"$PYTHON" "$REPO/tests/cluster/tiny_study.py" --participants "$N_PARTICIPANTS" "$TMP/slurm-run" "$TMP/local-run"
 
 T1=$(date +%s)
 log "running the tiny study through --profile profiles/slurm"
@@ -192,6 +195,12 @@ n_slurm_logs=$(find "$TMP/slurm-run/.snakemake/slurm_logs" -name '*.log' 2>/dev/
 ((n_slurm_logs > 0)) || fail "no Slurm job logs in $TMP/slurm-run/.snakemake/slurm_logs"
 n_jobs=$(grep -c "Job .* has been submitted with SLURM jobid" "$TMP/slurm-run.log" || true)
 log "slurm run: $((T2 - T1)) s, $n_jobs Slurm job(s) submitted, $n_slurm_logs Slurm job log(s)"
+# What each job asked for and used (finished jobs stay visible for MinJobAge seconds).
+for id in $(sed -n 's/.*submitted with SLURM jobid \([0-9]*\).*/\1/p' "$TMP/slurm-run.log"); do
+    info="$(scontrol -o show job "$id")"
+    log "  job $id: $(grep -oE '(JobName|JobState|NumCPUs|MinMemoryNode|TimeLimit|RunTime)=[^ ]*' <<<"$info" \
+        | tr '\n' ' ')"
+done
 
 log "running the tiny study locally through --profile profiles/default"
 (cd "$REPO" && timeout "$TIMEOUT_S" "$SNAKEMAKE" -s "$REPO/Snakefile" --directory "$TMP/local-run" \
