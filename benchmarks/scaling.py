@@ -1,0 +1,387 @@
+"""Scaling benchmark: the whole workflow (``rule all``) on synthetic cohorts of growing size, run locally.
+
+    python benchmarks/scaling.py [--sizes 5 20 100] [--cores 2]      (or `make benchmark-scaling`)
+
+One synthetic cohort of ``max(sizes)`` participants is generated into a temporary folder with
+``emgsim.synth.write_cohort`` from a modified copy of ``config/synth.yaml``: participant ``i`` copies the sex,
+age and number of trials of the committed participant ``i mod 5`` (so every size has the same mix: 2.4 trials
+a participant on average), all in csv. Participant ``i`` draws from the seed stream ``(seed, i)``, so the
+cohort of size ``n`` is exactly the first ``n`` participants of the largest one and is read from the same
+files. For each size, a fresh working directory with that many rows of the sheet runs
+``snakemake --cores N`` (the workflow profile ``profiles/default`` applies), and we record:
+
+* wall time of the whole run and time per participant;
+* the number of jobs Snakemake ran (its "Job stats" total, ``rule all`` included);
+* per rule, from the ``benchmark:`` files (``results/benchmarks/<rule>/*.tsv``): jobs, peak memory
+  (``max_rss``, MB: median and maximum over jobs) and wall seconds per job (``s``: median and maximum);
+* the parallel efficiency: summed job seconds / (wall time x cores).
+
+It writes ``benchmarks/scaling.tsv`` (one row per size and rule), ``benchmarks/scaling.png`` and the section
+``## Scaling`` of ``benchmarks/RESULTS.md`` (other sections of that file are kept). Timings depend on the
+machine and on its load; the machine, its load average and the git commit are recorded beside the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import math
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+BENCH = REPO / "benchmarks"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One workflow run on a cohort of ``participants`` participants."""
+
+    participants: int
+    wall_s: float
+    jobs: int  # Snakemake's job count (``rule all`` included)
+    per_rule: pd.DataFrame  # one row per rule: jobs, max_rss_mb_median/max, job_s_median/max, job_s_sum
+
+
+def cohort_config(synth_config: dict, *, n_participants: int) -> dict:
+    """A copy of the synthetic-cohort config with ``n_participants`` csv participants ``S001, S002, ...``.
+
+    Participant ``i`` (0-based) takes sex, age and number of trials from participant ``i mod k`` of the
+    ``k`` committed participants; everything else (signals, variability, seed) is unchanged.
+
+    Args:
+        synth_config: parsed ``config/synth.yaml``.
+        n_participants: cohort size, 1-999.
+
+    Returns:
+        The modified copy (the input is not changed).
+
+    Raises:
+        ValueError: for a size outside 1-999 or a config without participants.
+    """
+    if not 1 <= n_participants <= 999:
+        raise ValueError(f"--sizes: expected cohort sizes of 1-999 participants, got {n_participants}")
+    template = synth_config.get("participants") or []
+    if not template:
+        raise ValueError("config/synth.yaml: 'participants' is empty; expected at least one participant")
+    cfg = dict(synth_config)
+    cfg["participants"] = [
+        {
+            "id": f"S{i + 1:03d}",
+            "sex": template[i % len(template)]["sex"],
+            "age_years": template[i % len(template)]["age_years"],
+            "n_trials": template[i % len(template)]["n_trials"],
+            "format": "csv",
+        }
+        for i in range(n_participants)
+    ]
+    return cfg
+
+
+def job_count(snakemake_output: str) -> int:
+    """Total number of jobs from Snakemake's "Job stats" table (``total  N``).
+
+    Raises:
+        ValueError: when the output has no job-stats total.
+    """
+    match = re.search(r"^total\s+(\d+)\s*$", snakemake_output, flags=re.MULTILINE)
+    if match is None:
+        raise ValueError("snakemake output: no 'Job stats' table with a 'total' row; expected one per run")
+    return int(match.group(1))
+
+
+def read_benchmarks(results: Path) -> pd.DataFrame:
+    """All benchmark files of a run: one row per job with ``rule``, ``job``, ``s`` and ``max_rss`` (MB).
+
+    Args:
+        results: the run's ``results/`` folder; benchmark files are ``benchmarks/<rule>/<job>.tsv``.
+
+    Raises:
+        ValueError: when there is no benchmark file, or one lacks the ``s`` or ``max_rss`` column.
+    """
+    rows = []
+    for path in sorted((results / "benchmarks").glob("*/*.tsv")):
+        table = pd.read_csv(path, sep="\t")
+        missing = {"s", "max_rss"} - set(table.columns)
+        if missing:
+            raise ValueError(f"{path}: missing column(s) {sorted(missing)}; expected a Snakemake benchmark")
+        rows.append(
+            {
+                "rule": path.parent.name,
+                "job": path.stem,
+                "s": float(table["s"].iloc[0]),
+                "max_rss": float(table["max_rss"].iloc[0]),
+            }
+        )
+    if not rows:
+        raise ValueError(
+            f"{results / 'benchmarks'}: no benchmark files; expected results/benchmarks/<rule>/*.tsv"
+        )
+    return pd.DataFrame(rows)
+
+
+def summarise_rules(benchmarks: pd.DataFrame) -> pd.DataFrame:
+    """Per rule: jobs, median/max peak RSS (MB), median/max/summed wall seconds per job."""
+    grouped = benchmarks.groupby("rule", sort=True)
+    return pd.DataFrame(
+        {
+            "jobs": grouped.size(),
+            "max_rss_mb_median": grouped["max_rss"].median(),
+            "max_rss_mb_max": grouped["max_rss"].max(),
+            "job_s_median": grouped["s"].median(),
+            "job_s_max": grouped["s"].max(),
+            "job_s_sum": grouped["s"].sum(),
+        }
+    ).reset_index()
+
+
+def scaling_exponent(participants: list[int], wall_s: list[float]) -> float:
+    """Least-squares slope ``b`` of ``log(wall) = a + b log(participants)``: 1 = linear, < 1 = sublinear.
+
+    Raises:
+        ValueError: with fewer than two distinct sizes.
+    """
+    if len(set(participants)) < 2:
+        raise ValueError("scaling exponent: expected at least two distinct cohort sizes")
+    b, _ = np.polyfit(np.log(participants), np.log(wall_s), 1)
+    return float(b)
+
+
+def make_cohort(root: Path, *, n_participants: int) -> pd.DataFrame:
+    """Generate the benchmark cohort into ``root/data/raw``; returns its participants sheet."""
+    from emgsim.synth import write_cohort
+
+    synth_config = yaml.safe_load((REPO / "config" / "synth.yaml").read_text())
+    raw = root / "data" / "raw"
+    raw.mkdir(parents=True)
+    return write_cohort(cohort_config(synth_config, n_participants=n_participants), raw, repo_root=root)
+
+
+def run_size(cohort: Path, sheet: pd.DataFrame, work: Path, *, n_participants: int, cores: int) -> RunResult:
+    """Run the workflow on the first ``n_participants`` rows of the cohort in a fresh folder ``work``."""
+    (work / "config").mkdir(parents=True)
+    (work / "data").symlink_to(cohort / "data", target_is_directory=True)
+    sheet.iloc[:n_participants].to_csv(work / "config" / "participants.tsv", sep="\t", index=False)
+    shutil.copy(REPO / "config" / "config.yaml", work / "config" / "config.yaml")
+    exe = Path(sys.executable).with_name("snakemake")
+    cmd = [str(exe), "-s", str(REPO / "Snakefile"), "--directory", str(work), "--cores", str(cores)]
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    wall_s = time.perf_counter() - start
+    (work / "snakemake.log").write_text(proc.stdout + proc.stderr)
+    if proc.returncode != 0:
+        raise RuntimeError(
+            f"snakemake failed on {n_participants} participants (log: {work / 'snakemake.log'}):\n"
+            + proc.stderr[-3000:]
+        )
+    per_rule = summarise_rules(read_benchmarks(work / "results"))
+    return RunResult(n_participants, wall_s, job_count(proc.stdout + proc.stderr), per_rule)
+
+
+def results_table(runs: list[RunResult], *, cores: int) -> pd.DataFrame:
+    """One row per size and rule: the numbers of benchmarks/scaling.tsv."""
+    frames = []
+    for run in runs:
+        f = run.per_rule.copy()
+        f.insert(0, "participants", run.participants)
+        f.insert(1, "wall_s", round(run.wall_s, 1))
+        f.insert(2, "wall_s_per_participant", round(run.wall_s / run.participants, 2))
+        f.insert(3, "snakemake_jobs", run.jobs)
+        f.insert(4, "parallel_efficiency", round(run.per_rule["job_s_sum"].sum() / (run.wall_s * cores), 2))
+        frames.append(f)
+    return pd.concat(frames, ignore_index=True)
+
+
+def plot(table: pd.DataFrame, path: Path) -> None:
+    """Wall time and time per participant against cohort size, and peak memory per job (PNG)."""
+    import matplotlib
+
+    matplotlib.use("agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    runs = table.drop_duplicates("participants")
+    n = runs["participants"].to_numpy()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    ax = axes[0]
+    ax.loglog(n, runs["wall_s"], "o-", label="measured")
+    ax.loglog(n, runs["wall_s"].iloc[0] * n / n[0], "k--", lw=1, label="linear from smallest")
+    ax.set(ylabel="wall time (s)", title="Whole workflow, local")
+    ax.legend()
+    ax = axes[1]
+    ax.semilogx(n, runs["wall_s_per_participant"], "o-")
+    ax.set(ylabel="wall s per participant", ylim=(0, None), title="Cost per participant")
+    ax = axes[2]
+    for rule, rows in table.groupby("rule"):
+        ax.semilogx(rows["participants"], rows["max_rss_mb_max"], "o-", label=f"{rule} (max)")
+        ax.semilogx(rows["participants"], rows["max_rss_mb_median"], "o:", label=f"{rule} (median)")
+    ax.set(ylabel="peak RSS per job (MB)", ylim=(0, None), title="Peak memory per job")
+    ax.legend(fontsize=8)
+    for ax in axes:
+        ax.set_xticks(n)
+        ax.xaxis.set_major_formatter(ScalarFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel("participants")
+    axes[0].yaxis.set_major_formatter(ScalarFormatter())
+    fig.tight_layout()
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def machine_summary(cores: int, load_before: tuple[float, float, float]) -> str:
+    """One line on where and when the numbers were measured."""
+    commit = (
+        subprocess.run(
+            ["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        ).stdout.strip()
+        or "unknown"
+    )
+    cpu = next(
+        (
+            line.split(":", 1)[1].strip()
+            for line in Path("/proc/cpuinfo").read_text().splitlines()
+            if line.startswith("model name")
+        ),
+        platform.processor() or "unknown CPU",
+    )
+    mem_gb = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 1e9
+    return (
+        f"{os.cpu_count()} CPUs ({cpu}), {mem_gb:.0f} GB RAM, `--cores {cores}`; load average before "
+        f"the runs {load_before[0]:.2f} (shared machine); commit `{commit}`; "
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
+    )
+
+
+def scaling_section(table: pd.DataFrame, *, cores: int, machine: str, exponent: float) -> str:
+    """The ``## Scaling`` section of benchmarks/RESULTS.md (markdown)."""
+    runs = table.drop_duplicates("participants")
+    lines = [
+        "## Scaling",
+        "",
+        "Made by `make benchmark-scaling` (`benchmarks/scaling.py`; raw numbers in",
+        "`benchmarks/scaling.tsv`). The whole workflow (`rule all`) on synthetic cohorts",
+        "(`emgsim.synth.write_cohort`, csv, 2.4 trials",
+        f"per participant on average), run locally with `--cores {cores}`. Measured on: {machine}.",
+        "",
+        "| participants | wall (s) | wall s / participant | Snakemake jobs | parallel efficiency |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for _, r in runs.iterrows():
+        lines.append(
+            f"| {r.participants} | {r.wall_s:.1f} | {r.wall_s_per_participant:.2f} | "
+            f"{r.snakemake_jobs} | {r.parallel_efficiency:.2f} |"
+        )
+    lines += [
+        "",
+        "Per rule, from the `benchmark:` files (`results/benchmarks/<rule>/*.tsv`; `max_rss` = peak resident",
+        "memory of the job in MB, `s` = its wall seconds):",
+        "",
+        "| participants | rule | jobs | peak RSS median (MB) | peak RSS max (MB) | s/job median "
+        "| s/job max |",
+        "|---:|---|---:|---:|---:|---:|---:|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r.participants} | `{r.rule}` | {r.jobs} | {r.max_rss_mb_median:.0f} | "
+            f"{r.max_rss_mb_max:.0f} | {r.job_s_median:.1f} | {r.job_s_max:.1f} |"
+        )
+    first, last = runs.iloc[0], runs.iloc[-1]
+    verdict = "no worse than linear" if exponent <= 1.05 else "WORSE than linear"
+    lines += [
+        "",
+        f"Growth: wall time ~ participants^{exponent:.2f} (least-squares slope on log-log axes over "
+        f"{', '.join(str(n) for n in runs['participants'])} participants): {verdict}. Cost per participant "
+        f"{first.wall_s_per_participant:.2f} s at {first.participants} and "
+        f"{last.wall_s_per_participant:.2f} s at {last.participants} participants (the fixed start-up "
+        "cost of Snakemake is spread over more "
+        "participants as the cohort grows; parallel efficiency = summed job seconds / (wall x cores)).",
+        "",
+        "![scaling](scaling.png)",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def replace_section(text: str, section: str, *, heading: str = "## Scaling") -> str:
+    """``text`` with the markdown section starting at ``heading`` replaced (or appended) by ``section``.
+
+    The section ends at the next ``## `` heading or at the end of the text; other sections are kept.
+    """
+    if not text.strip():
+        return "# Benchmarks\n\n" + section
+    lines = text.splitlines(keepends=True)
+    starts = [i for i, line in enumerate(lines) if line.rstrip("\n") == heading]
+    if not starts:
+        return text.rstrip("\n") + "\n\n" + section
+    start = starts[0]
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")), len(lines))
+    tail = "".join(lines[end:])
+    return "".join(lines[:start]) + section + ("\n" + tail if tail else "")
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[5, 20, 100], help="cohort sizes")
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=BENCH, help="folder of RESULTS.md, scaling.tsv/.png")
+    parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
+    parser.add_argument("--replot", action="store_true", help="only redraw scaling.png from scaling.tsv")
+    args = parser.parse_args(argv)
+    if args.replot:
+        plot(pd.read_csv(args.out / "scaling.tsv", sep="\t"), args.out / "scaling.png")
+        return 0
+    sizes = sorted(set(args.sizes))
+    load_before = os.getloadavg()
+    tmp = Path(tempfile.mkdtemp(prefix="emgsim-scaling-"))
+    try:
+        t0 = time.perf_counter()
+        sheet = make_cohort(tmp / "cohort", n_participants=sizes[-1])
+        print(f"generated {sizes[-1]} participants in {time.perf_counter() - t0:.0f} s ({tmp})", flush=True)
+        runs = []
+        for n in sizes:
+            run = run_size(tmp / "cohort", sheet, tmp / f"run{n:03d}", n_participants=n, cores=args.cores)
+            print(f"{n:4d} participants: {run.wall_s:7.1f} s, {run.jobs} jobs", flush=True)
+            runs.append(run)
+    finally:
+        if args.keep:
+            print(f"kept {tmp}")
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+    table = results_table(runs, cores=args.cores)
+    args.out.mkdir(parents=True, exist_ok=True)
+    buffer = io.StringIO()
+    table.to_csv(buffer, sep="\t", index=False, float_format="%.2f")
+    (args.out / "scaling.tsv").write_text(buffer.getvalue())
+    plot(table, args.out / "scaling.png")
+    exponent = (
+        scaling_exponent(
+            table.drop_duplicates("participants")["participants"].tolist(),
+            table.drop_duplicates("participants")["wall_s"].tolist(),
+        )
+        if len(sizes) > 1
+        else math.nan
+    )
+    section = scaling_section(
+        table, cores=args.cores, machine=machine_summary(args.cores, load_before), exponent=exponent
+    )
+    results_md = args.out / "RESULTS.md"
+    old = results_md.read_text() if results_md.exists() else ""
+    results_md.write_text(replace_section(old, section))
+    print(section)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
