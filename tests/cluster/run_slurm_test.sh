@@ -60,6 +60,7 @@ stop_daemons() {
     set +e
     if [[ -n "${SLURM_CONF:-}" && -f "${SLURM_CONF}" ]] && ((${#PIDS[@]} > 1)); then
         scancel --quiet --full --user="$(id -un)" 2>/dev/null   # only jobs of this private cluster
+        for _ in $(seq 1 30); do [[ -z "$(squeue -h -t R,CG,PD 2>/dev/null)" ]] && break; sleep 0.5; done
     fi
     local i pid
     for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do
@@ -194,6 +195,7 @@ T2=$(date +%s)
 n_slurm_logs=$(find "$TMP/slurm-run/.snakemake/slurm_logs" -name '*.log' 2>/dev/null | wc -l)
 ((n_slurm_logs > 0)) || fail "no Slurm job logs in $TMP/slurm-run/.snakemake/slurm_logs"
 n_jobs=$(grep -c "Job .* has been submitted with SLURM jobid" "$TMP/slurm-run.log" || true)
+((n_jobs > 0)) || fail "no job was submitted to Slurm (log: $TMP/slurm-run.log)"
 log "slurm run: $((T2 - T1)) s, $n_jobs Slurm job(s) submitted, $n_slurm_logs Slurm job log(s)"
 # What each job asked for and used (finished jobs stay visible for MinJobAge seconds).
 for id in $(sed -n 's/.*submitted with SLURM jobid \([0-9]*\).*/\1/p' "$TMP/slurm-run.log"); do
