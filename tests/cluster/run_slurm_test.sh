@@ -3,7 +3,8 @@
 # single-node Slurm cluster started on this machine, run the same study locally with profiles/default, and
 # check that every result file is byte-identical between the two runs.
 #
-#   sudo tests/cluster/run_slurm_test.sh          (or `make test-cluster`; must run as root)
+#   tests/cluster/run_slurm_test.sh          (or `make test-cluster`; runs as root, re-runs itself with
+#                                             passwordless sudo when started as another user)
 #
 # Steps: install Debian's slurm-wlm and munge if missing (apt-get update once, apt-get install -y); write a
 # single-node slurm.conf for this machine (CPUs and memory as `slurmd -C` measures them) and a private munge
@@ -30,7 +31,12 @@ export PYTHONPATH="$REPO/src${PYTHONPATH:+:$PYTHONPATH}"
 log() { printf '[slurm-test %s] %s\n' "$(date -u +%H:%M:%S)" "$*"; }
 fail() { log "FAILED: $*"; exit 1; }
 
-[[ $(id -u) -eq 0 ]] || fail "must run as root (it installs packages and starts slurmd); try: sudo $0"
+if [[ $(id -u) -ne 0 ]]; then   # root is needed to install packages and to run slurmd
+    if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
+        exec sudo -n --preserve-env=PYTHON,PYTHONPATH,KEEP_TMP,SLURM_TEST_TIMEOUT_S,SLURM_TEST_PARTICIPANTS "$0" "$@"
+    fi
+    fail "must run as root (it installs packages and starts slurmd); try: sudo $0"
+fi
 [[ -x "$PYTHON" && -x "$SNAKEMAKE" ]] || fail "no python/snakemake at $PYTHON (set PYTHON=...)"
 
 T0=$(date +%s)

@@ -1,10 +1,10 @@
-"""Build the tiny end-to-end study (as ``tests/test_workflow.make_tiny_study``) in folders, for Slurm.
+"""Build the tiny end-to-end study (as the tests' ``make_tiny_study``) in folders, for the Slurm test.
 
 Usage: ``python tests/cluster/tiny_study.py [--participants N] OUT_DIR [OUT_DIR ...]``. Each ``OUT_DIR``
 (must not exist yet) receives the same synthetic study: ``N`` participants ``T01..TNN`` (default 3) of one
-short csv trial with 3 cycles each (``data/raw``), their sheet and the repository's ``config/config.yaml``
-(``config/``). With ``N = 1`` this is exactly the study of ``tests/test_workflow.make_tiny_study``; more than
-one participant lets the Slurm test batch several participants into one group job. The cohort generator is
+short csv trial with 3 cycles each (``data/raw``), their sheet and copies of the repository's other config
+files (``config/``). With ``N = 1`` this is the study of the tests' ``make_tiny_study``; more than one
+participant lets the Slurm test batch several participants into one group job. The cohort generator is
 seeded, so every folder holds byte-identical inputs.
 """
 
@@ -64,9 +64,9 @@ def build(out_dirs: list[Path], *, n_participants: int) -> None:
         raw = out / "data" / "raw"
         raw.mkdir(parents=True)
         write_cohort(tiny, raw, repo_root=out)
-        (out / "config").mkdir()
+        # Every config file of the repository (study config, scenarios, model, ...), then the tiny sheet.
+        shutil.copytree(REPO / "config", out / "config")
         shutil.copy(raw / "participants.tsv", out / "config" / "participants.tsv")
-        shutil.copy(REPO / "config" / "config.yaml", out / "config" / "config.yaml")
 
 
 def main(argv: list[str]) -> int:
