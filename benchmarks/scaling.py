@@ -319,8 +319,8 @@ def scaling_section(table: pd.DataFrame, *, cores: int, machine: str, exponent: 
         f"{last.wall_s_per_participant:.2f} s at {last.participants} participants. Every job reads one "
         "participant only, so its own wall time does not depend on the cohort size; here the median job "
         f"took {per_job.iloc[0]:.1f} s at {first.participants}, {per_job.median():.1f} s (median over sizes) "
-        f"and {per_job.iloc[-1]:.1f} s at {last.participants} participants: such differences reflect the load of the shared "
-        "machine during each run (other users' jobs), not the cohort size. Parallel "
+        f"and {per_job.iloc[-1]:.1f} s at {last.participants} participants: such differences reflect the "
+        "load of the shared machine during each run (other users' jobs), not the cohort size. Parallel "
         "efficiency = summed job seconds / (wall x cores); below 1 for small cohorts because of Snakemake's "
         "fixed start-up (DAG, sheet validation).",
         "",
