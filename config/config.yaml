@@ -3,6 +3,12 @@
 
 # Participants sheet: one row per participant (see config/README.md and docs/DESIGN.md).
 participants: config/participants.tsv
+# Virtual-impairment scenarios (paper §2.4): healthy baseline + families x levels, each an ordered list of
+# activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.scenarios.load_scenarios.
+scenarios: config/scenarios.yaml
+# The elbow musculoskeletal model (paper §2.3): skeleton, muscles, passive joint and integrator options, each
+# value with its source. Validated by workflow/schemas/model.schema.yaml and emgsim.model.load_model.
+model: config/model.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)
 
@@ -31,3 +37,81 @@ segmentation:                 # cycle = movement onset to completion of one flex
   onset_threshold_deg: 1.0    # onset/completion: angle within this of the trough (deg), our choice
   min_cycle_s: 1.0            # shortest plausible cycle (s); self-paced cycles last ~2.5-3 s
   emg_threshold: 0.3          # EMG segmentation: burst threshold, fraction of the flexor envelope range
+
+outcomes:                     # outcome measures, paper §2.5 and §2.8 (formulas ours: docs/notes/outcomes.md)
+  # Low-pass cut-off (Hz) defining the smooth trend of the net moment; the residual above it feeds the
+  # oscillation index and the tremor estimate. Between the movement (one cycle of ~1-3 s, §2.2) and the
+  # tremor band (4-12 Hz, §2.4.4, refs [17,18]). Our choice.
+  trend_cutoff_hz: 2.0
+  trend_filter_order: 4       # Butterworth order per pass (zero-phase: effective order 8)
+  tremor_band_hz: [3.0, 15.0] # band searched for the dominant tremor component: 4-12 Hz (§2.4.4) with a margin
+  spectrum_resolution_hz: 0.05  # coarse periodogram bin (Hz); refined by least squares afterwards
+  min_window_periods: 1.0     # a tremor window must hold >= this many periods of the band's low edge
+similarity_points: 101        # time normalisation of waveforms to the 100 % cycle in 1 % steps (§2.5, §2.8)
+
+mqi:                          # Movement Quality Index, paper §2.7
+  # equal = the paper's stated equal weighting (§2.7, §4); table4 = the weights implied by the published
+  # Table 4 (least squares, see results/paper/audit.md); or {kinematic: w, moment: w, stability: w}.
+  # Default equal: it is the method the paper states; the table4-weighted MQI is reported beside it.
+  weights: equal
+  kinematic_method: rom_ratio # rom_ratio | peak_flexion_ratio | angle_correlation (paper gives no formula)
+  stability_method: family_max  # family_max (reproduces Table 4: 1 - OI / max OI in the family) | baseline_ratio
+  sensitivity:                # weight sensitivity, the paper's stated future work (§2.7, §4)
+    n_samples: 2000           # Dirichlet weight samples
+    seed: 0
+    concentration: 1.0        # Dirichlet concentration; 1 = uniform on the weight simplex
+
+claims:                       # decision rules of results/paper/comparison.md (emgsim.paper.ClaimTolerances)
+  ratio_abs: 0.10             # |our ratio to healthy - paper's ratio| for a quantitative "yes"
+  mqi_points: 5.0             # MQI values within this many points count as reproduced
+  phase_pct: 5.0              # "similar phase" within this share of the cycle (%)
+  preserved_correlation: 0.99 # angle r to healthy counted as "kinematics preserved"
+  return_fraction_of_rom: 0.05  # |return error| above this x healthy ROM = "no full return"
+  similar_mqi_points: 5.0     # two MQIs "similar"
+  input_ratio_abs: 0.02       # excitation (scenario input) ratios must follow the scenario definition
+  end_deviation_fraction: 0.25  # "minimal" deviation at movement start/end, as a share of the largest
+screening:                    # dataset screening and choice of the representative dataset, paper §3.1
+  # The paper names the criteria but not their thresholds; every threshold below is our choice, set with a
+  # clear margin to the clean synthetic cohort (docs/notes/screening.md lists the measured ranges) and so that
+  # the defect-injected recordings of tests/test_screening.py fail the intended criterion.
+  representative: null        # participant id forced as the representative (override); null = automatic
+  # No dataset passes: false = stop with an error naming the failing criteria; true = continue with the
+  # dataset closest to the cohort median, flagged in representative.txt, selection.md and the paper outputs.
+  # true here because with the paper's normalisation (envelopes scaled to their maximum, §2.2) and the
+  # published muscle strengths, every synthetic participant's healthy simulation is pinned at a range limit
+  # (forward_dynamics criterion); the study is still run, and the flag says so (README "Results").
+  allow_flagged: true
+  rest_guard_s: 0.3           # rest = samples farther than this from every cycle (s): bursts precede onset
+  baseline:                   # "stable baseline activity after detrending", §3.1
+    baseline_lowpass_hz: 1.0  # slow baseline = zero-lag low-pass of the linearly detrended raw EMG (Hz)
+    max_baseline_drift_ratio: 0.5  # max rest-baseline RMS / active band-passed RMS (-); clean <= 0.24
+  saturation:                 # "absence of signal saturation", §3.1
+    saturation_tolerance_frac: 0.001  # "at" an extreme: within 0.1 % of the trial's range of max/min (-)
+    saturation_min_run_samples: 3     # flat top: >= 3 consecutive samples there (1.5 ms at 2 kHz); a 30 Hz
+                                      # crest (EMG band edge) stays within 0.1 % of its peak < 2 samples
+    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0
+  motion:                     # "absence of ... excessive motion artefacts", §3.1
+    motion_band_hz: [1.0, 20.0]       # artefact band (Hz): above the drift, below the 20 Hz band edge (§2.2)
+    max_low_freq_power_frac: 0.1      # max share of raw power (1 Hz..Nyquist) in that band (-); clean <= 0.008
+  mains:                      # power-line interference (not named by the paper; a standard EMG check)
+    mains_hz: [50.0, 60.0]            # candidate mains frequencies (Hz); the worse one is reported
+    mains_halfwidth_hz: 1.0           # half width of each line and harmonic band (Hz)
+    mains_floor_hz: [3.0, 8.0]        # local floor: median PSD at 3-8 Hz on either side of each line (Hz)
+    max_mains_power_frac: 0.05        # max line power above floor / 20-450 Hz power (-); clean <= 0.02
+  spectral_segment_s: 2.0     # Welch segment length of the spectral criteria (s): 0.5 Hz resolution
+  snr:
+    min_snr_db: 6.0           # min active/rest RMS ratio of the band-passed EMG (dB) = factor 2; clean >= 10.9
+  timing:                     # "consistent activation timing across repeated ... cycles", §3.1
+    burst_threshold_frac: 0.3 # burst onset/offset at 30 % of the cycle's envelope range (-): below the
+                              # triceps' secondary (braking) burst, so its offset is not bimodal
+    burst_pre_onset_s: 0.3    # burst window starts 0.3 s before movement onset (s): bursts lead the movement
+                              # (electromechanical delay, anticipatory activation), so onsets are not cut at 0 %
+    max_jitter_pct: 5.0       # max SD of burst onset/offset across cycles (% cycle; ~135 ms); clean <= 3.3
+  movement:                   # "cycle-to-cycle elbow angle trajectories", §3.1
+    n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5
+    min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995
+    max_duration_cv: 0.15     # max coefficient of variation of cycle durations (-); clean <= 0.051
+  forward_dynamics:           # "smooth ... forward dynamic behaviour without numerical instability", §3.1
+    joint_range_deg: [0.0, 130.0]  # elbow range (deg): OpenSim Arm26 r_elbow_flex range 0-130 deg
+    pin_tolerance_deg: 1.0    # angle within 1 deg of a limit counts as pinned (deg)
+    max_pinned_fraction: 0.05 # max share of simulated time pinned at a limit (-)

@@ -2,51 +2,20 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
-
-from emgsim.synth import write_cohort
+from conftest import make_tiny_study, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
 
-def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
-    """A working directory with a one-participant, one-trial synthetic study and its config."""
-    tiny = dict(synth_config)
-    tiny["participants"] = [{"id": "T01", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}]
-    tiny["cycles_per_trial"] = [3, 3]
-    raw = where / "data" / "raw"
-    raw.mkdir(parents=True)
-    write_cohort(tiny, raw, repo_root=where)
-    (where / "config").mkdir()
-    shutil.copy(raw / "participants.tsv", where / "config" / "participants.tsv")
-    config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
-    (where / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    return where
-
-
-def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
-    exe = Path(sys.executable).with_name("snakemake")
-    return subprocess.run(
-        [str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2", *args],
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
-
-
 @pytest.fixture(scope="module")
-def tiny_run(repo, synth_config, tmp_path_factory):
-    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("tiny"))
-    proc = run_snakemake(repo, workdir)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    return workdir
+def tiny_run(tiny_study):
+    return tiny_study
 
 
 def test_preprocessing_outputs(tiny_run) -> None:
@@ -60,6 +29,14 @@ def test_preprocessing_outputs(tiny_run) -> None:
     assert (tiny_run / "results" / "logs" / "preprocess" / "T01.log").is_file()
 
 
+def test_provenance_manifest_is_the_last_output(tiny_run) -> None:
+    manifest = json.loads((tiny_run / "results" / "provenance.json").read_text())
+    made = {p: r["rule"] for p, r in manifest["outputs"].items()}
+    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json"):
+        assert made[f"results/preprocessed/T01/{name}"] == "preprocess"
+    assert "data/raw/T01/trial01.csv" in manifest["inputs"]
+
+
 def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_path) -> None:
     workdir = make_tiny_study(repo, synth_config, tmp_path)
     sheet = workdir / "config" / "participants.tsv"
@@ -69,3 +46,109 @@ def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_pa
     assert proc.returncode != 0
     assert "participants.tsv" in output and "BICEPS" in output and "channels" in output
     assert "Traceback" not in output
+
+
+def test_screening_outputs(tiny_run) -> None:
+    out = tiny_run / "results" / "screening"
+    for name in (
+        "screening.tsv",
+        "summary.tsv",
+        "representative.txt",
+        "selection.md",
+        "heatmap.png",
+        "selected_cycles.tsv",
+    ):
+        assert (out / name).is_file(), name
+    table = pd.read_csv(out / "screening.tsv", sep="\t", keep_default_na=False)
+    assert set(table["participant_id"]) == {"T01"}
+    # the forward-dynamics criterion is evaluated on the healthy simulation: the integrator succeeds, and with
+    # the paper's normalisation the forearm is thrown past the range limit (README "What the numbers are"),
+    # so the tiny study, like the cohort, continues flagged (screening.allow_flagged: true)
+    fd = table[table["family"] == "forward_dynamics"].set_index("criterion")["status"]
+    assert fd.to_dict() == {
+        "fd_integrator_success": "pass",
+        "fd_range_excess_deg": "fail",
+        "fd_pinned_fraction": "fail",
+    }
+    assert set(table.loc[table["family"] != "forward_dynamics", "status"]) == {"pass"}
+    representative = (out / "representative.txt").read_text()
+    assert representative.startswith("T01\n") and "flagged: true" in representative
+    selected = pd.read_csv(out / "selected_cycles.tsv", sep="\t")
+    assert list(selected.columns) == [
+        "participant_id",
+        "trial",
+        "cycle",
+        "initial_angle_deg",
+        "distance_to_median",
+    ]
+    assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3)
+    lines = (out / "representative.txt").read_text().splitlines()
+    assert lines[0] == "T01" and "flagged: false" in lines
+    assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
+
+
+NEW_FAMILY = """
+  spastic_tremor:
+    description: Spastic flexors with a superimposed 5 Hz tremor (not in the paper; test of the language).
+    levels:
+      - name: spastic_tremor_mild
+        level_label: mild
+        operators:
+          - {op: spasticity, muscles: [BIClong, BRA, BRD], tonic_level: 0.05, phasic_gain: 1.1,
+             modulation_depth: 0.8}
+          - {op: tremor, phase_deg: {BIClong: 0, BRD: 0, TRIlong: 180}, amplitude: 0.3, frequency_hz: 5.0,
+             windows_pct: [[20, 60], [60, 85]], edge_width_pct: 5}
+"""
+
+
+def _planned_jobs(proc: subprocess.CompletedProcess) -> dict[str, int]:
+    """Rule -> job count of a `snakemake -n` run (its 'Job stats' table)."""
+    lines = (proc.stdout + proc.stderr).splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("Job stats"))
+    jobs = {}
+    for line in lines[start + 3 :]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit() or parts[0] == "total":
+            break
+        jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path) -> None:
+    """Issue 5: a new family (and a new level) through config/scenarios.yaml alone; only its jobs run."""
+    copy = tmp_path / "extended"
+    shutil.copytree(tiny_study, copy, symlinks=True)
+    scenarios = copy / "config" / "scenarios.yaml"
+    text = scenarios.read_text()
+    marker = "\nfamilies:\n"
+    assert marker in text
+    scenarios.write_text(text.replace(marker, marker + NEW_FAMILY.lstrip("\n") + "\n", 1))
+    proc = run_snakemake(repo, copy, "-n")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    jobs = _planned_jobs(proc)
+    simulations = {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")}
+    assert simulations == {"simulate_spastic_tremor": 1}, jobs
+    assert "preprocess" not in jobs and "select_cycles" not in jobs, jobs
+    proc = run_snakemake(repo, copy)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    sim = pd.read_parquet(copy / "results" / "simulations" / "T01" / "spastic_tremor_mild.parquet")
+    assert len(sim) > 100 and sim["angle_deg"].notna().all()
+    mqi = pd.read_csv(copy / "results" / "outcomes" / "mqi.tsv", sep="\t")
+    assert "spastic_tremor_mild" in set(mqi["scenario"])
+
+
+def test_paper_tables_and_all_thirteen_figures(tiny_run) -> None:
+    """Issue 6: the tiny run regenerates the paper's tables and Figures 1-13 from results."""
+    tables = tiny_run / "results" / "tables"
+    for n in (1, 2, 3, 4):
+        for fmt in ("csv", "md", "tex"):
+            assert (tables / f"table{n}.{fmt}").stat().st_size > 0, (n, fmt)
+    table3 = pd.read_csv(tables / "table3.csv")
+    assert list(table3["condition"]) == ["healthy", "weakness_20", "weakness_40", "weakness_60"]
+    assert table3["peak_flexion_deg_paper"].tolist() == [85.18, 64.83, 53.67, 43.69]
+    figures = tiny_run / "results" / "figures"
+    for n in range(1, 14):
+        for fmt in ("png", "pdf"):
+            assert (figures / f"figure{n:02d}.{fmt}").stat().st_size > 1000, (n, fmt)
+    comparison = (tiny_run / "results" / "paper" / "comparison.md").read_text()
+    assert "claims:" in comparison and "Flagged dataset" in comparison

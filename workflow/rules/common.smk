@@ -1,10 +1,12 @@
 # Helpers shared by the rules: the participants sheet, wildcard constraints, input functions.
 from pathlib import Path
 
-import emgsim
+from snakemake.exceptions import WorkflowError
+
+from emgsim.provenance import config_input_files, relative_posix
+from emgsim.scenarios import load_scenarios
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
-
 
 
 # load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic
@@ -13,6 +15,28 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+
+# The scenarios (paper §2.4): healthy baseline + families x levels, validated by load_scenarios.
+SCENARIOS = load_or_exit(load_scenarios, config["scenarios"])
+#: Simulation jobs: the baseline alone, then one job per family (its levels, without the baseline).
+JOB_FAMILIES = ["baseline", *SCENARIOS.families]
+
+
+def family_definition(family):
+    """The operators of a family job's scenarios, as plain data: a rule parameter, so that editing one family
+    in config/scenarios.yaml re-runs that family's jobs only (Snakemake's params trigger)."""
+    return {
+        name: [op.to_config() for op in SCENARIOS[name].operators]
+        for name in family_scenarios(family)
+    }
+
+
+def family_scenarios(family):
+    """Scenario names simulated by one family job ('baseline' is the healthy scenario alone)."""
+    if family == "baseline":
+        return [SCENARIOS.baseline.name]
+    return [s.name for s in SCENARIOS.family(family) if not s.is_baseline]
 
 
 wildcard_constraints:
@@ -38,6 +62,92 @@ def preprocessed_outputs():
     )
 
 
+def simulation_keys():
+    """'participant/scenario' of every simulation, in a fixed order (participants, then scenarios)."""
+    return [f"{p}/{s}" for p in PARTICIPANTS for s in SCENARIOS.names]
+
+
+def all_simulations():
+    """Simulation tables of every participant x scenario, in the order of simulation_keys()."""
+    return [f"results/simulations/{key}.parquet" for key in simulation_keys()]
+
+
+def all_excitations():
+    """Scenario excitation tables of every participant x scenario, in the order of simulation_keys()."""
+    return [f"results/scenarios/{key}.parquet" for key in simulation_keys()]
+
+
+def all_opensim_files():
+    """The OpenSim files of every participant x scenario: controls (.sto) and simulated states (.sto)."""
+    keys = simulation_keys()
+    return [f"results/scenarios/{k}.sto" for k in keys] + [f"results/simulations/{k}_states.sto" for k in keys]
+
+
+def final_outputs():
+    """Every final output of the study except the provenance manifest (which hashes all of these)."""
+    screening = expand(
+        "results/screening/{name}",
+        name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
+              "selected_cycles.tsv"],
+    )
+    outcomes = expand(
+        "results/outcomes/{name}",
+        name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
+              "mqi_ranking_stability.tsv"],
+    )
+    return (preprocessed_outputs() + screening + all_excitations() + all_simulations() + all_opensim_files()
+            + outcomes + paper_outputs() + notebook_outputs())
+
+
 def all_outputs():
-    """Every final output of the study (the target of `rule all`)."""
-    return preprocessed_outputs()
+    """Every output of the study (the target of `rule all`): the final outputs and their manifest."""
+    return final_outputs() + ["results/provenance.json", "results/provenance.html"]
+
+
+def raw_inputs():
+    """Every raw trial file of every participant in the sheet (paths relative to the working directory)."""
+    root = Path(config["raw_root"])
+    return sorted({str(root / p) for trials in participants["trials"] for p in trials.split(";")})
+
+
+def static_rule_inputs():
+    """Fixed-path input files of any rule that no rule makes (e.g. a model or reference table): path -> kind."""
+    found = {}
+    for r in workflow.rules:
+        for item in r.input:
+            if callable(item) or not isinstance(item, str) or "{" in item or not Path(item).is_file():
+                continue
+            if not any(o.match(item) for other in workflow.rules for o in other.output):
+                found.setdefault(relative_posix(item, root=Path.cwd()), f"input of rule {r.name}")
+    return found
+
+
+def provenance_inputs(wildcards=None):
+    """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data,
+    fixed input of a rule). Evaluated when the DAG is built, so rules included later are seen too."""
+    kinds = {relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles}
+    for path, kind in config_input_files(config, root=Path.cwd()).items():
+        kinds.setdefault(path, kind)
+    for path in raw_inputs():
+        kinds.setdefault(relative_posix(path, root=Path.cwd()), "raw data")
+    for path, kind in static_rule_inputs().items():
+        kinds.setdefault(path, kind)
+    return dict(sorted(kinds.items()))
+
+
+def provenance_input_files(wildcards):
+    """The paths of :func:`provenance_inputs` (input function of rule provenance)."""
+    return list(provenance_inputs(wildcards))
+
+
+def output_producers(wildcards):
+    """Final output -> {"rule", "wildcards"}: the rule whose output pattern makes it (Snakemake's matching)."""
+    producers = {}
+    for path in final_outputs():
+        makers = [r for r in workflow.rules if any(o.match(path) for o in r.output)]
+        if len(makers) != 1:
+            names = ", ".join(sorted(r.name for r in makers)) or "none"
+            raise WorkflowError(f"{path}: expected exactly one rule to make it, found {names}")
+        wc = makers[0].get_wildcards(path)
+        producers[path] = {"rule": makers[0].name, "wildcards": {k: str(v) for k, v in wc.items()}}
+    return producers

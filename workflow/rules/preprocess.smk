@@ -16,6 +16,8 @@ rule preprocess:
         ),
         report="results/preprocessed/{participant}/report.json",
     params:
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        settings={k: config[k] for k in ("io", "preprocess", "segmentation")},
         row=participant_row,
         root=config["raw_root"],
     log:
