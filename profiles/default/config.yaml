@@ -13,9 +13,49 @@ cores: 2                      # local: cores used at once. On Slurm: the width (
 rerun-incomplete: true        # redo outputs left incomplete by an interrupted run
 printshellcmds: true
 show-failed-logs: true        # print the log: file of a failed job
-set-threads:
-  preprocess: 1               # single-threaded numpy/scipy filtering of one participant
+set-threads:                  # every rule is single-threaded (numpy/scipy/CasADi on one core)
+  preprocess: 1
+  select_cycles: 1
+  screening: 1
+  simulate_baseline: 1
+  simulate_weakness: 1
+  simulate_coactivation: 1
+  simulate_spasticity: 1
+  simulate_tremor: 1
+  outcomes: 1
+  paper_figures: 1
+# Measured max_rss (MB) and s (wall seconds) per job: preprocess on 5-100 synthetic participants
+# (benchmarks/RESULTS.md, "Scaling"); the other rules from the 5-participant study run on main
+# (results/benchmarks/, 2026-12-13, 2 shared cores under load). Rules without a benchmark file (paper_tables,
+# paper_audit, paper_comparison, rulegraph, provenance) get the executor's default-resources.
 set-resources:
-  preprocess:                 # measured: max_rss 295-313 MB, 7-14 s per participant (wall, 2 shared cores)
+  preprocess:                 # max_rss 275-330 MB, 5-28 s per participant
     mem_mb: 1000
     runtime: 5                # minutes
+  select_cycles:              # max_rss 279 MB, 7 s (all participants)
+    mem_mb: 1000
+    runtime: 5
+  screening:                  # max_rss 274-281 MB, 10-23 s (all participants)
+    mem_mb: 1000
+    runtime: 10
+  simulate_baseline:          # one participant x family: max_rss 273-278 MB, 13-21 s
+    mem_mb: 1000
+    runtime: 10
+  simulate_weakness:          # max_rss 274-278 MB, 19-24 s
+    mem_mb: 1000
+    runtime: 10
+  simulate_coactivation:      # max_rss 274-278 MB, 19-31 s
+    mem_mb: 1000
+    runtime: 10
+  simulate_spasticity:        # max_rss 274-278 MB, 18-31 s
+    mem_mb: 1000
+    runtime: 10
+  simulate_tremor:            # max_rss 274-540 MB (one job 540), 26-32 s
+    mem_mb: 1600
+    runtime: 10
+  outcomes:                   # max_rss 224-232 MB, 6-10 s
+    mem_mb: 1000
+    runtime: 5
+  paper_figures:              # max_rss 298-307 MB, 29-47 s
+    mem_mb: 1000
+    runtime: 15

@@ -17,11 +17,20 @@ default-resources:
   runtime: 15                 # minutes per job
   # slurm_account: "myproject"
   # slurm_partition: "cpu"
-# Cluster overhead: a preprocessing job takes ~10 s, a Slurm job seconds of queueing plus a Snakemake start
-# (~3 s). The per-participant jobs of the group `participants` are therefore batched: up to 10 independent
-# participants per Slurm job. Snakemake sizes such a group job to fit `cores` of profiles/default/ (2): it
-# asks for 2 CPUs, the sum of memory of 2 concurrent jobs, and runtime summed over the 5 layers of 2 jobs.
+# Cluster overhead: a per-participant job takes ~10-30 s, a Slurm job seconds of queueing plus a Snakemake
+# start (~3 s). Small independent jobs are therefore batched into group jobs: up to 10 participants'
+# preprocessing per Slurm job (group `participants`), and up to 20 participant x family simulations per
+# Slurm job (group `simulations`). Snakemake sizes a group job to fit `cores` of profiles/default/ (2): it
+# asks for 2 CPUs, the memory of 2 concurrent jobs and the runtime of its layers of 2 jobs, summed (checked:
+# 3 participants -> 2 CPUs, 2000 MB, 10 min). Rules over all participants (screening, outcomes, paper,
+# provenance) stay single jobs.
 groups:
   preprocess: participants
+  simulate_baseline: simulations
+  simulate_weakness: simulations
+  simulate_coactivation: simulations
+  simulate_spasticity: simulations
+  simulate_tremor: simulations
 group-components:
   participants: 10
+  simulations: 20
