@@ -1,0 +1,82 @@
+"""Build the tiny end-to-end study (as the tests' ``make_tiny_study``) in folders, for the Slurm test.
+
+Usage: ``python tests/cluster/tiny_study.py [--participants N] OUT_DIR [OUT_DIR ...]``. Each ``OUT_DIR``
+(must not exist yet) receives the same synthetic study: ``N`` participants ``T01..TNN`` (default 3) of one
+short csv trial with 3 cycles each (``data/raw``), their sheet and copies of the repository's other config
+files (``config/``). With ``N = 1`` this is the study of the tests' ``make_tiny_study``; more than one
+participant lets the Slurm test batch several participants into one group job. The cohort generator is
+seeded, so every folder holds byte-identical inputs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import yaml
+
+from emgsim.synth import write_cohort
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def tiny_synth_config(synth_config: dict, *, n_participants: int) -> dict:
+    """The cohort config of the tiny study: ``n_participants`` one-trial csv participants, 3 cycles a trial.
+
+    Args:
+        synth_config: the repository's ``config/synth.yaml`` (parsed).
+        n_participants: number of participants (1-99).
+
+    Returns:
+        A modified copy of ``synth_config`` (the input is not changed).
+
+    Raises:
+        ValueError: when ``n_participants`` is outside 1-99.
+    """
+    if not 1 <= n_participants <= 99:
+        raise ValueError(f"--participants: expected 1-99 participants, got {n_participants}")
+    tiny = dict(synth_config)
+    tiny["participants"] = [
+        {"id": f"T{i:02d}", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}
+        for i in range(1, n_participants + 1)
+    ]
+    tiny["cycles_per_trial"] = [3, 3]
+    return tiny
+
+
+def build(out_dirs: list[Path], *, n_participants: int) -> None:
+    """Write the tiny study into every folder of ``out_dirs``.
+
+    Args:
+        out_dirs: folders to create; none of them may exist yet.
+        n_participants: participants of the tiny study.
+
+    Raises:
+        ValueError: when a folder already exists (the study is never written over existing files).
+    """
+    synth_config = yaml.safe_load((REPO / "config" / "synth.yaml").read_text())
+    tiny = tiny_synth_config(synth_config, n_participants=n_participants)
+    for out in out_dirs:
+        if out.exists():
+            raise ValueError(f"{out}: folder already exists; expected a new folder for the tiny study")
+        raw = out / "data" / "raw"
+        raw.mkdir(parents=True)
+        write_cohort(tiny, raw, repo_root=out)
+        # Every config file of the repository (study config, scenarios, model, ...), then the tiny sheet.
+        shutil.copytree(REPO / "config", out / "config")
+        shutil.copy(raw / "participants.tsv", out / "config" / "participants.tsv")
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser.add_argument("--participants", type=int, default=3, help="participants T01..TNN (default 3)")
+    parser.add_argument("out_dirs", nargs="+", type=Path)
+    args = parser.parse_args(argv)
+    build(args.out_dirs, n_participants=args.participants)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
