@@ -42,8 +42,8 @@ benchmark-scaling: $(STAMP)
 	$(BIN)/python benchmarks/scaling.py --cores $(CORES)
 
 lint: $(STAMP)
-	$(BIN)/snakemake --lint
-	$(BIN)/ruff check src tests workflow benchmarks
+	scripts/lint_workflow.sh $(BIN)/snakemake
+	$(BIN)/ruff check src tests workflow benchmarks notebooks scripts
 
 ## Regenerate environment.lock from requirements.in (needs network access to PyPI).
 lock:

@@ -7,6 +7,8 @@ from emgsim.provenance import config_input_files, relative_posix
 from emgsim.scenarios import load_scenarios
 from emgsim.steps import participants_table
 from emgsim.workflow import load_or_exit
+from emgsim.paper import reference_dir
+import sys
 
 
 # load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic
@@ -100,7 +102,7 @@ def final_outputs():
 
 
 def all_outputs():
-    """Every output of the study (the target of `rule all`): the final outputs and their manifest."""
+    """Every output of the study (the target of the `all` rule): the final outputs and their manifest."""
     return final_outputs() + ["results/provenance.json", "results/provenance.html"]
 
 
@@ -111,7 +113,7 @@ def raw_inputs():
 
 
 def static_rule_inputs():
-    """Fixed-path input files of any rule that no rule makes (e.g. a model or reference table): path -> kind."""
+    """Fixed-path input files of any rule, made by none (e.g. a model or reference table): path -> kind."""
     found = {}
     for r in workflow.rules:
         for item in r.input:
@@ -151,3 +153,102 @@ def output_producers(wildcards):
         wc = makers[0].get_wildcards(path)
         producers[path] = {"rule": makers[0].name, "wildcards": {k: str(v) for k, v in wc.items()}}
     return producers
+
+
+# (screening stage)
+def screening_raw_trials(wildcards):
+    """Raw trial files of every participant: raw-signal criteria re-read the raw EMG."""
+    return [
+        str(Path(config["raw_root"]) / p)
+        for pid in PARTICIPANTS
+        for p in participants.loc[pid, "trials"].split(";")
+    ]
+
+
+# (screening stage)
+def screening_preprocessed(name):
+    """One preprocessed output of every participant (activations.parquet, cycles.tsv or report.json)."""
+    return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
+
+
+# (paper stage)
+TABLES = ["table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"]
+
+
+# (paper stage)
+FIGURE_FORMATS = ["png", "pdf"]
+
+
+# (paper stage)
+def figure_names():
+    """figure01..figure13 and the cohort (mean ± SD) variants of the kinematics and moment figures."""
+    return (
+        [f"figure{n:02d}" for n in range(1, 14)]
+        + [f"figure{n:02d}_cohort" for n in (3, 4, 6, 7, 8, 9, 11, 12)]
+        + ["mqi_weight_sensitivity"]
+    )
+
+
+# (paper stage)
+def paper_outputs():
+    return (
+        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
+        + ["results/tables/metadata.json"]
+        + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
+        + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
+        + ["results/paper/rulegraph.dot"]
+    )
+
+
+# (notebooks stage)
+#: The notebooks in notebooks/ (without .ipynb) that rule `notebooks` executes into results/notebooks/.
+NOTEBOOKS = ["explore_results", "paper_audit"]
+
+
+# (notebooks stage)
+#: Longest run time of one notebook cell (s). Not a scientific parameter (it changes no result, only when a
+#: hung kernel is given up), so it lives here rather than in config.yaml; a cell takes a few seconds.
+NOTEBOOK_CELL_TIMEOUT_S = 600
+
+
+# (notebooks stage)
+def notebook_outputs():
+    """The executed notebooks (targets of `rule all`)."""
+    return expand("results/notebooks/{notebook}.ipynb", notebook=NOTEBOOKS)
+
+
+# (notebooks stage)
+def notebook_source(wildcards):
+    """The source notebook in the repository (next to the Snakefile, so --directory runs find it)."""
+    return str(Path(workflow.main_snakefile).parent / "notebooks" / f"{wildcards.notebook}.ipynb")
+
+
+# (notebooks stage)
+def notebook_data(wildcards):
+    """The result files a notebook reads (rerun when one changes)."""
+    common = ["results/screening/representative.txt"] + all_simulations()
+    if wildcards.notebook == "explore_results":
+        return common + all_excitations() + [
+            "results/screening/selected_cycles.tsv",
+            "results/outcomes/outcomes.parquet",
+            "results/outcomes/mqi.tsv",
+        ]
+    return common + [
+        "results/outcomes/mqi_weight_sensitivity.tsv",
+        "results/outcomes/mqi_ranking_stability.tsv",
+        str(reference_dir() / "table3.csv"),
+        str(reference_dir() / "table4.csv"),
+    ]
+
+
+# (simulate stage)
+def family_outputs(family, kind):
+    """Output patterns of one family's job (participant stays a wildcard)."""
+    pattern = {
+        "excitations": "results/scenarios/{{participant}}/{scenario}.parquet",
+        "controls": "results/scenarios/{{participant}}/{scenario}.sto",
+        "simulation": "results/simulations/{{participant}}/{scenario}.parquet",
+        "states": "results/simulations/{{participant}}/{scenario}_states.sto",
+    }[kind]
+    return expand(pattern, scenario=family_scenarios(family))
+

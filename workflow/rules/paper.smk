@@ -1,27 +1,4 @@
 # Stage 6: the paper's tables, figures, audit and claim-by-claim comparison (paper §3), from results only.
-import sys
-
-TABLES = ["table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"]
-FIGURE_FORMATS = ["png", "pdf"]
-
-
-def figure_names():
-    """figure01..figure13 and the cohort (mean ± SD) variants of the kinematics and moment figures."""
-    return (
-        [f"figure{n:02d}" for n in range(1, 14)]
-        + [f"figure{n:02d}_cohort" for n in (3, 4, 6, 7, 8, 9, 11, 12)]
-        + ["mqi_weight_sensitivity"]
-    )
-
-
-def paper_outputs():
-    return (
-        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
-        + ["results/tables/metadata.json"]
-        + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
-        + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
-        + ["results/paper/rulegraph.dot"]
-    )
 
 
 rule rulegraph:

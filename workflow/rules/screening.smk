@@ -2,20 +2,6 @@
 # Input helpers live here (not in common.smk) because only this rule uses them.
 
 
-def screening_raw_trials(wildcards):
-    """Raw trial files of every participant: raw-signal criteria re-read the raw EMG."""
-    return [
-        str(Path(config["raw_root"]) / p)
-        for pid in PARTICIPANTS
-        for p in participants.loc[pid, "trials"].split(";")
-    ]
-
-
-def screening_preprocessed(name):
-    """One preprocessed output of every participant (activations.parquet, cycles.tsv or report.json)."""
-    return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
-
-
 rule select_cycles:
     input:
         trials=screening_raw_trials,

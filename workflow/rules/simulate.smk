@@ -7,17 +7,6 @@
 # file is read but not declared as an input (it is hashed in the provenance manifest as a config file). The healthy baseline is its own job ("baseline").
 
 
-def family_outputs(family, kind):
-    """Output patterns of one family's job (participant stays a wildcard)."""
-    pattern = {
-        "excitations": "results/scenarios/{{participant}}/{scenario}.parquet",
-        "controls": "results/scenarios/{{participant}}/{scenario}.sto",
-        "simulation": "results/simulations/{{participant}}/{scenario}.parquet",
-        "states": "results/simulations/{{participant}}/{scenario}_states.sto",
-    }[kind]
-    return expand(pattern, scenario=family_scenarios(family))
-
-
 for _family in JOB_FAMILIES:
 
     rule:

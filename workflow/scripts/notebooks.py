@@ -10,7 +10,7 @@ def main(smk) -> None:
     execute_notebook(
         Path(smk.input.notebook),
         Path(smk.output[0]),
-        results_dir=Path(smk.params.results_dir),
+        results_dir=Path(smk.output[0]).parents[1],  # results/notebooks/<name>.ipynb -> results/
         timeout_s=float(smk.params.timeout_s),
     )
 
