@@ -150,6 +150,15 @@ KillWait=10
 NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=$MEM_MB State=UNKNOWN
 PartitionName=test Nodes=$NODE Default=YES MaxTime=INFINITE State=UP
 EOF
+# A symlink left by an earlier run of this test that was killed before its exit trap ran (its state folder is
+# gone, or no daemon of ours uses it) is ours to remove; anything else is someone's Slurm and is left alone.
+if [[ -L "$DEFAULT_CONF" ]]; then
+    old=$(readlink "$DEFAULT_CONF")
+    if [[ "$old" == */emgsim-slurm.*/slurm.conf ]] && ! pgrep -f -- "$(dirname "$old")" >/dev/null; then
+        log "removing a stale $DEFAULT_CONF -> $old left by an interrupted earlier run"
+        rm -f "$DEFAULT_CONF"
+    fi
+fi
 if [[ -e "$DEFAULT_CONF" || -L "$DEFAULT_CONF" ]]; then
     fail "$DEFAULT_CONF exists (a system Slurm?); this test starts its own cluster and does not overwrite it"
 fi
