@@ -190,6 +190,26 @@ def figure_names():
 
 
 # (paper stage)
+def paper_table_outputs():
+    """The paper tables (csv, md, tex); the csv of each is shown in the Snakemake report with its caption."""
+    out = []
+    for table in TABLES:
+        out.append(report(f"results/tables/{table}.csv", caption=f"../report/{table}.rst",
+                          category="5. Paper tables", labels={"table": table}))
+        out += [f"results/tables/{table}.md", f"results/tables/{table}.tex"]
+    return out
+
+
+def paper_figure_outputs():
+    """The paper figures (png, pdf); the png of each is shown in the Snakemake report with its caption."""
+    out = []
+    for name in figure_names():
+        out.append(report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
+                          category="4. Paper figures", labels={"figure": name}))
+        out += [f"results/figures/{name}.{fmt}" for fmt in FIGURE_FORMATS if fmt != "png"]
+    return out
+
+
 def paper_outputs():
     return (
         expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])

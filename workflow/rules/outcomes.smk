@@ -8,7 +8,12 @@ rule outcomes:
     output:
         outcomes="results/outcomes/outcomes.parquet",
         outcomes_tsv="results/outcomes/outcomes.tsv",
-        scores="results/outcomes/mqi.tsv",
+        scores=report(
+            "results/outcomes/mqi.tsv",
+            caption="../report/mqi_scores.rst",
+            category="3. Outcomes and MQI",
+            labels={"table": "MQI"},
+        ),
         sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
         ranking="results/outcomes/mqi_ranking_stability.tsv",
     params:

@@ -21,7 +21,7 @@ rule paper_tables:
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
     output:
-        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"]),
+        paper_table_outputs(),
         # the representative dataset, its screening flag, config hash and code version
         "results/tables/metadata.json",
     log:
@@ -50,7 +50,12 @@ rule paper_comparison:
         scenarios=config["scenarios"],
     output:
         md="results/paper/comparison.md",
-        tsv="results/paper/comparison.tsv",
+        tsv=report(
+            "results/paper/comparison.tsv",
+            caption="../report/comparison.rst",
+            category="6. Paper comparison",
+            labels={"table": "claims"},
+        ),
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["claims"],
@@ -71,7 +76,7 @@ rule paper_figures:
         scores="results/outcomes/mqi.tsv",
         sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
     output:
-        expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS),
+        paper_figure_outputs(),
     params:
         simulation_keys=simulation_keys(),
         formats=FIGURE_FORMATS,
