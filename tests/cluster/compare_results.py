@@ -3,18 +3,24 @@
 Usage: ``python tests/cluster/compare_results.py RESULTS_A RESULTS_B``. Exit status 0 when both trees hold
 the same files with identical bytes, 1 otherwise (every difference is listed). Run records that legitimately
 differ between two runs are left out and named in the output: ``logs/`` (tool messages, timings) and
-``benchmarks/`` (wall time and memory of each job).
+``benchmarks/`` (wall time and memory of each job); ``provenance.json`` is compared without its
+``written_utc`` time stamp.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 #: Top-level folders of ``results/`` that record how a run went, not what it computed.
 RUN_RECORD_DIRS: tuple[str, ...] = ("logs", "benchmarks")
+#: JSON files holding a field that records when the run happened: compared with that field (at any depth)
+#: left out, every other byte of meaning must agree. ``provenance.json`` stamps ``written_utc``.
+RUN_TIME_FIELDS: dict[str, tuple[str, ...]] = {"provenance.json": ("written_utc",)}
 
 
 @dataclass(frozen=True)
@@ -35,6 +41,26 @@ class Comparison:
 
 def _files(root: Path) -> dict[str, Path]:
     return {p.relative_to(root).as_posix(): p for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def _without(obj: Any, keys: tuple[str, ...]) -> Any:
+    if isinstance(obj, dict):
+        return {k: _without(v, keys) for k, v in obj.items() if k not in keys}
+    if isinstance(obj, list):
+        return [_without(v, keys) for v in obj]
+    return obj
+
+
+def same_content(rel: str, a: Path, b: Path) -> bool:
+    """True when two files are byte-identical, or (for ``RUN_TIME_FIELDS`` files) equal JSON but for those
+    fields."""
+    data_a, data_b = a.read_bytes(), b.read_bytes()
+    if data_a == data_b:
+        return True
+    keys = RUN_TIME_FIELDS.get(rel)
+    if keys is None:
+        return False
+    return _without(json.loads(data_a), keys) == _without(json.loads(data_b), keys)
 
 
 def sha256(path: Path) -> str:
@@ -64,7 +90,7 @@ def compare_trees(a: Path, b: Path, *, skip_dirs: tuple[str, ...] = RUN_RECORD_D
     keys_a = files_a.keys() - set(skipped)
     keys_b = files_b.keys() - set(skipped)
     common = sorted(keys_a & keys_b)
-    differing = [k for k in common if files_a[k].read_bytes() != files_b[k].read_bytes()]
+    differing = [k for k in common if not same_content(k, files_a[k], files_b[k])]
     return Comparison(
         identical=tuple(k for k in common if k not in differing),
         differing=tuple(differing),

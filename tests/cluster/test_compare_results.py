@@ -62,3 +62,17 @@ def test_nothing_compared_is_not_equality(tmp_path) -> None:
 def test_missing_folder_is_a_clear_error(tmp_path) -> None:
     with pytest.raises(ValueError, match="missing.*not a folder"):
         compare_trees(tmp_path / "missing", _tree(tmp_path / "b", BASE))
+
+
+def test_provenance_may_differ_only_in_its_time_stamp(tmp_path) -> None:
+    doc_a = b'{"outputs": {"x": {"rule": "r"}}, "run": {"written_utc": "2026-12-13T20:09:13Z"}}'
+    doc_b = b'{"outputs": {"x": {"rule": "r"}}, "run": {"written_utc": "2026-12-13T20:11:43Z"}}'
+    doc_c = b'{"outputs": {"x": {"rule": "other"}}, "run": {"written_utc": "2026-12-13T20:11:43Z"}}'
+    a = _tree(tmp_path / "a", {**BASE, "provenance.json": doc_a})
+    assert compare_trees(a, _tree(tmp_path / "b", {**BASE, "provenance.json": doc_b})).equal
+    result = compare_trees(a, _tree(tmp_path / "c", {**BASE, "provenance.json": doc_c}))
+    assert result.differing == ("provenance.json",)
+    # the same time-stamp difference anywhere else is a real difference
+    d = _tree(tmp_path / "d", {**BASE, "tables/metadata.json": doc_a})
+    e = _tree(tmp_path / "e", {**BASE, "tables/metadata.json": doc_b})
+    assert compare_trees(d, e).differing == ("tables/metadata.json",)
