@@ -867,6 +867,28 @@ def cohort_moment_figure(
 # ---- Fig. 13: MQI ---------------------------------------------------------------------------------------
 
 
+def label_family_groups(
+    ax: Axes,
+    *,
+    positions: Sequence[float],
+    ticks: Sequence[str],
+    centres: Sequence[float],
+    families: Sequence[str],
+) -> None:
+    """Scenario tick labels under bars grouped by family, with each family's title above its group."""
+    ax.set_xticks(positions, ticks, rotation=60, ha="right", fontsize=7)
+    for centre, family in zip(centres, families, strict=True):
+        ax.text(
+            centre,
+            1.02,
+            FAMILY_TITLES.get(family, family),
+            transform=ax.get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=7,
+        )
+
+
 def mqi_figure(
     mqi: pd.DataFrame,
     *,
@@ -954,17 +976,7 @@ def mqi_figure(
             zorder=4,
             label="paper (Table 4)",
         )
-    ax.set_xticks(x_positions, ticks, rotation=60, ha="right", fontsize=7)
-    for centre, family in zip(group_centres, families, strict=True):
-        ax.text(
-            centre,
-            1.02,
-            FAMILY_TITLES.get(family, family),
-            transform=ax.get_xaxis_transform(),
-            ha="center",
-            va="bottom",
-            fontsize=7,
-        )
+    label_family_groups(ax, positions=x_positions, ticks=ticks, centres=group_centres, families=families)
     ax.set_ylabel(MQI_LABEL)
     ax.set_xlabel("scenario")
     top = np.nanmax(np.concatenate([v for v in values.values()] + [np.array([100.0])]))

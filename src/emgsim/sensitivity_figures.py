@@ -17,7 +17,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from emgsim.figures import FAMILY_TITLES, MQI_LABEL, FigureInputError, family_colour
+from emgsim.figures import MQI_LABEL, FigureInputError, family_colour, label_family_groups
 
 __all__ = ["SENSITIVITY_COLUMNS", "mqi_range_figure"]
 
@@ -169,17 +169,7 @@ def mqi_range_figure(
             x += 1.0
         centres.append((start + x - 1.0) / 2.0)
         x += 0.8
-    ax.set_xticks(positions, ticks, rotation=60, ha="right", fontsize=7)
-    for centre, family in zip(centres, families, strict=True):
-        ax.text(
-            centre,
-            1.02,
-            FAMILY_TITLES.get(family, family),
-            transform=ax.get_xaxis_transform(),
-            ha="center",
-            va="bottom",
-            fontsize=7,
-        )
+    label_family_groups(ax, positions=positions, ticks=ticks, centres=centres, families=families)
     ax.set_xlabel("scenario")
     ax.set_ylabel(MQI_LABEL)
     top = max(100.0, float(np.max(values["mqi_p95"])))
