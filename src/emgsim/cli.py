@@ -41,11 +41,9 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _rulegraph(args: argparse.Namespace) -> int:
     from emgsim.figures import canonical_rulegraph
+    from emgsim.tables import write_text
 
-    text = canonical_rulegraph(sys.stdin.read())
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    write_text(canonical_rulegraph(sys.stdin.read()), Path(args.out))
     return 0
 
 

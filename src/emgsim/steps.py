@@ -18,7 +18,7 @@ from emgsim import io as eio
 from emgsim import preprocess as pp
 from emgsim.errors import ConfigError
 from emgsim.provenance import code_version_string
-from emgsim.tables import config_hash, write_json, write_parquet, write_tsv
+from emgsim.tables import config_hash, write_json, write_parquet, write_text, write_tsv
 
 log = logging.getLogger("emgsim")
 
@@ -438,9 +438,8 @@ def screening_step(
     text = sc.representative_text(
         chosen, chosen_row.to_dict(), not_evaluated=not_eval, provenance=provenance_metadata(config)
     )
-    Path(representative).parent.mkdir(parents=True, exist_ok=True)
-    Path(representative).write_text(text)
-    Path(selection).write_text(
+    write_text(text, representative)
+    write_text(
         sc.selection_markdown(
             selection=chosen,
             summary=summ,
@@ -449,7 +448,8 @@ def screening_step(
             dropped=dropped,
             selected_cycles=cyc_table,
             spec=spec,
-        )
+        ),
+        selection,
     )
     save_figure(sc.heatmap_figure(long), heatmap)
     return chosen
@@ -519,8 +519,7 @@ def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
         sensitivity_samples=int(s["n_samples"]),
         sensitivity_seed=int(s["seed"]),
     )
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text if text.endswith("\n") else text + "\n")
+    write_text(text, out)
 
 
 def paper_comparison_step(
@@ -554,7 +553,6 @@ def paper_comparison_step(
         scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
     write_tsv(claims, out_tsv)
-    out_md.parent.mkdir(parents=True, exist_ok=True)
     text = paper.comparison_markdown(claims, participant_id=rep)
     if rep_info["flagged"]:
         text += (
@@ -562,7 +560,7 @@ def paper_comparison_step(
             f"the flag `screening.allow_flagged: true`. Failing criteria: {rep_info['failing_criteria']} "
             "(see results/screening/selection.md).\n"
         )
-    out_md.write_text(text if text.endswith("\n") else text + "\n")
+    write_text(text, out_md)
 
 
 def paper_figures_step(

@@ -31,10 +31,6 @@ def config_hash(config: Mapping[str, Any]) -> str:
     return hashlib.sha256(canonical_json(config).encode()).hexdigest()
 
 
-def _replace_atomically(tmp: Path, path: Path) -> None:
-    os.replace(tmp, path)
-
-
 def write_parquet(df: pd.DataFrame, path: Path | str, *, metadata: Mapping[str, Any]) -> None:
     """Write ``df`` to parquet with ``metadata`` stored as JSON under the key ``emgsim``.
 
@@ -48,7 +44,7 @@ def write_parquet(df: pd.DataFrame, path: Path | str, *, metadata: Mapping[str, 
     table = table.replace_schema_metadata(meta)
     tmp = path.with_name(path.name + ".tmp")
     pq.write_table(table, tmp, compression="zstd")
-    _replace_atomically(tmp, path)
+    os.replace(tmp, path)
 
 
 def read_parquet(path: Path | str) -> tuple[pd.DataFrame, dict[str, Any]]:
@@ -64,13 +60,18 @@ def write_tsv(df: pd.DataFrame, path: Path | str, *, float_format: str = FLOAT_F
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     df.to_csv(tmp, sep="\t", index=False, float_format=float_format, lineterminator="\n")
-    _replace_atomically(tmp, path)
+    os.replace(tmp, path)
 
 
 def write_json(obj: Any, path: Path | str) -> None:
     """Write JSON (sorted keys, indented) atomically."""
+    write_text(json.dumps(obj, sort_keys=True, indent=2, ensure_ascii=False, default=str), path)
+
+
+def write_text(text: str, path: Path | str) -> None:
+    """Write a text output (Markdown, key-value text), newline-terminated, atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, sort_keys=True, indent=2, ensure_ascii=False, default=str) + "\n")
-    _replace_atomically(tmp, path)
+    tmp.write_text(text if text.endswith("\n") else text + "\n")
+    os.replace(tmp, path)
