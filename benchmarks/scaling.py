@@ -180,7 +180,10 @@ def run_size(cohort: Path, sheet: pd.DataFrame, work: Path, *, n_participants: i
     (work / "config").mkdir(parents=True)
     (work / "data").symlink_to(cohort / "data", target_is_directory=True)
     sheet.iloc[:n_participants].to_csv(work / "config" / "participants.tsv", sep="\t", index=False)
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     shutil.copy(REPO / "config" / "config.yaml", work / "config" / "config.yaml")
+    for key in ("scenarios", "model"):  # the study's other config files (paths relative to the work folder)
+        shutil.copy(REPO / config[key], work / config[key])
     exe = Path(sys.executable).with_name("snakemake")
     cmd = [str(exe), "-s", str(REPO / "Snakefile"), "--directory", str(work), "--cores", str(cores)]
     start = time.perf_counter()
@@ -347,6 +350,29 @@ def replace_section(text: str, section: str, *, heading: str = "## Scaling") -> 
     return "".join(lines[:start]) + section + ("\n" + tail if tail else "")
 
 
+def write_results(
+    runs: list[RunResult], *, out: Path, cores: int, load_before: tuple[float, float, float]
+) -> None:
+    """Write scaling.tsv, scaling.png and the ``## Scaling`` section of RESULTS.md for ``runs``."""
+    table = results_table(runs, cores=cores)
+    out.mkdir(parents=True, exist_ok=True)
+    buffer = io.StringIO()
+    table.to_csv(buffer, sep="\t", index=False, float_format="%.2f")
+    (out / "scaling.tsv").write_text(buffer.getvalue())
+    plot(table, out / "scaling.png")
+    exponent = (
+        scaling_exponent([r.participants for r in runs], [r.wall_s for r in runs])
+        if len(runs) > 1
+        else math.nan
+    )
+    section = scaling_section(
+        table, cores=cores, machine=machine_summary(cores, load_before), exponent=exponent
+    )
+    results_md = out / "RESULTS.md"
+    old = results_md.read_text() if results_md.exists() else ""
+    results_md.write_text(replace_section(old, section))
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[5, 20, 100], help="cohort sizes")
@@ -370,32 +396,14 @@ def main(argv: list[str]) -> int:
             run = run_size(tmp / "cohort", sheet, tmp / f"run{n:03d}", n_participants=n, cores=args.cores)
             print(f"{n:4d} participants: {run.wall_s:7.1f} s, {run.jobs} jobs", flush=True)
             runs.append(run)
+            # Written after every size, so a long run cut short still leaves the sizes it finished.
+            write_results(runs, out=args.out, cores=args.cores, load_before=load_before)
     finally:
         if args.keep:
             print(f"kept {tmp}")
         else:
             shutil.rmtree(tmp, ignore_errors=True)
-    table = results_table(runs, cores=args.cores)
-    args.out.mkdir(parents=True, exist_ok=True)
-    buffer = io.StringIO()
-    table.to_csv(buffer, sep="\t", index=False, float_format="%.2f")
-    (args.out / "scaling.tsv").write_text(buffer.getvalue())
-    plot(table, args.out / "scaling.png")
-    exponent = (
-        scaling_exponent(
-            table.drop_duplicates("participants")["participants"].tolist(),
-            table.drop_duplicates("participants")["wall_s"].tolist(),
-        )
-        if len(sizes) > 1
-        else math.nan
-    )
-    section = scaling_section(
-        table, cores=args.cores, machine=machine_summary(args.cores, load_before), exponent=exponent
-    )
-    results_md = args.out / "RESULTS.md"
-    old = results_md.read_text() if results_md.exists() else ""
-    results_md.write_text(replace_section(old, section))
-    print(section)
+    print((args.out / "RESULTS.md").read_text())
     return 0
 
 
