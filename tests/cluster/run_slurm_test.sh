@@ -16,7 +16,7 @@
 # which then only finds the configuration at the default path (on a real cluster it is there already).
 #
 # Environment: PYTHON (default: .venv/bin/python of this checkout), KEEP_TMP=1 keeps the temporary folder,
-# SLURM_TEST_TIMEOUT_S (default 900) bounds each workflow run, SLURM_TEST_PARTICIPANTS (default 3) sets the
+# SLURM_TEST_TIMEOUT_S (default 900) bounds each workflow run, SLURM_TEST_PARTICIPANTS (default 2) sets the
 # size of the tiny study (participants of one short trial each; 1 = the study of tests/test_workflow.py).
 set -euo pipefail
 
@@ -24,7 +24,7 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 PYTHON="${PYTHON:-$REPO/.venv/bin/python}"
 SNAKEMAKE="$(dirname "$PYTHON")/snakemake"
 TIMEOUT_S="${SLURM_TEST_TIMEOUT_S:-900}"
-N_PARTICIPANTS="${SLURM_TEST_PARTICIPANTS:-3}"
+N_PARTICIPANTS="${SLURM_TEST_PARTICIPANTS:-2}"
 # The checkout's package first, whatever is installed in the environment (also inherited by Slurm jobs).
 export PYTHONPATH="$REPO/src${PYTHONPATH:+:$PYTHONPATH}"
 

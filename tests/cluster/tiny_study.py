@@ -1,7 +1,7 @@
 """Build the tiny end-to-end study (as the tests' ``make_tiny_study``) in folders, for the Slurm test.
 
 Usage: ``python tests/cluster/tiny_study.py [--participants N] OUT_DIR [OUT_DIR ...]``. Each ``OUT_DIR``
-(must not exist yet) receives the same synthetic study: ``N`` participants ``T01..TNN`` (default 3) of one
+(must not exist yet) receives the same synthetic study: ``N`` participants ``T01..TNN`` (default 2) of one
 short csv trial with 3 cycles each (``data/raw``), their sheet and copies of the repository's other config
 files (``config/``). With ``N = 1`` this is the study of the tests' ``make_tiny_study``; more than one
 participant lets the Slurm test batch several participants into one group job. The cohort generator is
@@ -71,7 +71,7 @@ def build(out_dirs: list[Path], *, n_participants: int) -> None:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    parser.add_argument("--participants", type=int, default=3, help="participants T01..TNN (default 3)")
+    parser.add_argument("--participants", type=int, default=2, help="participants T01..TNN (default 2)")
     parser.add_argument("out_dirs", nargs="+", type=Path)
     args = parser.parse_args(argv)
     build(args.out_dirs, n_participants=args.participants)
