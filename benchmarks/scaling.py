@@ -251,13 +251,18 @@ def plot(table: pd.DataFrame, path: Path) -> None:
 
 
 def machine_summary(cores: int, load_before: tuple[float, float, float]) -> str:
-    """One line on where and when the numbers were measured."""
-    commit = (
-        subprocess.run(
-            ["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
-        ).stdout.strip()
-        or "unknown"
-    )
+    """One line on where and when the numbers were measured.
+
+    Call it before the runs: the commit is the checkout's HEAD at that time (``+dirty`` when tracked files
+    differ from it), which is the code every job of the runs imports.
+    """
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True).stdout.strip()
+
+    commit = git("rev-parse", "--short", "HEAD") or "unknown"
+    if git("status", "--porcelain", "--untracked-files=no"):
+        commit += "+dirty"
     cpu = next(
         (
             line.split(":", 1)[1].strip()
@@ -270,8 +275,69 @@ def machine_summary(cores: int, load_before: tuple[float, float, float]) -> str:
     return (
         f"{os.cpu_count()} CPUs ({cpu}), {mem_gb:.0f} GB RAM, `--cores {cores}`; load average before "
         f"the runs {load_before[0]:.2f} (shared machine); commit `{commit}`; "
-        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
+        f"started {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
     )
+
+
+def growth_summary(table: pd.DataFrame, *, exponent: float) -> list[str]:
+    """The paragraphs of the ``## Scaling`` section that read the numbers (growth, rules by kind).
+
+    A rule whose job count grows with the cohort runs once per participant (or participant x family); its
+    job seconds per participant should stay flat. A rule with as many jobs at every size runs once over the
+    whole cohort; its time grows with the cohort, and the paragraph says by how much.
+    """
+    runs = table.drop_duplicates("participants")
+    sizes = runs["participants"].tolist()
+    first, last = runs.iloc[0], runs.iloc[-1]
+    if math.isnan(exponent):
+        verdict = "not measured (one cohort size)"
+    elif abs(exponent - 1) <= 0.05:
+        verdict = "linear (slope within 0.05 of 1)"
+    else:
+        verdict = "better than linear" if exponent < 1 else "WORSE than linear"
+    out = [
+        f"Growth: wall time ~ participants^{exponent:.2f} (least-squares slope on log-log axes over "
+        f"{', '.join(str(n) for n in sizes)} participants): {verdict}. Wall time per participant "
+        f"{first.wall_s_per_participant:.2f} s at {first.participants} and "
+        f"{last.wall_s_per_participant:.2f} s at {last.participants} participants. Parallel efficiency = "
+        "summed job seconds / (wall x cores); "
+        "below 1 when fewer jobs than cores are ready (the cohort-wide steps run one at a time) and because "
+        "of Snakemake's fixed start-up (DAG, sheet validation).",
+    ]
+    jobs = table.pivot(index="rule", columns="participants", values="jobs")
+    per_participant = table.pivot(index="rule", columns="participants", values="job_s_sum").div(
+        jobs.columns.to_series(), axis=1
+    )
+    seconds = table.pivot(index="rule", columns="participants", values="job_s_sum")
+    if len(sizes) > 1:
+        scaled = sorted(jobs.index[jobs[sizes[-1]] > jobs[sizes[0]]])
+        cohort = sorted(set(jobs.index) - set(scaled))
+        if scaled:
+            out += [
+                "",
+                "Per-participant rules (" + ", ".join(f"`{r}`" for r in scaled) + "): job seconds per "
+                "participant "
+                + "; ".join(
+                    f"`{r}` " + " / ".join(f"{per_participant.at[r, n]:.1f}" for n in sizes) for r in scaled
+                )
+                + f" s at {' / '.join(str(n) for n in sizes)} participants.",
+            ]
+        if cohort:
+            out += [
+                "",
+                "Cohort-wide rules ("
+                + ", ".join(f"`{r}`" for r in cohort)
+                + ": the same jobs at every size, "
+                "each reading every participant): summed job seconds "
+                + "; ".join(f"`{r}` " + " / ".join(f"{seconds.at[r, n]:.1f}" for n in sizes) for r in cohort)
+                + f" s at {' / '.join(str(n) for n in sizes)} participants.",
+            ]
+    out += [
+        "",
+        "Timings depend on the load of the shared machine during each run (other users' jobs); the load "
+        "average before the runs is in the line above.",
+    ]
+    return out
 
 
 def scaling_section(table: pd.DataFrame, *, cores: int, machine: str, exponent: float) -> str:
@@ -299,37 +365,16 @@ def scaling_section(table: pd.DataFrame, *, cores: int, machine: str, exponent: 
         "memory of the job in MB, `s` = its wall seconds):",
         "",
         "| participants | rule | jobs | peak RSS median (MB) | peak RSS max (MB) | s/job median "
-        "| s/job max |",
-        "|---:|---|---:|---:|---:|---:|---:|",
+        "| s/job max | job s / participant |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for _, r in table.iterrows():
         lines.append(
             f"| {r.participants} | `{r.rule}` | {r.jobs} | {r.max_rss_mb_median:.0f} | "
-            f"{r.max_rss_mb_max:.0f} | {r.job_s_median:.1f} | {r.job_s_max:.1f} |"
+            f"{r.max_rss_mb_max:.0f} | {r.job_s_median:.1f} | {r.job_s_max:.1f} | "
+            f"{r.job_s_sum / r.participants:.2f} |"
         )
-    first, last = runs.iloc[0], runs.iloc[-1]
-    verdict = (
-        "linear (slope within 0.05 of 1)"
-        if abs(exponent - 1) <= 0.05
-        else ("better than linear" if exponent < 1 else "WORSE than linear")
-    )
-    per_job = table.groupby("participants")["job_s_median"].median()
-    lines += [
-        "",
-        f"Growth: wall time ~ participants^{exponent:.2f} (least-squares slope on log-log axes over "
-        f"{', '.join(str(n) for n in runs['participants'])} participants): {verdict}. Cost per participant "
-        f"{first.wall_s_per_participant:.2f} s at {first.participants} and "
-        f"{last.wall_s_per_participant:.2f} s at {last.participants} participants. Every job reads one "
-        "participant only, so its own wall time does not depend on the cohort size; here the median job "
-        f"took {per_job.iloc[0]:.1f} s at {first.participants}, {per_job.median():.1f} s (median over sizes) "
-        f"and {per_job.iloc[-1]:.1f} s at {last.participants} participants: such differences reflect the "
-        "load of the shared machine during each run (other users' jobs), not the cohort size. Parallel "
-        "efficiency = summed job seconds / (wall x cores); below 1 for small cohorts because of Snakemake's "
-        "fixed start-up (DAG, sheet validation).",
-        "",
-        "![scaling](scaling.png)",
-        "",
-    ]
+    lines += ["", *growth_summary(table, exponent=exponent), "", "![scaling](scaling.png)", ""]
     return "\n".join(lines)
 
 
@@ -350,9 +395,7 @@ def replace_section(text: str, section: str, *, heading: str = "## Scaling") -> 
     return "".join(lines[:start]) + section + ("\n" + tail if tail else "")
 
 
-def write_results(
-    runs: list[RunResult], *, out: Path, cores: int, load_before: tuple[float, float, float]
-) -> None:
+def write_results(runs: list[RunResult], *, out: Path, cores: int, machine: str) -> None:
     """Write scaling.tsv, scaling.png and the ``## Scaling`` section of RESULTS.md for ``runs``."""
     table = results_table(runs, cores=cores)
     out.mkdir(parents=True, exist_ok=True)
@@ -365,9 +408,7 @@ def write_results(
         if len(runs) > 1
         else math.nan
     )
-    section = scaling_section(
-        table, cores=cores, machine=machine_summary(cores, load_before), exponent=exponent
-    )
+    section = scaling_section(table, cores=cores, machine=machine, exponent=exponent)
     results_md = out / "RESULTS.md"
     old = results_md.read_text() if results_md.exists() else ""
     results_md.write_text(replace_section(old, section))
@@ -385,7 +426,7 @@ def main(argv: list[str]) -> int:
         plot(pd.read_csv(args.out / "scaling.tsv", sep="\t"), args.out / "scaling.png")
         return 0
     sizes = sorted(set(args.sizes))
-    load_before = os.getloadavg()
+    machine = machine_summary(args.cores, os.getloadavg())
     tmp = Path(tempfile.mkdtemp(prefix="emgsim-scaling-"))
     try:
         t0 = time.perf_counter()
@@ -397,7 +438,7 @@ def main(argv: list[str]) -> int:
             print(f"{n:4d} participants: {run.wall_s:7.1f} s, {run.jobs} jobs", flush=True)
             runs.append(run)
             # Written after every size, so a long run cut short still leaves the sizes it finished.
-            write_results(runs, out=args.out, cores=args.cores, load_before=load_before)
+            write_results(runs, out=args.out, cores=args.cores, machine=machine)
     finally:
         if args.keep:
             print(f"kept {tmp}")
