@@ -33,11 +33,13 @@ test: $(STAMP)
 
 ## Real-Slurm test (root; installs Debian's slurm-wlm and munge if missing, starts a private single-node
 ## cluster, runs the tiny study through profiles/slurm and checks it is byte-identical to a local run).
+## .ci/run calls it after `make test`.
 test-cluster: $(STAMP)
 	PYTHON=$(BIN)/python tests/cluster/run_slurm_test.sh
 
-## Scaling benchmark: synthetic cohorts of 5, 20 and 100 participants on $(CORES) cores (~15 min);
-## writes the "Scaling" section of benchmarks/RESULTS.md and benchmarks/scaling.png.
+## Scaling benchmark: the whole chain on synthetic cohorts of 5, 20 and 100 participants on $(CORES) cores
+## (about 70 min on 2 cores: 3 min to generate, then 3 + 10 + 55 min); writes the "Scaling" section of
+## benchmarks/RESULTS.md, benchmarks/scaling.tsv and benchmarks/scaling.png.
 benchmark-scaling: $(STAMP)
 	$(BIN)/python benchmarks/scaling.py --cores $(CORES)
 

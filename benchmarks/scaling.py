@@ -224,7 +224,7 @@ def plot(table: pd.DataFrame, path: Path) -> None:
 
     runs = table.drop_duplicates("participants")
     n = runs["participants"].to_numpy()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(14.5, 3.8))
     ax = axes[0]
     ax.loglog(n, runs["wall_s"], "o-", label="measured")
     ax.loglog(n, runs["wall_s"].iloc[0] * n / n[0], "k--", lw=1, label="linear from smallest")
@@ -234,11 +234,12 @@ def plot(table: pd.DataFrame, path: Path) -> None:
     ax.semilogx(n, runs["wall_s_per_participant"], "o-")
     ax.set(ylabel="wall s per participant", ylim=(0, None), title="Cost per participant")
     ax = axes[2]
-    for rule, rows in table.groupby("rule"):
-        ax.semilogx(rows["participants"], rows["max_rss_mb_max"], "o-", label=f"{rule} (max)")
-        ax.semilogx(rows["participants"], rows["max_rss_mb_median"], "o:", label=f"{rule} (median)")
-    ax.set(ylabel="peak RSS per job (MB)", ylim=(0, None), title="Peak memory per job")
-    ax.legend(fontsize=8)
+    for i, (rule, rows) in enumerate(table.groupby("rule")):  # one colour per rule: max solid, median dotted
+        colour = plt.get_cmap("tab10")(i % 10)
+        ax.semilogx(rows["participants"], rows["max_rss_mb_max"], "o-", color=colour, label=rule)
+        ax.semilogx(rows["participants"], rows["max_rss_mb_median"], ":", color=colour)
+    ax.set(ylabel="peak RSS per job (MB)", ylim=(0, None), title="Peak memory per job (max; median dotted)")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
     for ax in axes:
         ax.set_xticks(n)
         ax.xaxis.set_major_formatter(ScalarFormatter())

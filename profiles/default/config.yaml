@@ -24,38 +24,41 @@ set-threads:                  # every rule is single-threaded (numpy/scipy/CasAD
   simulate_tremor: 1
   outcomes: 1
   paper_figures: 1
-# Measured max_rss (MB) and s (wall seconds) per job: preprocess on 5-100 synthetic participants
-# (benchmarks/RESULTS.md, "Scaling"); the other rules from the 5-participant study run on main
-# (results/benchmarks/, 2026-12-13, 2 shared cores under load). Rules without a benchmark file (paper_tables,
-# paper_audit, paper_comparison, rulegraph, provenance) get the executor's default-resources.
+# Measured max_rss (MB) and s (wall seconds) per job on synthetic cohorts of 5, 20 and 100 participants, whole
+# chain (benchmarks/RESULTS.md, "Scaling", and benchmarks/scaling.tsv; 2026-12-13, 2 shared cores). Per-
+# participant rules cost the same at every cohort size; the cohort-wide ones (select_cycles, screening,
+# outcomes, paper_figures) grow with the cohort, so they are sized for a few hundred participants: re-measure
+# (`python benchmarks/scaling.py --sizes ...`) before much larger cohorts. Rules without a benchmark file
+# (paper_tables, paper_audit, paper_comparison, rulegraph, provenance; seconds, small tables) and notebooks
+# (max_rss 420-446 MB, 8-12 s) get the executor's default-resources.
 set-resources:
-  preprocess:                 # max_rss 275-330 MB, 5-28 s per participant
+  preprocess:                 # one participant: max_rss 324-335 MB, 7.5-9.6 s
     mem_mb: 1000
     runtime: 5                # minutes
-  select_cycles:              # max_rss 279 MB, 7 s (all participants)
+  select_cycles:              # all participants (the screening benchmarks: max_rss 288-300 MB; 9 s at 5,
+    mem_mb: 1000              # 21 s at 20, 66-85 s at 100 participants)
+    runtime: 30
+  screening:                  # all participants: as select_cycles
     mem_mb: 1000
-    runtime: 5
-  screening:                  # max_rss 274-281 MB, 10-23 s (all participants)
-    mem_mb: 1000
-    runtime: 10
-  simulate_baseline:          # one participant x family: max_rss 273-278 MB, 13-21 s
-    mem_mb: 1000
-    runtime: 10
-  simulate_weakness:          # max_rss 274-278 MB, 19-24 s
+    runtime: 30
+  simulate_baseline:          # one participant x family (simulate_*: max_rss 294-300 MB, 8-16 s)
     mem_mb: 1000
     runtime: 10
-  simulate_coactivation:      # max_rss 274-278 MB, 19-31 s
+  simulate_weakness:
     mem_mb: 1000
     runtime: 10
-  simulate_spasticity:        # max_rss 274-278 MB, 18-31 s
+  simulate_coactivation:
     mem_mb: 1000
     runtime: 10
-  simulate_tremor:            # max_rss 274-540 MB (one job 540), 26-32 s
+  simulate_spasticity:
+    mem_mb: 1000
+    runtime: 10
+  simulate_tremor:            # as above in the scaling runs; one job of an earlier study run reached 540 MB
     mem_mb: 1600
     runtime: 10
-  outcomes:                   # max_rss 224-232 MB, 6-10 s
-    mem_mb: 1000
-    runtime: 5
-  paper_figures:              # max_rss 298-307 MB, 29-47 s
-    mem_mb: 1000
+  outcomes:                   # all participants: max_rss 249 / 296 / 511 MB, 7 / 14 / 51 s at 5 / 20 / 100
+    mem_mb: 2000
+    runtime: 20
+  paper_figures:              # all participants: max_rss 319 / 353 / 542 MB, 27 / 30 / 45 s at 5 / 20 / 100
+    mem_mb: 2000
     runtime: 15
