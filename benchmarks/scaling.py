@@ -336,7 +336,7 @@ def growth_summary(table: pd.DataFrame, *, exponent: float) -> list[str]:
     out += [
         "",
         "Timings depend on the load of the shared machine during each run (other users' jobs); the load "
-        "average before the runs is in the line above.",
+        'average before the runs is in the "Measured on" line.',
     ]
     return out
 
