@@ -306,10 +306,8 @@ def growth_summary(table: pd.DataFrame, *, exponent: float) -> list[str]:
         "of Snakemake's fixed start-up (DAG, sheet validation).",
     ]
     jobs = table.pivot(index="rule", columns="participants", values="jobs")
-    per_participant = table.pivot(index="rule", columns="participants", values="job_s_sum").div(
-        jobs.columns.to_series(), axis=1
-    )
     seconds = table.pivot(index="rule", columns="participants", values="job_s_sum")
+    per_participant = seconds.div(seconds.columns.to_series(), axis=1)
     if len(sizes) > 1:
         scaled = sorted(jobs.index[jobs[sizes[-1]] > jobs[sizes[0]]])
         cohort = sorted(set(jobs.index) - set(scaled))

@@ -679,9 +679,11 @@ def outcomes_table(
                     name=name,
                 )
             )
-            for measure, value in values.items():
-                b = base[measure]
-                ratio = value / b if (b != 0 and math.isfinite(b)) else float("nan")
+            # Similarity measures compare with the baseline already: no baseline value, difference or ratio.
+            sim_values = similarity_to_baseline(run.sim, base_run.sim, n_points=n_points, name=name)
+            measures = [(m, v, base[m]) for m, v in values.items()]
+            measures += [(m, v, float("nan")) for m, v in sim_values.items()]
+            for measure, value, b in measures:
                 rows.append(
                     {
                         "participant_id": p,
@@ -691,21 +693,7 @@ def outcomes_table(
                         "value": value,
                         "baseline_value": b,
                         "difference": value - b,
-                        "ratio": ratio,
-                    }
-                )
-            sim_values = similarity_to_baseline(run.sim, base_run.sim, n_points=n_points, name=name)
-            for measure, value in sim_values.items():
-                rows.append(
-                    {
-                        "participant_id": p,
-                        "family": run.family,
-                        "scenario": scenario,
-                        "measure": measure,
-                        "value": value,
-                        "baseline_value": float("nan"),
-                        "difference": float("nan"),
-                        "ratio": float("nan"),
+                        "ratio": value / b if (b != 0 and math.isfinite(b)) else float("nan"),
                     }
                 )
     table = pd.DataFrame(rows, columns=list(OUTCOME_COLUMNS))
