@@ -5,7 +5,7 @@ Run from the repository root:  ``PYTHONPATH=src python benchmarks/bench_engine.p
 Prints a Markdown report (machine, per-setting median wall time of one 3 s simulation, accuracy against a
 tight reference solution, RHS evaluations and steps, speed ratio) and the healthy-baseline plausibility
 figures of issue 4 §5 for a synthetic, physiologically shaped excitation pattern. Not a test: no timing
-is asserted anywhere. OpenSim runs in its own process (``python -m emgsim.opensim_reference``); its
+is asserted anywhere. OpenSim runs in its own process (``python -m emgsim.biomech.opensim_reference``); its
 times are measured inside that process around ``Manager.integrate`` only (model loading excluded).
 """
 
@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from emgsim import simulate as sim
-from emgsim.model import load_model, with_muscle_parameters
-from emgsim.osim_export import write_osim
-from emgsim.stofile import write_sto
+from emgsim.biomech import simulate as sim
+from emgsim.biomech.model import load_model, with_muscle_parameters
+from emgsim.biomech.osim_export import write_osim
+from emgsim.biomech.sto import write_sto
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -77,7 +77,7 @@ def run_opensim(
         [
             sys.executable,
             "-m",
-            "emgsim.opensim_reference",
+            "emgsim.biomech.opensim_reference",
             "forward",
             "--osim",
             str(osim),

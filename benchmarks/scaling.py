@@ -3,7 +3,7 @@
     python benchmarks/scaling.py [--sizes 5 20 100] [--cores 2]      (or `make benchmark-scaling`)
 
 One synthetic cohort of ``max(sizes)`` participants is generated into a temporary folder with
-``emgsim.synth.write_cohort`` from a modified copy of ``config/synth.yaml``: participant ``i`` copies the sex,
+``emgsim.synth.cohort.write_cohort`` from a modified copy of ``config/synth.yaml``: participant ``i`` copies the sex,
 age and number of trials of the committed participant ``i mod 5`` (so every size has the same mix: 2.4 trials
 a participant on average), all in csv. Participant ``i`` draws from the seed stream ``(seed, i)``, so the
 cohort of size ``n`` is exactly the first ``n`` participants of the largest one and is read from the same
@@ -167,7 +167,7 @@ def scaling_exponent(participants: list[int], wall_s: list[float]) -> float:
 
 def make_cohort(root: Path, *, n_participants: int) -> pd.DataFrame:
     """Generate the benchmark cohort into ``root/data/raw``; returns its participants sheet."""
-    from emgsim.synth import write_cohort
+    from emgsim.synth.cohort import write_cohort
 
     synth_config = yaml.safe_load((REPO / "config" / "synth.yaml").read_text())
     raw = root / "data" / "raw"
@@ -347,7 +347,7 @@ def scaling_section(table: pd.DataFrame, *, cores: int, machine: str, exponent: 
         "",
         "Made by `make benchmark-scaling` (`benchmarks/scaling.py`; raw numbers in",
         "`benchmarks/scaling.tsv`). The whole workflow (`rule all`) on synthetic cohorts",
-        "(`emgsim.synth.write_cohort`, csv, 2.4 trials",
+        "(`emgsim.synth.cohort.write_cohort`, csv, 2.4 trials",
         f"per participant on average), run locally with `--cores {cores}`. Measured on: {machine}.",
         "",
         "| participants | wall (s) | wall s / participant | Snakemake jobs | parallel efficiency |",

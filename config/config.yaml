@@ -4,10 +4,10 @@
 # Participants sheet: one row per participant (see config/README.md and docs/DESIGN.md).
 participants: config/participants.tsv
 # Virtual-impairment scenarios (paper §2.4): healthy baseline + families x levels, each an ordered list of
-# activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.scenarios.load_scenarios.
+# activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.study.scenarios.load_scenarios.
 scenarios: config/scenarios.yaml
 # The elbow musculoskeletal model (paper §2.3): skeleton, muscles, passive joint and integrator options, each
-# value with its source. Validated by workflow/schemas/model.schema.yaml and emgsim.model.load_model.
+# value with its source. Validated by workflow/schemas/model.schema.yaml and emgsim.biomech.model.load_model.
 model: config/model.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)
@@ -61,7 +61,7 @@ mqi:                          # Movement Quality Index, paper §2.7
     seed: 0
     concentration: 1.0        # Dirichlet concentration; 1 = uniform on the weight simplex
 
-claims:                       # decision rules of results/paper/comparison.md (emgsim.paper.ClaimTolerances)
+claims:                       # decision rules of results/paper/comparison.md (emgsim.report.claims.ClaimTolerances)
   ratio_abs: 0.10             # |our ratio to healthy - paper's ratio| for a quantitative "yes"
   mqi_points: 5.0             # MQI values within this many points count as reproduced
   phase_pct: 5.0              # "similar phase" within this share of the cycle (%)

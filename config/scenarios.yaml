@@ -4,7 +4,7 @@
 # normalised activations; the model and the task stay identical, so every difference in outcome comes from the
 # activation change (paper §2.1, §2.4). After all operators the excitations are clipped to [0, 1] once and the
 # clipped fraction per muscle is recorded in the scenario's metadata (never silently).
-# Operators (emgsim.scenarios.OPERATORS):
+# Operators (emgsim.study.scenarios.OPERATORS):
 #   scale       a_out = factor * a                                                        (§2.4.1, §2.4.2)
 #   spasticity  a_out = T + (1 - T) * G * (mean(a) + D * (a - mean(a)))                   (§2.4.3)
 #   tremor      a_out = a * (1 + A * w(phase) * sin(2 pi f t + phi))                      (§2.4.4)

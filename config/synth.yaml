@@ -56,7 +56,7 @@ emg:
   artefact_probability: 0.5   # chance of a motion artefact at each movement reversal
   artefact_hz: [2.0, 8.0]     # artefact oscillation frequency (Hz): below the 20 Hz band edge
   artefact_mv: 0.08           # artefact amplitude (mV)
-  crosstalk: 0.05             # fraction of a neighbouring muscle's EMG picked up (see emgsim.synth.CROSSTALK_PAIRS)
+  crosstalk: 0.05             # fraction of a neighbouring muscle's EMG picked up (see emgsim.synth.cohort.CROSSTALK_PAIRS)
 goniometer:
   noise_deg: 0.3              # goniometer noise RMS (deg)
 dropouts:                     # wireless packet loss: empty EMG fields in text files

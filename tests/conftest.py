@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from emgsim.synth import write_cohort
+from emgsim.synth.cohort import write_cohort
 
 REPO = Path(__file__).resolve().parents[1]
 

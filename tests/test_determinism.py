@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from emgsim import provenance as prov
+from emgsim.report import provenance as prov
 
 #: Not results: Snakemake's logs and benchmark timings (run times are data, but not deterministic data).
 NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html")
@@ -78,7 +78,7 @@ _WRITE_FIGURES = """
 import sys
 from pathlib import Path
 import numpy as np
-from emgsim.figures import save_figure
+from emgsim.report.figures import save_figure
 import matplotlib.pyplot as plt
 
 out = Path(sys.argv[1])
@@ -98,7 +98,7 @@ import sys
 from pathlib import Path
 import numpy as np
 import pandas as pd
-from emgsim.tables import write_json, write_parquet, write_tsv
+from emgsim.datafiles import write_json, write_parquet, write_tsv
 
 out = Path(sys.argv[1])
 rng = np.random.default_rng(7)
@@ -112,7 +112,7 @@ write_json({"z": 1, "a": [0.1, 1 / 3], "m": {"y": 2, "b": 1}}, out / "table.json
 
 def _run_in_fresh_process(code: str, out: Path, *, seed: str) -> None:
     out.mkdir(parents=True)
-    src = str(Path(prov.__file__).resolve().parents[1])
+    src = str(Path(prov.__file__).resolve().parents[2])
     env = {**os.environ, "PYTHONHASHSEED": seed, "PYTHONPATH": src, "MPLBACKEND": "Agg"}
     proc = subprocess.run(
         [sys.executable, "-c", code, str(out)], capture_output=True, text=True, env=env, check=False

@@ -1,4 +1,4 @@
-"""Tests of emgsim.figures: the paper's figures 1-13 as matplotlib objects.
+"""Tests of emgsim.report.figures: the paper's figures 1-13 as matplotlib objects.
 
 Each figure is built from synthetic inputs whose content is known (sinusoidal angle and moment with a known
 peak, the paper's own Table 4 MQI values, hand-written and Snakemake-written rule graphs) and the returned
@@ -24,8 +24,9 @@ from matplotlib.collections import PathCollection, PolyCollection
 from matplotlib.patches import FancyArrowPatch
 
 from emgsim import MUSCLES
-from emgsim import figures as fg
 from emgsim.errors import EmgsimError
+from emgsim.report import figures as fg
+from emgsim.report import rulegraph
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -388,7 +389,7 @@ def test_activation_figure_rejects_bad_tables():
 
 
 def test_activation_figure_accepts_a_grid_that_ends_before_100_pct():
-    # emgsim.preprocess.resample_cycle: grid 0, dt, 2 dt, ... of a 3.007 s cycle ends at 3.00 s (99.77 %)
+    # emgsim.emg.preprocess.resample_cycle: grid 0, dt, 2 dt, ... of a 3.007 s cycle ends at 3.00 s (99.77 %)
     t = np.arange(0.0, 3.007, 0.01)
     table = pd.DataFrame({"time_s": t, "phase_pct": 100.0 * t / 3.007, **{m: 0.5 + 0 * t for m in MUSCLES}})
     fig = fg.activation_figure({"healthy": table}, family="weakness")
@@ -525,10 +526,10 @@ def test_mqi_figure_rejects_duplicates_and_missing_columns():
 
 
 def test_parse_rulegraph_of_main_and_hand_written():
-    main = fg.parse_rulegraph(MAIN_RULEGRAPH)
+    main = rulegraph.parse_rulegraph(MAIN_RULEGRAPH)
     assert main.labels == {"0": "all", "1": "preprocess"}
     assert main.edges == (("1", "0"),)
-    full = fg.parse_rulegraph(FULL_RULEGRAPH)
+    full = rulegraph.parse_rulegraph(FULL_RULEGRAPH)
     assert sorted(full.labels.values()) == sorted(
         ["all", "preprocess", "screening", "scenarios", "simulate", "outcomes", "paper", "provenance"]
     )
@@ -550,13 +551,13 @@ def test_parse_rulegraph_of_main_and_hand_written():
     ],
 )
 def test_parse_rulegraph_rejects_malformed_dot(dot, message):
-    with pytest.raises(fg.FigureInputError, match=message):
-        fg.parse_rulegraph(dot)
+    with pytest.raises(rulegraph.RuleGraphError, match=message):
+        rulegraph.parse_rulegraph(dot)
 
 
 def test_rulegraph_layers_follow_the_longest_path_and_reject_cycles():
-    graph = fg.parse_rulegraph(FULL_RULEGRAPH)
-    layers = [[graph.labels[n] for n in layer] for layer in fg.rulegraph_layers(graph)]
+    graph = rulegraph.parse_rulegraph(FULL_RULEGRAPH)
+    layers = [[graph.labels[n] for n in layer] for layer in rulegraph.rulegraph_layers(graph)]
     assert layers == [
         ["preprocess"],
         ["screening"],
@@ -566,11 +567,11 @@ def test_rulegraph_layers_follow_the_longest_path_and_reject_cycles():
         ["paper", "provenance"],
         ["all"],
     ]
-    cyclic = fg.parse_rulegraph(
+    cyclic = rulegraph.parse_rulegraph(
         'digraph g {\n 0[label="a"];\n 1[label="b"];\n 2[label="c"];\n 0 -> 1 -> 0\n}'
     )
-    with pytest.raises(fg.FigureInputError, match=r"\['a', 'b'\] form a cycle"):
-        fg.rulegraph_layers(cyclic)
+    with pytest.raises(rulegraph.RuleGraphError, match=r"\['a', 'b'\] form a cycle"):
+        rulegraph.rulegraph_layers(cyclic)
 
 
 def _workflow_artists(fig):
@@ -702,11 +703,11 @@ def test_saving_the_same_figure_twice_gives_identical_bytes(tmp_path, number, su
     assert (data[:4] == b"\x89PNG") if suffix == ".png" else data.startswith(b"%PDF")
 
 
-# ---- with the configured scenarios (emgsim.scenarios, config/scenarios.yaml) ----------------------------
+# ---- with the configured scenarios (emgsim.study.scenarios, config/scenarios.yaml) ----------------------------
 
 
 def test_activation_figures_of_the_configured_scenarios():
-    from emgsim.scenarios import apply_scenario, load_scenarios
+    from emgsim.study.scenarios import apply_scenario, load_scenarios
 
     scenarios = load_scenarios(REPO / "config" / "scenarios.yaml")
     t = np.arange(0.0, 3.0, 0.01)

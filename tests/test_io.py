@@ -1,4 +1,4 @@
-"""Tests of emgsim.io: the participants sheet and the raw trial readers.
+"""Tests of emgsim.emg.io: the participants sheet and the raw trial readers.
 
 Every fixture is generated here into ``tmp_path`` from known arrays, so each expectation is independent of the
 reader: values written with ``repr`` must come back bit-identical, interpolated samples of a linear ramp must
@@ -20,7 +20,8 @@ import pytest
 
 import emgsim
 import emgsim.errors
-from emgsim import io
+from emgsim.emg import gaps, readers
+from emgsim.emg import sheet as sheets
 from emgsim.errors import ConfigError, EmgsimError, InputError
 
 RATE_HZ = 2000.0
@@ -114,7 +115,7 @@ def csv_trial(tmp_path: Path) -> tuple[Path, np.ndarray]:
 # ----------------------------------------------------------------------------------------------------------
 def test_csv_with_header_values_scale_and_absent_muscles(csv_trial):
     path, data = csv_trial
-    rec = io.read_trial(sheet_row(emg_scale_to_mv="0.001"), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(emg_scale_to_mv="0.001"), path, max_gap_samples=0)
     assert rec.participant_id == "P01" and rec.trial == "trial01" and rec.sampling_rate_hz == RATE_HZ
     assert list(rec.emg_mv) == ["BIClong", "TRIlong", "BRD"]
     assert rec.absent_muscles == ("BRA",)
@@ -130,7 +131,7 @@ def test_csv_with_header_values_scale_and_absent_muscles(csv_trial):
 def test_tsv_with_header_and_sheet_channel_order_does_not_matter(tmp_path):
     data = table(seed=3)
     path = write_text(tmp_path / "t.tsv", data, delimiter="\t", header=HEADER)
-    rec = io.read_trial(sheet_row(format="tsv", channels="BRA=EMG3;BIClong=EMG1"), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(format="tsv", channels="BRA=EMG3;BIClong=EMG1"), path, max_gap_samples=0)
     assert list(rec.emg_mv) == ["BIClong", "BRA"]  # model order, not sheet order
     assert rec.absent_muscles == ("TRIlong", "BRD")
     np.testing.assert_array_equal(rec.emg_mv["BRA"], data[:, 3])
@@ -154,7 +155,7 @@ def test_headerless_crlf_semicolon_with_gaps_interpolated_exactly(tmp_path):
     )
     assert b"\r\n" in path.read_bytes()
     row = sheet_row(format="delimited", delimiter=";", columns=",".join(HEADER), trials="raw/trial02.txt")
-    rec = io.read_trial(row, path, max_gap_samples=5)
+    rec = readers.read_trial(row, path, max_gap_samples=5)
 
     report = rec.gaps.channels
     assert report["TRIlong"].missing_samples == 9 and report["TRIlong"].interpolated_samples == 9
@@ -186,7 +187,7 @@ def test_headerless_other_delimiters_and_cr_line_endings(tmp_path, name, char):
     data = table(50, seed=7)
     path = write_text(tmp_path / "t.dat", data, delimiter=char, header=None, newline="\r")
     row = sheet_row(format="delimited", delimiter=name, columns=",".join(HEADER))
-    rec = io.read_trial(row, path, max_gap_samples=0)
+    rec = readers.read_trial(row, path, max_gap_samples=0)
     np.testing.assert_array_equal(rec.emg_mv["BRD"], data[:, 3])
 
 
@@ -196,21 +197,21 @@ def test_bom_quoted_header_and_trailing_blank_lines_are_tolerated(tmp_path):
     header = ",".join(f'"{h}"' for h in HEADER)
     path = tmp_path / "t.csv"
     path.write_bytes(b"\xef\xbb\xbf" + f"{header}\n{body}\n\n\n".encode())
-    rec = io.read_trial(sheet_row(), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(), path, max_gap_samples=0)
     assert rec.n_samples == 20
     np.testing.assert_array_equal(rec.emg_mv["BIClong"], data[:, 1])
 
 
 def test_angle_rad_to_deg_and_sign(csv_trial):
     path, data = csv_trial
-    rec = io.read_trial(sheet_row(angle_unit="rad", angle_sign="-1"), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(angle_unit="rad", angle_sign="-1"), path, max_gap_samples=0)
     np.testing.assert_allclose(rec.angle_deg, -np.degrees(data[:, 4]), rtol=1e-15, atol=0)
     assert rec.angle_deg.max() < 0  # the written angle is positive everywhere
 
 
 def test_no_angle_channel_means_angle_none(csv_trial):
     path, _ = csv_trial
-    rec = io.read_trial(sheet_row(angle_channel="", segmentation="emg"), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(angle_channel="", segmentation="emg"), path, max_gap_samples=0)
     assert rec.angle_deg is None and "angle" not in rec.gaps.channels
 
 
@@ -220,12 +221,12 @@ def test_c3d_round_trip(tmp_path):
     analogs = {"EMG1": data[:, 1], "EMG2": data[:, 2], "EMG3": data[:, 3], "ANG": data[:, 4]}
     units = {"EMG1": "mV", "EMG2": "mV", "EMG3": "mV", "ANG": "rad"}
     path = tmp_path / "trial03.c3d"
-    io.write_c3d(path, sampling_rate_hz=RATE_HZ, analogs=analogs, units=units)
+    readers.write_c3d(path, sampling_rate_hz=RATE_HZ, analogs=analogs, units=units)
     copy = tmp_path / "again.c3d"
-    io.write_c3d(copy, sampling_rate_hz=RATE_HZ, analogs=analogs, units=units)
+    readers.write_c3d(copy, sampling_rate_hz=RATE_HZ, analogs=analogs, units=units)
     assert path.read_bytes() == copy.read_bytes()  # deterministic
 
-    rec = io.read_trial(sheet_row(format="c3d", angle_unit="rad"), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(format="c3d", angle_unit="rad"), path, max_gap_samples=0)
     assert rec.trial == "trial03" and rec.n_samples == n and rec.sampling_rate_hz == RATE_HZ
     for muscle, label in (("BIClong", "EMG1"), ("TRIlong", "EMG2"), ("BRD", "EMG3")):
         np.testing.assert_array_equal(
@@ -259,7 +260,7 @@ def test_c3d_with_markers_and_analog_subframes(tmp_path):
         angle_channel="",
         segmentation="emg",
     )
-    rec = io.read_trial(row, path, max_gap_samples=0)
+    rec = readers.read_trial(row, path, max_gap_samples=0)
     assert rec.n_samples == n_frames * ratio
     np.testing.assert_allclose(rec.emg_mv["BRD"], emg * 1000, rtol=2**-23, atol=0)
 
@@ -269,11 +270,11 @@ def test_c3d_gaps_are_interpolated(tmp_path):
     emg = ramp.copy()
     emg[[20, 21, 60]] = np.nan
     path = tmp_path / "g.c3d"
-    io.write_c3d(path, sampling_rate_hz=1000.0, analogs={"EMG1": emg}, units={"EMG1": "mV"})
+    readers.write_c3d(path, sampling_rate_hz=1000.0, analogs={"EMG1": emg}, units={"EMG1": "mV"})
     row = sheet_row(
         format="c3d", sampling_rate_hz="1000", channels="BIClong=EMG1", angle_channel="", segmentation="emg"
     )
-    rec = io.read_trial(row, path, max_gap_samples=2)
+    rec = readers.read_trial(row, path, max_gap_samples=2)
     assert rec.gaps.channels["BIClong"].gaps == ((20, 2), (60, 1))
     np.testing.assert_allclose(rec.emg_mv["BIClong"], ramp, rtol=0, atol=1e-6)
 
@@ -287,13 +288,13 @@ def test_wrong_column_count_names_file_and_line(tmp_path):
         tmp_path / "short.csv", data, delimiter=",", header=HEADER, cells={(6, 4): "1.0,2.0"}
     )  # data row 6 -> line 8 has one field too many
     with raises_input_error("short.csv", "line 8", "expected 5 fields", "found 6"):
-        io.read_trial(sheet_row(), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(), path, max_gap_samples=0)
     lines = path.read_text().splitlines()
     lines[7] = ",".join(lines[7].split(",")[:5])  # repair line 8
     lines[12] = ",".join(lines[12].split(",")[:3])  # a row with 3 fields instead of 5 (line 13)
     path.write_text("\n".join(lines) + "\n")
     with raises_input_error("short.csv", "line 13", "found 3"):
-        io.read_trial(sheet_row(), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(), path, max_gap_samples=0)
 
 
 def test_blank_line_inside_data_is_a_field_count_error(tmp_path):
@@ -303,7 +304,7 @@ def test_blank_line_inside_data_is_a_field_count_error(tmp_path):
     lines.insert(4, "")
     path.write_text("\n".join(lines) + "\n")
     with raises_input_error("blank.csv", "line 5", "found 1"):
-        io.read_trial(sheet_row(), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(), path, max_gap_samples=0)
 
 
 def test_text_in_numeric_column_names_file_line_and_column(tmp_path):
@@ -318,43 +319,43 @@ def test_text_in_numeric_column_names_file_line_and_column(tmp_path):
     )
     row = sheet_row(format="delimited", delimiter=";", columns=",".join(HEADER))
     with raises_input_error("text.txt", "line 18", "column 'EMG3'", "'1,23'"):
-        io.read_trial(row, path, max_gap_samples=0)
+        readers.read_trial(row, path, max_gap_samples=0)
 
 
 @pytest.mark.parametrize("text", ["nAn", "1_000", "µ", "null", "1.5.2"])
 def test_other_text_in_numeric_column(tmp_path, text):
     path = write_text(tmp_path / "odd.csv", table(10), delimiter=",", header=HEADER, cells={(5, 1): text})
     with raises_input_error("odd.csv", "line 7", "column 'EMG1'", "expected a number"):
-        io.read_trial(sheet_row(), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(), path, max_gap_samples=0)
 
 
 def test_all_missing_tokens_are_gaps(tmp_path):
-    tokens = io.MISSING_TOKENS
+    tokens = sheets.MISSING_TOKENS
     cells = {(10 + 2 * k, 2): token for k, token in enumerate(tokens)}
     path = write_text(tmp_path / "tok.csv", table(40), delimiter=",", header=HEADER, cells=cells)
-    rec = io.read_trial(sheet_row(), path, max_gap_samples=1)
+    rec = readers.read_trial(sheet_row(), path, max_gap_samples=1)
     assert rec.gaps.channels["TRIlong"].missing_samples == len(tokens) == 7
 
 
 def test_text_in_unused_column_is_ignored(tmp_path):
     data = table(10)
     path = write_text(tmp_path / "t.csv", data, delimiter=",", header=HEADER, cells={(3, 0): "12:00:01"})
-    rec = io.read_trial(sheet_row(), path, max_gap_samples=0)
+    rec = readers.read_trial(sheet_row(), path, max_gap_samples=0)
     np.testing.assert_array_equal(rec.emg_mv["BIClong"], data[:, 1])
 
 
 def test_infinite_value_is_an_error(tmp_path):
     path = write_text(tmp_path / "inf.csv", table(10), delimiter=",", header=HEADER, cells={(4, 2): "inf"})
     with raises_input_error("inf.csv", "channel 'EMG2'", "sample 4", "line 6", "non-finite"):
-        io.read_trial(sheet_row(), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(), path, max_gap_samples=0)
 
 
 def test_gap_longer_than_allowed_names_file_channel_and_sample(tmp_path):
     cells = {(100 + k, 3): "" for k in range(6)}
     path = write_text(tmp_path / "gap.csv", table(), delimiter=",", header=HEADER, cells=cells)
     with raises_input_error("gap.csv", "channel 'EMG3'", "sample 100", "gap of 6", "max_gap_samples=5"):
-        io.read_trial(sheet_row(), path, max_gap_samples=5)
-    rec = io.read_trial(sheet_row(), path, max_gap_samples=6)
+        readers.read_trial(sheet_row(), path, max_gap_samples=5)
+    rec = readers.read_trial(sheet_row(), path, max_gap_samples=6)
     assert rec.gaps.channels["BRD"].interpolated_samples == 6
 
 
@@ -364,44 +365,44 @@ def test_gap_at_trial_edge_is_an_error(tmp_path, rows, side, sample):
         tmp_path / "edge.csv", table(), delimiter=",", header=HEADER, cells={(r, 1): "NaN" for r in rows}
     )
     with raises_input_error("edge.csv", "channel 'EMG1'", f"sample {sample}", side):
-        io.read_trial(sheet_row(), path, max_gap_samples=10)
+        readers.read_trial(sheet_row(), path, max_gap_samples=10)
 
 
 def test_missing_channel_in_file(csv_trial):
     path, _ = csv_trial
     with raises_input_error("trial01.csv", "'EMG9'", "missing in the header"):
-        io.read_trial(sheet_row(channels="BIClong=EMG9"), path, max_gap_samples=0)
+        readers.read_trial(sheet_row(channels="BIClong=EMG9"), path, max_gap_samples=0)
 
 
 def test_missing_trial_file(tmp_path):
     with raises_input_error("nope.csv", "not found"):
-        io.read_trial(sheet_row(), tmp_path / "nope.csv", max_gap_samples=0)
+        readers.read_trial(sheet_row(), tmp_path / "nope.csv", max_gap_samples=0)
 
 
 def test_empty_and_header_only_files(tmp_path):
     (tmp_path / "empty.csv").write_text("")
     with raises_input_error("empty.csv", "empty"):
-        io.read_trial(sheet_row(), tmp_path / "empty.csv", max_gap_samples=0)
+        readers.read_trial(sheet_row(), tmp_path / "empty.csv", max_gap_samples=0)
     (tmp_path / "head.csv").write_text(",".join(HEADER) + "\r\n")
     with raises_input_error("head.csv", "no data lines"):
-        io.read_trial(sheet_row(), tmp_path / "head.csv", max_gap_samples=0)
+        readers.read_trial(sheet_row(), tmp_path / "head.csv", max_gap_samples=0)
 
 
 def test_c3d_rate_mismatch_and_missing_label(tmp_path):
     path = tmp_path / "rate.c3d"
-    io.write_c3d(path, sampling_rate_hz=1000.0, analogs={"EMG1": np.zeros(10)}, units={"EMG1": "mV"})
+    readers.write_c3d(path, sampling_rate_hz=1000.0, analogs={"EMG1": np.zeros(10)}, units={"EMG1": "mV"})
     row = sheet_row(format="c3d", channels="BIClong=EMG1", angle_channel="", segmentation="emg")
     with raises_input_error("rate.c3d", "sampling_rate_hz", "1000 Hz", "2000"):
-        io.read_trial(row, path, max_gap_samples=0)
+        readers.read_trial(row, path, max_gap_samples=0)
     row["sampling_rate_hz"] = "1000"
     row["channels"] = "BIClong=EMG2"
     with raises_input_error("rate.c3d", "'EMG2'", "missing in the analog labels"):
-        io.read_trial(row, path, max_gap_samples=0)
+        readers.read_trial(row, path, max_gap_samples=0)
 
 
 def test_c3d_declared_angle_unit_must_agree_with_sheet(tmp_path):
     path = tmp_path / "unit.c3d"
-    io.write_c3d(
+    readers.write_c3d(
         path,
         sampling_rate_hz=RATE_HZ,
         analogs={"EMG1": np.ones(5), "ANG": np.ones(5)},
@@ -409,14 +410,14 @@ def test_c3d_declared_angle_unit_must_agree_with_sheet(tmp_path):
     )
     row = sheet_row(format="c3d", channels="BIClong=EMG1", angle_unit="rad")
     with raises_input_error("unit.c3d", "'ANG'", "angle_unit='rad'"):
-        io.read_trial(row, path, max_gap_samples=0)
+        readers.read_trial(row, path, max_gap_samples=0)
 
 
 def test_not_a_c3d_file(tmp_path):
     path = tmp_path / "fake.c3d"
     path.write_bytes(b"this is not a c3d file at all" * 20)
     with raises_input_error("fake.c3d", "C3D"):
-        io.read_trial(
+        readers.read_trial(
             sheet_row(format="c3d", channels="BIClong=EMG1", angle_channel="", segmentation="emg"),
             path,
             max_gap_samples=0,
@@ -427,26 +428,26 @@ def test_max_gap_samples_must_be_a_non_negative_integer(csv_trial):
     path, _ = csv_trial
     for bad in (-1, 2.5, True):
         with pytest.raises(ConfigError, match="max_gap_samples"):
-            io.read_trial(sheet_row(), path, max_gap_samples=bad)
+            readers.read_trial(sheet_row(), path, max_gap_samples=bad)
 
 
 def test_write_c3d_rejects_bad_arguments(tmp_path):
     good = {"EMG1": np.zeros(4)}
     with pytest.raises(ValueError, match="'.c3d'"):
-        io.write_c3d(tmp_path / "x.txt", sampling_rate_hz=1.0, analogs=good, units={"EMG1": "mV"})
+        readers.write_c3d(tmp_path / "x.txt", sampling_rate_hz=1.0, analogs=good, units={"EMG1": "mV"})
     with pytest.raises(ValueError, match="sampling_rate_hz"):
-        io.write_c3d(tmp_path / "x.c3d", sampling_rate_hz=0.0, analogs=good, units={"EMG1": "mV"})
+        readers.write_c3d(tmp_path / "x.c3d", sampling_rate_hz=0.0, analogs=good, units={"EMG1": "mV"})
     with pytest.raises(ValueError, match="units"):
-        io.write_c3d(tmp_path / "x.c3d", sampling_rate_hz=1.0, analogs=good, units={})
+        readers.write_c3d(tmp_path / "x.c3d", sampling_rate_hz=1.0, analogs=good, units={})
     with pytest.raises(ValueError, match="different lengths"):
-        io.write_c3d(
+        readers.write_c3d(
             tmp_path / "x.c3d",
             sampling_rate_hz=1.0,
             analogs={"A": np.zeros(3), "B": np.zeros(4)},
             units={"A": "", "B": ""},
         )
     with pytest.raises(ValueError, match="infinite"):
-        io.write_c3d(
+        readers.write_c3d(
             tmp_path / "x.c3d", sampling_rate_hz=1.0, analogs={"A": np.array([1.0, np.inf])}, units={"A": ""}
         )
 
@@ -481,7 +482,7 @@ def test_load_participants_defaults_root_and_read_participant(tmp_path):
         ),
     ]
     sheet_path = write_sheet(tmp_path, rows)
-    sheet = io.load_participants(sheet_path)  # root defaults to tmp_path (the sheet's parent's parent)
+    sheet = sheets.load_participants(sheet_path)  # root defaults to tmp_path (the sheet's parent's parent)
     assert list(sheet.index) == ["P01", "P02"] and list(sheet["participant_id"]) == ["P01", "P02"]
     assert all(isinstance(v, str) for v in sheet.to_numpy().ravel())
     p01 = sheet.loc["P01"]
@@ -493,10 +494,10 @@ def test_load_participants_defaults_root_and_read_participant(tmp_path):
     )
     assert sheet.loc["P02", "angle_channel"] == ""
 
-    recs = io.read_participant(p01, root=tmp_path, max_gap_samples=0)
+    recs = readers.read_participant(p01, root=tmp_path, max_gap_samples=0)
     assert [r.trial for r in recs] == ["trial01", "trial02"]
     np.testing.assert_array_equal(recs[1].emg_mv["TRIlong"], data2[:, 2])
-    (p02,) = io.read_participant(sheet.loc["P02"], root=tmp_path, max_gap_samples=0)
+    (p02,) = readers.read_participant(sheet.loc["P02"], root=tmp_path, max_gap_samples=0)
     assert p02.absent_muscles == ("BIClong", "BRA", "BRD") and p02.angle_deg is None
     np.testing.assert_array_equal(p02.emg_mv["TRIlong"], data1[:, 1])
 
@@ -546,34 +547,34 @@ def test_bad_sheet_rows_name_sheet_row_participant_and_column(sheet_root, overri
     )
     pid = overrides.get("participant_id", "P02")
     with raises_input_error("bad.tsv", "row 2", f"(participant '{pid}')", *fragments):
-        io.load_participants(path)
+        sheets.load_participants(path)
 
 
 def test_duplicate_participant_ids(sheet_root):
     path = write_sheet(sheet_root, [sheet_row(), sheet_row()])
     with raises_input_error("participants.tsv", "row 2", "column 'participant_id'", "first in row 1"):
-        io.load_participants(path)
+        sheets.load_participants(path)
 
 
 def test_sheet_header_problems(sheet_root):
     row = sheet_row()
     row["sampling_rate"] = row.pop("sampling_rate_hz")
     with raises_input_error("participants.tsv", "column 'sampling_rate_hz'", "missing from the header"):
-        io.load_participants(write_sheet(sheet_root, [row]))
+        sheets.load_participants(write_sheet(sheet_root, [row]))
     row = sheet_row()
     row["notes"] = "x"
     with raises_input_error("participants.tsv", "column 'notes'", "unknown column"):
-        io.load_participants(write_sheet(sheet_root, [row]))
+        sheets.load_participants(write_sheet(sheet_root, [row]))
     path = sheet_root / "config" / "dup.tsv"
     path.write_text("participant_id\tsex\tsex\nP01\tM\tF\n")
     with raises_input_error("dup.tsv", "column 'sex'", "twice"):
-        io.load_participants(path)
+        sheets.load_participants(path)
     empty = sheet_root / "config" / "empty.tsv"
     empty.write_text("\t".join(sheet_row()) + "\n")
     with raises_input_error("empty.tsv", "no participant rows"):
-        io.load_participants(empty)
+        sheets.load_participants(empty)
     with raises_input_error("absent.tsv", "not found"):
-        io.load_participants(sheet_root / "config" / "absent.tsv")
+        sheets.load_participants(sheet_root / "config" / "absent.tsv")
 
 
 def test_sheet_line_with_wrong_field_count_and_absolute_trial_path(sheet_root):
@@ -582,17 +583,17 @@ def test_sheet_line_with_wrong_field_count_and_absolute_trial_path(sheet_root):
     lines[2] = lines[2].rsplit("\t", 1)[0]  # drop the last field of line 3
     path.write_text("\n\n".join(lines) + "\n")  # blank lines between rows are skipped
     with raises_input_error("participants.tsv", "line 5", "expected 14 tab-separated fields", "found 13"):
-        io.load_participants(path)
+        sheets.load_participants(path)
     absolute = str(sheet_root / "data/raw/P01/trial01.csv")
     path = write_sheet(sheet_root, [sheet_row(trials=absolute)])
     with raises_input_error("participants.tsv", "row 1", "column 'trials'", "absolute"):
-        io.load_participants(path)
+        sheets.load_participants(path)
 
 
 def test_sheet_with_bom_and_crlf(sheet_root):
     path = write_sheet(sheet_root, [sheet_row()])
     path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes().replace(b"\n", b"\r\n"))
-    sheet = io.load_participants(path)
+    sheet = sheets.load_participants(path)
     assert list(sheet.columns)[0] == "participant_id" and sheet.loc["P01", "channels"].endswith("EMG3")
 
 
@@ -600,40 +601,40 @@ def test_sheet_root_argument(tmp_path):
     write_text(tmp_path / "elsewhere/data/raw/P01/trial01.csv", table(10), delimiter=",", header=HEADER)
     path = write_sheet(tmp_path, [sheet_row()])
     with raises_input_error("participants.tsv", "trial01.csv", "not found"):
-        io.load_participants(path)
-    assert list(io.load_participants(path, root=tmp_path / "elsewhere").index) == ["P01"]
+        sheets.load_participants(path)
+    assert list(sheets.load_participants(path, root=tmp_path / "elsewhere").index) == ["P01"]
 
 
 def test_custom_muscle_set(sheet_root):
     path = write_sheet(sheet_root, [sheet_row(channels="DELT=EMG1")])
     with raises_input_error("column 'channels'", "'DELT'"):
-        io.load_participants(path)
-    sheet = io.load_participants(path, muscles=("DELT", "BIClong"))
-    (rec,) = io.read_participant(
+        sheets.load_participants(path)
+    sheet = sheets.load_participants(path, muscles=("DELT", "BIClong"))
+    (rec,) = readers.read_participant(
         sheet.loc["P01"], root=sheet_root, max_gap_samples=0, muscles=("DELT", "BIClong")
     )
     assert list(rec.emg_mv) == ["DELT"] and rec.absent_muscles == ("BIClong",)
-    spec = io.participant_spec(sheet.loc["P01"], muscles=("DELT",))
+    spec = sheets.participant_spec(sheet.loc["P01"], muscles=("DELT",))
     with raises_input_error("column 'channels'", "'DELT'"):
-        io.read_trial(spec, sheet_root / "data/raw/P01/trial01.csv", max_gap_samples=0)
+        readers.read_trial(spec, sheet_root / "data/raw/P01/trial01.csv", max_gap_samples=0)
 
 
 def test_schema_is_usable_by_snakemake_validate(sheet_root):
     from snakemake.exceptions import WorkflowError
     from snakemake.utils import validate
 
-    good = io.load_participants(write_sheet(sheet_root, [sheet_row()]))
-    validate(io.typed_participants(good), str(io.SCHEMA_PATH))
+    good = sheets.load_participants(write_sheet(sheet_root, [sheet_row()]))
+    validate(sheets.typed_participants(good), str(sheets.SCHEMA_PATH))
     bad = good.copy()
     bad.loc["P01", "sampling_rate_hz"] = "0"
     with pytest.raises(WorkflowError):
-        validate(io.typed_participants(bad), str(io.SCHEMA_PATH))
+        validate(sheets.typed_participants(bad), str(sheets.SCHEMA_PATH))
 
 
 def test_schema_documents_every_design_column():
     import yaml
 
-    schema = yaml.safe_load(io.SCHEMA_PATH.read_text())
+    schema = yaml.safe_load(sheets.SCHEMA_PATH.read_text())
     design_columns = [
         "participant_id",
         "sex",
@@ -659,20 +660,20 @@ def test_schema_documents_every_design_column():
 # Small pure functions and errors
 # ----------------------------------------------------------------------------------------------------------
 def test_parse_channels():
-    assert io.parse_channels(" BIClong = EMG 1 ;BRD=c3") == {"BIClong": "EMG 1", "BRD": "c3"}
+    assert sheets.parse_channels(" BIClong = EMG 1 ;BRD=c3") == {"BIClong": "EMG 1", "BRD": "c3"}
     for bad in ("", "BIClong", "BIClong=EMG1;", "=EMG1", "A=B=C", "A=x;B=x"):
         with pytest.raises(ValueError):
-            io.parse_channels(bad)
+            sheets.parse_channels(bad)
 
 
 def test_find_gaps_and_interpolate_gaps():
-    assert io.find_gaps(np.zeros(5, dtype=bool)) == ()
-    assert io.find_gaps(np.array([1, 1, 0, 0, 1, 0, 1, 1, 1], dtype=bool)) == ((0, 2), (4, 1), (6, 3))
+    assert gaps.find_gaps(np.zeros(5, dtype=bool)) == ()
+    assert gaps.find_gaps(np.array([1, 1, 0, 0, 1, 0, 1, 1, 1], dtype=bool)) == ((0, 2), (4, 1), (6, 3))
     x = np.array([2.0, np.nan, np.nan, np.nan, 10.0])
-    np.testing.assert_array_equal(io.interpolate_gaps(x), [2.0, 4.0, 6.0, 8.0, 10.0])
+    np.testing.assert_array_equal(gaps.interpolate_gaps(x), [2.0, 4.0, 6.0, 8.0, 10.0])
     assert np.isnan(x[1])  # input untouched
     with pytest.raises(ValueError):
-        io.interpolate_gaps(np.array([np.nan, 1.0]))
+        gaps.interpolate_gaps(np.array([np.nan, 1.0]))
 
 
 def test_input_error_is_value_error_and_pickles():
@@ -683,12 +684,12 @@ def test_input_error_is_value_error_and_pickles():
     assert str(again) == str(err) and again.column == "format" and again.row == 3
 
 
-@pytest.mark.parametrize("module", [io, emgsim.errors])
+@pytest.mark.parametrize("module", [gaps, sheets, emgsim.errors])
 def test_docstring_examples(module):
     result = doctest.testmod(module, raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
 
 
 def test_default_muscles_are_the_model_muscles():
-    assert io.participant_spec(sheet_row(channels="BRA=EMG1")).channels == {"BRA": "EMG1"}
+    assert sheets.participant_spec(sheet_row(channels="BRA=EMG1")).channels == {"BRA": "EMG1"}
     assert emgsim.MUSCLES == ("BIClong", "TRIlong", "BRA", "BRD")

@@ -1,4 +1,4 @@
-"""Tests of emgsim.model: configuration, Pinocchio geometry, surrogates, equation-of-motion terms."""
+"""Tests of emgsim.biomech.model: configuration, Pinocchio geometry, surrogates, equation-of-motion terms."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 import emgsim
-from emgsim import model as mdl
+from emgsim.biomech import model as mdl
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "model.yaml"

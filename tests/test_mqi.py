@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim.mqi import (
+from emgsim.study.mqi import (
     COMPONENTS,
     component_scores,
     fit_table4_weights,
@@ -167,7 +167,7 @@ def test_weight_sensitivity_known_cases() -> None:
 
 
 def test_ranking_stability_summary(table4: pd.DataFrame) -> None:
-    from emgsim.mqi import ranking_stability
+    from emgsim.study.mqi import ranking_stability
 
     scores = table4.rename(columns={"condition": "scenario"}).assign(participant_id="paper")
     summary = ranking_stability(weight_sensitivity(scores, n_samples=1000, seed=5)).set_index("family")

@@ -1,4 +1,4 @@
-"""Tests of emgsim.muscle against analytic properties of the DeGrooteFregly2016Muscle curves."""
+"""Tests of emgsim.biomech.muscle against analytic properties of the DeGrooteFregly2016Muscle curves."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from emgsim import muscle as mus
-from emgsim.model import load_model, with_muscle_parameters
+from emgsim.biomech import muscle as mus
+from emgsim.biomech.model import load_model, with_muscle_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,5 +1,5 @@
-"""Executed notebooks: reproducible headless execution (emgsim.notebooks), both notebooks on a tiny workflow
-run, and the MQI weight-sensitivity figure (emgsim.sensitivity_figures)."""
+"""Executed notebooks: reproducible headless execution (emgsim.report.notebooks), both notebooks on a tiny workflow
+run, and the MQI weight-sensitivity figure (emgsim.report.sensitivity_figures)."""
 
 from __future__ import annotations
 
@@ -14,10 +14,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim import paper
-from emgsim.figures import FigureInputError, family_colour
-from emgsim.mqi import fit_table4_weights
-from emgsim.notebooks import (
+from emgsim import reference
+from emgsim.datafiles import read_parquet, write_parquet
+from emgsim.report import audit as paper_audit
+from emgsim.report.figures import FigureInputError, family_colour
+from emgsim.report.notebooks import (
     KERNELSPEC,
     RESULTS_ENV,
     NotebookError,
@@ -27,9 +28,9 @@ from emgsim.notebooks import (
     kernel_spec,
     simulation_index,
 )
-from emgsim.scenarios import load_scenarios
-from emgsim.sensitivity_figures import mqi_range_figure
-from emgsim.tables import read_parquet, write_parquet
+from emgsim.report.sensitivity_figures import mqi_range_figure
+from emgsim.study.mqi import fit_table4_weights
+from emgsim.study.scenarios import load_scenarios
 
 NOTEBOOKS = ("explore_results", "paper_audit")
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -385,8 +386,8 @@ def test_explore_results_shows_the_default_selection(tiny_notebooks) -> None:
 def test_paper_audit_reports_the_audit_and_the_sensitivity(tiny_notebooks) -> None:
     results = tiny_notebooks / "results"
     nb = _executed_nb(tiny_notebooks, "paper_audit")
-    table4 = paper.load_table4()
-    audit = paper.audit_table4(table4)
+    table4 = reference.load_table4()
+    audit = paper_audit.audit_table4(table4)
     equal = audit[audit["quantity"] == "mqi_equal_weights"]
     sentence = _text(_cell(nb, "paper_audit-05")["outputs"][0], "text/markdown")
     assert f"{int(equal['consistent'].sum())} of {len(table4)} rows agree within rounding" in sentence
@@ -395,7 +396,7 @@ def test_paper_audit_reports_the_audit_and_the_sensitivity(tiny_notebooks) -> No
     fit = fit_table4_weights(table4, constrained=True)
     assert all(f"{fit.weights[c]:.4f}" in weights for c in ("kinematic", "moment", "stability"))
     assert f"{fit.rmse_mqi:.4f}" in weights
-    best = paper.kinematic_candidates(paper.load_table3(), table4).query("condition == 'rmse'")
+    best = paper_audit.kinematic_candidates(reference.load_table3(), table4).query("condition == 'rmse'")
     best_name = best.sort_values("difference")["candidate"].iloc[0]
     assert _text(_cell(nb, "paper_audit-09")["outputs"][0], "text/plain").split("\n")[2].startswith(best_name)
     assert len(_pngs(nb)) == 1  # the MQI range figure

@@ -1,6 +1,6 @@
 """Cross-checks against OpenSim 4.6 on an identical (exported) model; OpenSim runs in a subprocess.
 
-``emgsim.opensim_reference`` is the only module importing ``opensim``; it cannot share a process with
+``emgsim.biomech.opensim_reference`` is the only module importing ``opensim``; it cannot share a process with
 ``casadi`` (bundled CasADi libraries clash), so everything goes through files.
 """
 
@@ -16,11 +16,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim import muscle as mus
-from emgsim import simulate as sim
-from emgsim.model import load_model, moment_arm_m, musculotendon_length_m, with_muscle_parameters
-from emgsim.osim_export import write_osim
-from emgsim.stofile import write_sto
+from emgsim.biomech import muscle as mus
+from emgsim.biomech import simulate as sim
+from emgsim.biomech.model import load_model, moment_arm_m, musculotendon_length_m, with_muscle_parameters
+from emgsim.biomech.osim_export import write_osim
+from emgsim.biomech.sto import write_sto
 
 pytestmark = pytest.mark.opensim
 
@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_reference(*args: str) -> None:
-    """Run ``python -m emgsim.opensim_reference`` with this worktree's ``src`` first on the path."""
+    """Run ``python -m emgsim.biomech.opensim_reference`` with this worktree's ``src`` first on the path."""
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.run(
-        [sys.executable, "-m", "emgsim.opensim_reference", *args],
+        [sys.executable, "-m", "emgsim.biomech.opensim_reference", *args],
         env=env,
         capture_output=True,
         text=True,
@@ -48,7 +48,7 @@ def model():
 
 
 def test_opensim_process_does_not_import_casadi():
-    code = "import sys, emgsim.opensim_reference as r; print('casadi' in sys.modules)"
+    code = "import sys, emgsim.biomech.opensim_reference as r; print('casadi' in sys.modules)"
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim.outcomes import (
+from emgsim.study.outcomes import (
     OUTCOME_COLUMNS,
     OutcomeParams,
     ScenarioRun,

@@ -9,8 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim import paper
-from emgsim.mqi import fit_table4_weights
+from emgsim import reference
+from emgsim.report import audit as paper_audit
+from emgsim.report import claims as paper_claims
+from emgsim.report import render
+from emgsim.report import tables as paper_tables
+from emgsim.study.mqi import fit_table4_weights
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_PAPER = ROOT.parent / "shared" / "paper"
@@ -21,12 +25,12 @@ needs_shared = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def t3() -> pd.DataFrame:
-    return paper.load_table3()
+    return reference.load_table3()
 
 
 @pytest.fixture(scope="module")
 def t4() -> pd.DataFrame:
-    return paper.load_table4()
+    return reference.load_table4()
 
 
 # ---- reference data ---------------------------------------------------------------------------------------
@@ -54,20 +58,20 @@ def test_table4_matches_the_paper_text_capture(t4: pd.DataFrame) -> None:
 
 @needs_shared
 def test_literature_tables_are_verbatim_from_the_capture() -> None:
-    data = paper.load_literature_tables()
+    data = reference.load_literature_tables()
     lines = (SHARED_PAPER / "cicenas2026_medicina.txt").read_text(encoding="utf-8").splitlines()
     for key, table in data["tables"].items():
         assert "".join(table["columns"]) in lines, key
         for row in table["rows"]:
             assert "".join(row) in lines, row[0]  # the capture runs the cells together
-    frames = paper.literature_table_frames(data)
+    frames = reference.literature_table_frames(data)
     assert frames["table1"].shape == (4, 5) and frames["table2"].shape == (4, 2)
 
 
 def test_literature_citations_resolve() -> None:
     import re
 
-    data = paper.load_literature_tables()
+    data = reference.load_literature_tables()
     cited = set()
     for table in data["tables"].values():
         for row in table["rows"]:
@@ -79,13 +83,13 @@ def test_literature_citations_resolve() -> None:
 def test_reference_reader_rejects_bad_files(tmp_path: Path) -> None:
     bad = tmp_path / "t3.csv"
     bad.write_text("# c\ncondition,peak_flexion_deg\nhealthy,1\n", encoding="utf-8")
-    with pytest.raises(paper.ReferenceDataError, match="t3.csv.*columns"):
-        paper.load_table3(bad)
+    with pytest.raises(reference.ReferenceDataError, match="t3.csv.*columns"):
+        reference.load_table3(bad)
     bad.write_text("condition,peak_flexion_deg,time_to_peak_s\nhealthy,abc,1\n", encoding="utf-8")
-    with pytest.raises(paper.ReferenceDataError, match="peak_flexion_deg.*numeric"):
-        paper.load_table3(bad)
-    with pytest.raises(paper.ReferenceDataError, match="not found"):
-        paper.load_table4(tmp_path / "missing.csv")
+    with pytest.raises(reference.ReferenceDataError, match="peak_flexion_deg.*numeric"):
+        reference.load_table3(bad)
+    with pytest.raises(reference.ReferenceDataError, match="not found"):
+        reference.load_table4(tmp_path / "missing.csv")
 
 
 # ---- rendering --------------------------------------------------------------------------------------------
@@ -93,26 +97,26 @@ def test_reference_reader_rejects_bad_files(tmp_path: Path) -> None:
 
 def test_render_table_formats() -> None:
     df = pd.DataFrame({"name": ["a_b", "c&d"], "x": [1.23456, np.nan], "n": [3, 4], "ok": [True, False]})
-    csv_text = paper.render_table(df, "csv", decimals={"x": 2})
+    csv_text = render.render_table(df, "csv", decimals={"x": 2})
     assert csv_text == "name,x,n,ok\na_b,1.23,3,yes\nc&d,,4,no\n"
     back = pd.read_csv(io.StringIO(csv_text))
     assert back["x"].iloc[0] == pytest.approx(1.23)
-    md = paper.render_table(df, "md", decimals=1, na_rep="NA", caption="T")
+    md = render.render_table(df, "md", decimals=1, na_rep="NA", caption="T")
     assert md.splitlines()[2:4] == ["| name | x | n | ok |", "|---|---:|---:|---|"]
     assert "| c&d | NA | 4 | no |" in md
-    tex = paper.render_table(df, "tex", decimals=3)
+    tex = render.render_table(df, "tex", decimals=3)
     assert r"\begin{tabular}{lrrl}" in tex and r"a\_b & 1.235 & 3 & yes \\" in tex and r"c\&d" in tex
-    assert paper.render_table(df, "tex") == paper.render_table(df.copy(), "tex")  # deterministic
-    assert paper.render_table(pd.DataFrame({"v": [-0.0001]}), "csv", decimals=2) == "v\n0.00\n"
+    assert render.render_table(df, "tex") == render.render_table(df.copy(), "tex")  # deterministic
+    assert render.render_table(pd.DataFrame({"v": [-0.0001]}), "csv", decimals=2) == "v\n0.00\n"
     with pytest.raises(ValueError, match="fmt"):
-        paper.render_table(df, "html")
+        render.render_table(df, "html")
 
 
 # ---- audit ------------------------------------------------------------------------------------------------
 
 
 def test_audit_agrees_with_rounding_where_expected(t4: pd.DataFrame) -> None:
-    audit = paper.audit_table4(t4)
+    audit = paper_audit.audit_table4(t4)
     by = {q: g for q, g in audit.groupby("quantity")}
     assert by["moment_score"]["consistent"].all()
     assert by["moment_score"]["difference"].abs().max() <= 0.005
@@ -128,13 +132,13 @@ def test_audit_agrees_with_rounding_where_expected(t4: pd.DataFrame) -> None:
 def test_stability_interval_detects_an_inconsistent_value(t4: pd.DataFrame) -> None:
     broken = t4.copy()
     broken.loc[(broken["family"] == "tremor") & (broken["condition"] == "healthy"), "stability_score"] = 0.30
-    audit = paper.audit_table4(broken)
+    audit = paper_audit.audit_table4(broken)
     row = audit[(audit["family"] == "tremor") & (audit["condition"] == "healthy")]
     assert not row[row["quantity"] == "stability_score"]["consistent"].item()
 
 
 def test_kinematic_column_not_reproducible_from_table3(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
-    cand = paper.kinematic_candidates(t3, t4)
+    cand = paper_audit.kinematic_candidates(t3, t4)
     per_row = cand[cand["condition"] != "rmse"]
     # no candidate reproduces all three published weakness scores within rounding (+-0.005)
     worst = per_row.groupby("candidate")["difference"].apply(lambda d: d.abs().max())
@@ -145,13 +149,13 @@ def test_kinematic_column_not_reproducible_from_table3(t3: pd.DataFrame, t4: pd.
 
 
 def test_audit_markdown_reports_the_findings(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
-    text = paper.audit_markdown(t4, t3)
+    text = paper_audit.audit_markdown(t4, t3)
     assert "16 of 16 rows are consistent" in text
     assert "(0 of 16 rows consistent)" in text
     assert "| §3.2 | peak moment, +40 % (N m) | 104.90 | 105.02 | 0.12 | no |" in text
     assert "no single cycle duration satisfies both" in text
     assert "the largest is the kinematic component" in text  # contradicts §3.5.4
-    assert text == paper.audit_markdown(t4, t3)
+    assert text == paper_audit.audit_markdown(t4, t3)
 
 
 # ---- claims -----------------------------------------------------------------------------------------------
@@ -180,8 +184,8 @@ def _paper_like_results(t3: pd.DataFrame, t4: pd.DataFrame) -> tuple[pd.DataFram
 
 def test_claims_on_the_papers_own_numbers(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
     outcomes, scores = _paper_like_results(t3, t4)
-    claims = paper.compare_claims(outcomes, scores, participant_id="X").set_index("claim_id")
-    assert list(claims.index) == [c.claim_id for c in paper.CLAIMS]
+    claims = paper_claims.compare_claims(outcomes, scores, participant_id="X").set_index("claim_id")
+    assert list(claims.index) == [c.claim_id for c in paper_claims.CLAIMS]
     for cid in (
         "W1",
         "W2",
@@ -220,23 +224,23 @@ def test_claims_detect_a_reversed_trend_and_use_scenario_map(t3: pd.DataFrame, t
     weak = flipped["scenario"].str.startswith("weakness")
     flipped.loc[weak, "peak_flexion_deg"] = [90.0, 95.0, 99.0]  # increasing with weakness
     renamed = flipped.assign(scenario=flipped["scenario"].replace({"weakness_60": "W60"}))
-    claims = paper.compare_claims(
+    claims = paper_claims.compare_claims(
         renamed, scores, participant_id="X", scenario_map={"weakness_60": "W60"}
     ).set_index("claim_id")
     assert claims.loc["W1", "reproduced"] == "no"
     assert claims.loc["W2", "reproduced"] == "no"
-    md = paper.comparison_markdown(claims.reset_index(), participant_id="X")
+    md = paper_claims.comparison_markdown(claims.reset_index(), participant_id="X")
     assert md.startswith("# The paper's claims") and "| W1 |" in md
 
 
 def test_table_comparisons_and_cohort_summary(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
     outcomes, scores = _paper_like_results(t3, t4)
-    c3 = paper.table3_comparison(outcomes, t3, participant_id="X")
+    c3 = paper_tables.table3_comparison(outcomes, t3, participant_id="X")
     assert np.allclose(c3["peak_flexion_deg"], c3["peak_flexion_deg_paper"])
-    c4 = paper.table4_comparison(scores, t4, participant_id="X")
+    c4 = paper_tables.table4_comparison(scores, t4, participant_id="X")
     assert np.allclose(c4["mqi"], c4["mqi_paper"]) and len(c4) == 16
     df = pd.DataFrame({"scenario": ["a", "a", "b"], "v": [1.0, 3.0, 5.0]})
-    s = paper.cohort_summary(df, group_columns=["scenario"], value_columns=["v"])
+    s = paper_tables.cohort_summary(df, group_columns=["scenario"], value_columns=["v"])
     assert s["n"].tolist() == [2, 1]
     assert s["v"].tolist() == ["2.00 ± 1.41", "5.00"]
 
@@ -274,8 +278,8 @@ def _analytic_sim(
 
 
 def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
-    from emgsim.mqi import component_scores, mqi, resolve_weights
-    from emgsim.outcomes import OutcomeParams, ScenarioRun, outcomes_table
+    from emgsim.study.mqi import component_scores, mqi, resolve_weights
+    from emgsim.study.outcomes import OutcomeParams, ScenarioRun, outcomes_table
 
     windows = ((20.0, 60.0), (60.0, 85.0))
     # scenario: (family, ROM deg, peak moment N m, tremor amplitude N m, flexor scale, extensor scale)
@@ -308,7 +312,7 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     weak = scores[scores["family"] == "weakness"].set_index("scenario")
     assert weak.loc["weakness_40", "kinematic_score"] == pytest.approx(50.0 / 80.0)
     assert weak.loc["weakness_40", "moment_score"] == pytest.approx(28.0 / 70.0, abs=1e-3)
-    claims = paper.compare_claims(tidy, scores, participant_id="P01").set_index("claim_id")
+    claims = paper_claims.compare_claims(tidy, scores, participant_id="P01").set_index("claim_id")
     verdict = claims["reproduced"].to_dict()
     assert verdict["A1"] == "yes"  # flexors scaled 0.8/0.6/0.4, same timing (BRD absent, skipped)
     assert verdict["A2"] == "yes"  # extensor unchanged under weakness
@@ -321,26 +325,26 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     assert verdict["T6"] == "yes"  # angle preserved (r ~ 1), OI above healthy
     assert verdict["S1"] == "not evaluated"  # no spasticity scenario simulated
     assert "mild" in claims.loc["S1", "our_value"]
-    md = paper.render_table(paper.table3_comparison(tidy, paper.load_table3(), participant_id="P01"), "md")
+    md = render.render_table(paper_tables.table3_comparison(tidy, reference.load_table3(), participant_id="P01"), "md")
     assert "| weakness_60 | 40.000 | 43.690 |" in md
 
 
 def test_claim_tolerances_from_config() -> None:
-    tol = paper.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
-    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper.ClaimTolerances().mqi_points
+    tol = paper_claims.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
+    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper_claims.ClaimTolerances().mqi_points
     with pytest.raises(ValueError, match="unknown key"):
-        paper.ClaimTolerances.from_mapping({"ratio": 0.05})
+        paper_claims.ClaimTolerances.from_mapping({"ratio": 0.05})
     with pytest.raises(ValueError, match=">= 0"):
-        paper.ClaimTolerances.from_mapping({"ratio_abs": -1})
+        paper_claims.ClaimTolerances.from_mapping({"ratio_abs": -1})
 
 
 def test_audit_reports_weight_sensitivity(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
-    text = paper.audit_markdown(t4, t3, sensitivity_samples=500, sensitivity_seed=2)
+    text = paper_audit.audit_markdown(t4, t3, sensitivity_samples=500, sensitivity_seed=2)
     assert "ordering equals the published MQI ordering in every family" in text
     assert "| weakness | 4 | healthy > weakness_20 > weakness_40 > weakness_60 | 1.000 | 1.000 |" in text
 
 
-@pytest.mark.parametrize("module", ["emgsim.outcomes", "emgsim.mqi", "emgsim.paper"])
+@pytest.mark.parametrize("module", ["emgsim.study.outcomes", "emgsim.study.mqi", "emgsim.report.render"])
 def test_docstring_examples_run(module: str) -> None:
     import doctest
     import importlib
@@ -354,22 +358,22 @@ def test_build_and_write_tables(tmp_path: Path, t3: pd.DataFrame, t4: pd.DataFra
     # a second participant identical to the first: cohort SD 0, mean = the value
     outcomes2 = pd.concat([outcomes, outcomes.assign(participant_id="Y")], ignore_index=True)
     scores2 = pd.concat([scores, scores.assign(participant_id="Y")], ignore_index=True)
-    frames = paper.build_tables(
+    frames = paper_tables.build_tables(
         outcomes2,
         scores2,
         participant_id="X",
         table3=t3,
         table4=t4,
-        literature=paper.load_literature_tables(),
+        literature=reference.load_literature_tables(),
     )
     assert set(frames) == {"table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"}
     cohort = frames["table3_cohort"].set_index("scenario")
     assert cohort.loc["weakness_20", "peak_flexion_deg"] == "64.83 ± 0.00"
     assert cohort.loc["weakness_20", "n"] == 2
-    paths = paper.write_table_files(frames, tmp_path / "tables")
+    paths = paper_tables.write_table_files(frames, tmp_path / "tables")
     assert len(paths) == 18 and all(p.stat().st_size > 0 for p in paths)
     first = {p.name: p.read_bytes() for p in paths}
-    paper.write_table_files(frames, tmp_path / "tables")
+    paper_tables.write_table_files(frames, tmp_path / "tables")
     assert first == {p.name: p.read_bytes() for p in paths}  # byte-identical on rewrite
 
 
@@ -377,6 +381,6 @@ def test_duplicate_scenario_rows_are_rejected(t3: pd.DataFrame, t4: pd.DataFrame
     outcomes, scores = _paper_like_results(t3, t4)
     doubled = pd.concat([outcomes, outcomes.iloc[[1]]], ignore_index=True)
     with pytest.raises(ValueError, match="more than one row"):
-        paper.compare_claims(doubled, scores, participant_id="X")
+        paper_claims.compare_claims(doubled, scores, participant_id="X")
     with pytest.raises(ValueError, match="more than one row"):
-        paper.table3_comparison(doubled, t3, participant_id="X")
+        paper_tables.table3_comparison(doubled, t3, participant_id="X")

@@ -8,7 +8,7 @@ import pytest
 from scipy import signal
 
 from emgsim import MUSCLES
-from emgsim import preprocess as pp
+from emgsim.emg import preprocess as pp
 
 FS = 2000.0
 MINUS_3DB = 20 * np.log10(2**-0.5)  # -3.0103 dB
@@ -131,13 +131,13 @@ def test_emg_segmentation_counts_bursts() -> None:
 
 @pytest.fixture(scope="module")
 def cohort_results(repo, study_config):
-    from emgsim.validation import preprocess_cohort
+    from emgsim.synth.validation import preprocess_cohort
 
     return preprocess_cohort(study_config, root=repo)
 
 
 def test_envelopes_recover_the_hidden_drive(repo, cohort_results) -> None:
-    from emgsim.validation import envelope_recovery
+    from emgsim.synth.validation import envelope_recovery
 
     table = envelope_recovery(cohort_results, truth_root=repo / "data" / "raw")
     assert len(table) == sum(len(MUSCLES) - len(r.absent_muscles) for _, r in cohort_results.values())

@@ -17,8 +17,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from emgsim import cli
-from emgsim import provenance as prov
-from emgsim.tables import config_hash, write_parquet, write_tsv
+from emgsim.datafiles import config_hash, write_parquet, write_tsv
+from emgsim.report import provenance as prov
 
 # Independent expectation: SHA-256 test vector of FIPS 180-2 (appendix B.1).
 SHA256_ABC = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
@@ -104,7 +104,7 @@ def test_version_string_carries_commit_and_dirty_flag() -> None:
 
 
 def test_emgsim_version_in_metadata_is_the_code_version() -> None:
-    from emgsim.steps import provenance_metadata
+    from emgsim.pipeline.steps import provenance_metadata
 
     meta = provenance_metadata({"a": 1}, participant_id="P01")
     assert meta == {
@@ -484,7 +484,7 @@ def test_audit_passes_fresh_and_names_a_tampered_result_and_raw_file(tiny, tmp_p
         cwd=copy,
         capture_output=True,
         text=True,
-        env={**os.environ, "PYTHONPATH": str(Path(prov.__file__).parents[1])},
+        env={**os.environ, "PYTHONPATH": str(Path(prov.__file__).parents[2])},
         check=False,
     )
     assert proc.returncode == 1, proc.stdout + proc.stderr

@@ -1,4 +1,4 @@
-"""Tests of emgsim.scenarios against independent expectations.
+"""Tests of emgsim.study.scenarios against independent expectations.
 
 Expectations come from the paper (§2.4 levels and muscles, Table 4 condition names, §3.4 "mean activation
 level remained similar"), from closed-form results of the operator definitions on constructed signals, and
@@ -21,7 +21,7 @@ import pytest
 import yaml
 
 import emgsim
-from emgsim import scenarios as sc
+from emgsim.study import scenarios as sc
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "scenarios.yaml"

@@ -12,18 +12,20 @@ import pandas as pd
 import pytest
 
 from emgsim import MUSCLES
-from emgsim import io as eio
-from emgsim import preprocess as pp
-from emgsim import screening as sc
+from emgsim.emg import preprocess as pp
+from emgsim.emg import quality, readers
 from emgsim.errors import ConfigError
-from emgsim.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.pipeline.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.report import screening as screening_report
+from emgsim.study import screening as sc
 
 FS = 2000.0
 
 
-def test_module_docstring_examples_run() -> None:
-    result = doctest.testmod(sc, optionflags=doctest.ELLIPSIS)
-    assert result.attempted >= 4 and result.failed == 0
+@pytest.mark.parametrize("module", [quality, sc])
+def test_module_docstring_examples_run(module) -> None:
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted >= 2 and result.failed == 0
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -33,25 +35,25 @@ def test_saturation_fraction_of_a_clipped_sine_is_the_analytic_time_share() -> N
     t = np.arange(int(10 * FS)) / FS
     # an EMG-band frequency: its peaks are sharp at 2 kHz (a slow wave's smooth crest would count as flat)
     x = np.sin(2 * np.pi * 41.3 * t)  # incommensurate with FS: the sampling phase drifts over the crests
-    assert sc.saturation_fraction(x, tolerance_frac=0.001, min_run_samples=5) == 0.0
+    assert quality.saturation_fraction(x, tolerance_frac=0.001, min_run_samples=5) == 0.0
     level = 0.6
     clipped = np.clip(x, -level, level)
     # share of time with |sin| >= level: 1 - (2/pi) arcsin(level)
     expected = 1.0 - 2.0 / np.pi * np.arcsin(level)
-    got = sc.saturation_fraction(clipped, tolerance_frac=0.001, min_run_samples=5)
+    got = quality.saturation_fraction(clipped, tolerance_frac=0.001, min_run_samples=5)
     assert got == pytest.approx(expected, abs=0.005)
-    assert sc.saturation_fraction(np.full(100, 2.0), tolerance_frac=0.001, min_run_samples=5) == 1.0
+    assert quality.saturation_fraction(np.full(100, 2.0), tolerance_frac=0.001, min_run_samples=5) == 1.0
 
 
 def test_low_frequency_share_of_two_sines() -> None:
     t = np.arange(int(20 * FS)) / FS
     a_lo, a_hi = 0.5, 1.5
     x = a_lo * np.sin(2 * np.pi * 5.0 * t) + a_hi * np.sin(2 * np.pi * 100.0 * t)
-    got = sc.low_frequency_power_fraction(x, sampling_rate_hz=FS, band_hz=(1.0, 20.0), segment_s=2.0)
+    got = quality.low_frequency_power_fraction(x, sampling_rate_hz=FS, band_hz=(1.0, 20.0), segment_s=2.0)
     assert got == pytest.approx(a_lo**2 / (a_lo**2 + a_hi**2), rel=1e-3)
     # power below the band's lower edge (baseline drift) is not counted at all
     drift = 3.0 * np.sin(2 * np.pi * 0.1 * t)
-    got_drift = sc.low_frequency_power_fraction(
+    got_drift = quality.low_frequency_power_fraction(
         x + drift, sampling_rate_hz=FS, band_hz=(1.0, 20.0), segment_s=2.0
     )
     assert got_drift == pytest.approx(got, abs=0.01)
@@ -64,7 +66,7 @@ def test_mains_fraction_recovers_the_line_power_and_frequency(f0: float) -> None
     noise = rng.standard_normal(t.size)
     amp = 0.4
     x = noise + amp * np.sin(2 * np.pi * f0 * t)
-    frac, found = sc.mains_power_fraction(
+    frac, found = quality.mains_power_fraction(
         x,
         sampling_rate_hz=FS,
         mains_hz=(50.0, 60.0),
@@ -78,7 +80,7 @@ def test_mains_fraction_recovers_the_line_power_and_frequency(f0: float) -> None
     assert found == f0
     # the line x noise cross-term in the line bins scatters the estimate by ~5 % (29 Welch segments)
     assert frac == pytest.approx(line / band, rel=0.1)
-    clean, _ = sc.mains_power_fraction(
+    clean, _ = quality.mains_power_fraction(
         noise,
         sampling_rate_hz=FS,
         mains_hz=(50.0, 60.0),
@@ -99,20 +101,20 @@ def test_snr_of_noise_with_known_rms_ratio() -> None:
     rest = np.zeros(n, dtype=bool)
     rest[: n // 4 - 2000] = True
     rest[3 * n // 4 + 2000 :] = True
-    got = sc.snr_db(x, sampling_rate_hz=FS, active=active, rest=rest, filters=pp.FilterSpec())
+    got = quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=rest, filters=pp.FilterSpec())
     assert got == pytest.approx(20.0, abs=0.3)
     assert math.isnan(
-        sc.snr_db(x, sampling_rate_hz=FS, active=active, rest=np.zeros(n, bool), filters=pp.FilterSpec())
+        quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=np.zeros(n, bool), filters=pp.FilterSpec())
     )
 
 
 def test_segment_masks_guard_and_bounds() -> None:
     cycles = pd.DataFrame({"cycle": [1], "start_sample": [1000], "end_sample": [2999]})
-    active, rest = sc.segment_masks(5000, cycles, sampling_rate_hz=1000.0, guard_s=0.5)
+    active, rest = quality.segment_masks(5000, cycles, sampling_rate_hz=1000.0, guard_s=0.5)
     assert active.sum() == 2000 and not np.any(active & rest)
     assert rest.sum() == 5000 - 3000  # 500 samples of guard each side
     with pytest.raises(ValueError, match="outside the trial"):
-        sc.segment_masks(2000, cycles, sampling_rate_hz=1000.0, guard_s=0.5)
+        quality.segment_masks(2000, cycles, sampling_rate_hz=1000.0, guard_s=0.5)
 
 
 def test_burst_onset_offset_of_a_raised_cosine() -> None:
@@ -122,7 +124,7 @@ def test_burst_onset_offset_of_a_raised_cosine() -> None:
     env = 0.05 + np.where(np.abs(z) < 0.5, 0.5 * (1 + np.cos(2 * np.pi * z)), 0.0)
     # crossing of 30 % of the range: 0.5 (1 + cos 2 pi z) = 0.3
     half = np.arccos(2 * 0.3 - 1) / (2 * np.pi) * width
-    on, off = sc.burst_onset_offset(env, phase, threshold_frac=0.3)
+    on, off = quality.burst_onset_offset(env, phase, threshold_frac=0.3)
     assert on == pytest.approx(centre - half, abs=0.01)
     assert off == pytest.approx(centre + half, abs=0.01)
 
@@ -130,9 +132,9 @@ def test_burst_onset_offset_of_a_raised_cosine() -> None:
 def test_movement_consistency_metrics() -> None:
     phase = np.linspace(0, 1, 50)
     traj = np.vstack([80 * np.sin(np.pi * phase) ** 2 * s for s in (0.9, 1.0, 1.1)])
-    assert sc.angle_correlation_min(traj) == pytest.approx(1.0)  # scaling keeps the shape
-    assert sc.duration_cv(np.array([2.0, 3.0, 4.0])) == pytest.approx(1.0 / 3.0)
-    assert math.isnan(sc.duration_cv(np.array([2.5])))
+    assert quality.angle_correlation_min(traj) == pytest.approx(1.0)  # scaling keeps the shape
+    assert quality.duration_cv(np.array([2.0, 3.0, 4.0])) == pytest.approx(1.0 / 3.0)
+    assert math.isnan(quality.duration_cv(np.array([2.5])))
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -220,7 +222,7 @@ def _screen(recordings, config, spec) -> pd.DataFrame:
 def cohort_tables(repo, sheet, study_config, spec) -> dict[str, pd.DataFrame]:
     tables = {}
     for pid in sheet["participant_id"]:
-        recs = eio.read_participant(sheet.loc[pid].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)
+        recs = readers.read_participant(sheet.loc[pid].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)
         tables[pid] = _screen(recs, study_config, spec)
     return tables
 
@@ -241,23 +243,23 @@ def test_unrecorded_muscle_is_not_applicable_not_passed(cohort_tables) -> None:
 
 
 @pytest.fixture(scope="module")
-def clean_trial(repo, sheet) -> eio.Recording:
-    return eio.read_participant(sheet.loc["P01"].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)[0]
+def clean_trial(repo, sheet) -> readers.Recording:
+    return readers.read_participant(sheet.loc["P01"].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)[0]
 
 
-def _with_emg(rec: eio.Recording, muscle: str, x: np.ndarray) -> eio.Recording:
+def _with_emg(rec: readers.Recording, muscle: str, x: np.ndarray) -> readers.Recording:
     emg = dict(rec.emg_mv)
     emg[muscle] = x
     return dataclasses.replace(rec, emg_mv=emg)
 
 
-def _clipped(rec: eio.Recording) -> eio.Recording:
+def _clipped(rec: readers.Recording) -> readers.Recording:
     x = np.asarray(rec.emg_mv["BIClong"])
     level = 0.4 * float(np.max(np.abs(x)))  # amplifier range at 40 % of the peak
     return _with_emg(rec, "BIClong", np.clip(x, -level, level))
 
 
-def _motion_burst(rec: eio.Recording) -> eio.Recording:
+def _motion_burst(rec: readers.Recording) -> readers.Recording:
     x = np.array(rec.emg_mv["BRD"])
     t = np.arange(x.size) / rec.sampling_rate_hz
     t0, length = 8.0, 1.0  # a 1 s cable/skin artefact inside a movement cycle
@@ -266,21 +268,21 @@ def _motion_burst(rec: eio.Recording) -> eio.Recording:
     return _with_emg(rec, "BRD", x)
 
 
-def _drifting_baseline(rec: eio.Recording) -> eio.Recording:
+def _drifting_baseline(rec: readers.Recording) -> readers.Recording:
     x = np.array(rec.emg_mv["TRIlong"])
     t = np.arange(x.size) / rec.sampling_rate_hz
     # slow wander that linear detrending cannot remove (electrode gel drying, sweat)
     return _with_emg(rec, "TRIlong", x + 0.6 * np.sin(2 * np.pi * 0.12 * t + 0.4))
 
 
-def _mains_hum(rec: eio.Recording) -> eio.Recording:
+def _mains_hum(rec: readers.Recording) -> readers.Recording:
     x = np.array(rec.emg_mv["BIClong"])
     t = np.arange(x.size) / rec.sampling_rate_hz
     hum = 0.15 * np.sin(2 * np.pi * 50.0 * t) + 0.05 * np.sin(2 * np.pi * 150.0 * t)  # an unearthed lead
     return _with_emg(rec, "BIClong", x + hum)
 
 
-def _irregular_cycles(rec: eio.Recording, cycles: pd.DataFrame) -> eio.Recording:
+def _irregular_cycles(rec: readers.Recording, cycles: pd.DataFrame) -> readers.Recording:
     """Time-warp every channel so that each cycle's rise and return take a different, random time."""
     rng = np.random.default_rng(7)
     knots = [0]
@@ -478,7 +480,7 @@ def test_spec_from_config_rejects_unknown_and_bad_values(study_config) -> None:
 
 
 def test_heatmap_has_a_labelled_colour_bar(cohort_tables) -> None:
-    fig = sc.heatmap_figure(pd.concat(cohort_tables.values(), ignore_index=True))
+    fig = screening_report.heatmap_figure(pd.concat(cohort_tables.values(), ignore_index=True))
     labels = [ax.get_ylabel() for ax in fig.axes]
     assert any("margin to threshold" in label for label in labels)
     main = fig.axes[0]
@@ -493,7 +495,7 @@ def test_heatmap_has_a_labelled_colour_bar(cohort_tables) -> None:
 # ----------------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, dict[str, Path]]:
-    from emgsim.steps import preprocess_step
+    from emgsim.pipeline.steps import preprocess_step
 
     where = tmp_path_factory.mktemp("pre")
     out = {}
@@ -514,7 +516,7 @@ def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, 
 
 
 def _run_step(repo, sheet, config, preprocessed, where: Path):
-    from emgsim.steps import screening_step
+    from emgsim.pipeline.steps import screening_step
 
     names = {
         "table": "screening.tsv",

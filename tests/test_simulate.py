@@ -1,4 +1,4 @@
-"""Tests of emgsim.simulate: output contract, physics checks, engines, determinism and errors."""
+"""Tests of emgsim.biomech.simulate: output contract, physics checks, engines, determinism and errors."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 
 import emgsim
-from emgsim import simulate as sim
-from emgsim.model import dynamics_terms, load_model, with_muscle_parameters
+from emgsim.biomech import simulate as sim
+from emgsim.biomech.model import dynamics_terms, load_model, with_muscle_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -205,7 +205,7 @@ def test_cycle_plausibility_metrics(model):
 
 
 def test_sto_round_trip_and_determinism(model, pattern, tmp_path):
-    from emgsim.stofile import StoFormatError, read_sto, write_sto
+    from emgsim.biomech.sto import StoFormatError, read_sto, write_sto
 
     t, exc = pattern
     df = sim.simulate(
@@ -240,7 +240,7 @@ def test_callback_jacobian_is_pinocchio_analytical(model):
     import casadi as ca
     import pinocchio as pin
 
-    from emgsim.model import build_pinocchio_model
+    from emgsim.biomech.model import build_pinocchio_model
 
     pm = build_pinocchio_model(model)
     cb = sim.PinocchioAbaCallback("aba_test", pm)

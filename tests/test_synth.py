@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from emgsim import MUSCLES
-from emgsim.synth import angle_profile, write_cohort
+from emgsim.synth.cohort import angle_profile, write_cohort
 
 
 def _digest(path) -> str:

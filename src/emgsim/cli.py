@@ -16,7 +16,7 @@ import yaml
 
 
 def _synth(args: argparse.Namespace) -> int:
-    from emgsim.synth import write_cohort
+    from emgsim.synth.cohort import write_cohort
 
     cfg = yaml.safe_load(Path(args.config).read_text())
     out = Path(args.out)
@@ -27,8 +27,8 @@ def _synth(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from emgsim.tables import write_tsv
-    from emgsim.validation import envelope_recovery, preprocess_cohort
+    from emgsim.datafiles import write_tsv
+    from emgsim.synth.validation import envelope_recovery, preprocess_cohort
 
     config = yaml.safe_load(Path(args.config).read_text())
     results = preprocess_cohort(config, root=Path("."))
@@ -40,8 +40,8 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _rulegraph(args: argparse.Namespace) -> int:
-    from emgsim.figures import canonical_rulegraph
-    from emgsim.tables import write_text
+    from emgsim.datafiles import write_text
+    from emgsim.report.rulegraph import canonical_rulegraph
 
     write_text(canonical_rulegraph(sys.stdin.read()), Path(args.out))
     return 0
@@ -51,7 +51,7 @@ def _audit(args: argparse.Namespace) -> int:
     import time
 
     from emgsim.errors import EmgsimError
-    from emgsim.provenance import audit, read_manifest
+    from emgsim.report.provenance import audit, read_manifest
 
     start = time.perf_counter()
     try:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import yaml
 
-from emgsim.synth import write_cohort
+from emgsim.synth.cohort import write_cohort
 
 REPO = Path(__file__).resolve().parents[2]
 

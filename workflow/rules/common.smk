@@ -3,11 +3,11 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
-from emgsim.provenance import config_input_files, relative_posix
-from emgsim.scenarios import load_scenarios
-from emgsim.steps import participants_table
-from emgsim.workflow import load_or_exit
-from emgsim.paper import reference_dir
+from emgsim.report.provenance import config_input_files, relative_posix
+from emgsim.study.scenarios import load_scenarios
+from emgsim.pipeline.steps import participants_table
+from emgsim.pipeline.runner import load_or_exit
+from emgsim.reference import reference_dir
 import sys
 
 

@@ -1,5 +1,5 @@
 # Reporting: the notebooks of notebooks/ executed headless on the results, as reproducible outputs (issue 7).
-# The executed copies are byte-identical for identical results (emgsim.notebooks.execute_notebook).
+# The executed copies are byte-identical for identical results (emgsim.report.notebooks.execute_notebook).
 
 
 rule notebooks:

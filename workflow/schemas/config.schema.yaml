@@ -51,7 +51,7 @@ properties:
     additionalProperties: false
   outcomes:
     type: object
-    description: outcome-measure parameters (emgsim.outcomes.OutcomeParams); unknown keys are errors
+    description: outcome-measure parameters (emgsim.study.outcomes.OutcomeParams); unknown keys are errors
     properties:
       trend_cutoff_hz: {type: number, exclusiveMinimum: 0}
       trend_filter_order: {type: integer, minimum: 1, maximum: 10}
@@ -91,7 +91,7 @@ properties:
     additionalProperties: false
   claims:
     type: object
-    description: decision thresholds of the claim-by-claim comparison (emgsim.paper.ClaimTolerances)
+    description: decision thresholds of the claim-by-claim comparison (emgsim.report.claims.ClaimTolerances)
     additionalProperties: {type: number, minimum: 0}
   screening:
     type: object

@@ -1,10 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   One row of config/participants.tsv (one participant; paper §2.2: five participants, surface EMG at 2000 Hz,
-  cyclic elbow flexion-extension). Contract: docs/DESIGN.md. Cells are read as text; emgsim.io converts the
+  cyclic elbow flexion-extension). Contract: docs/DESIGN.md. Cells are read as text; emgsim.emg.io converts the
   integer/number columns below to numbers and leaves empty cells out before validating, so an empty optional
-  cell takes the default given here. Use emgsim.io.load_participants (or validate
-  emgsim.io.typed_participants(sheet) with snakemake's validate) rather than the raw text table.
+  cell takes the default given here. Use emgsim.emg.sheet.load_participants (or validate
+  emgsim.emg.sheet.typed_participants(sheet) with snakemake's validate) rather than the raw text table.
 type: object
 
 properties:

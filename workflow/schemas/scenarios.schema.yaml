@@ -1,8 +1,8 @@
 # JSON Schema (draft 2020-12, written in YAML) for config/scenarios.yaml: the declarative virtual-impairment
-# scenarios of paper §2.4. emgsim.scenarios.load_scenarios validates against this file and then runs the
+# scenarios of paper §2.4. emgsim.study.scenarios.load_scenarios validates against this file and then runs the
 # checks a schema cannot express (distinct scenario names, window order, edge width vs window length).
 # Adding an operator: one entry in $defs/operator (enum + if/then) and one $defs/<name> block here, plus its
-# dataclass and apply function registered in emgsim.scenarios.OPERATORS.
+# dataclass and apply function registered in emgsim.study.scenarios.OPERATORS.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 $id: "emgsim/scenarios.schema.yaml"
 title: emgsim virtual-impairment scenarios
@@ -102,7 +102,7 @@ $defs:
     required: [op]
     properties:
       op:
-        description: Operator kind (emgsim.scenarios.OPERATORS).
+        description: Operator kind (emgsim.study.scenarios.OPERATORS).
         enum: [scale, spasticity, tremor]
     allOf:
       - if: {properties: {op: {const: scale}}, required: [op]}

@@ -1,9 +1,9 @@
-"""Snakemake adapter: execute one notebook headless into results/notebooks (emgsim.notebooks)."""
+"""Snakemake adapter: execute one notebook headless into results/notebooks (emgsim.report.notebooks)."""
 
 from pathlib import Path
 
-from emgsim.notebooks import execute_notebook
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.report.notebooks import execute_notebook
 
 
 def main(smk) -> None:

@@ -1,9 +1,9 @@
-"""Snakemake adapter: outcomes and MQI of every participant x scenario (emgsim.steps.outcomes_step)."""
+"""Snakemake adapter: outcomes and MQI of every participant x scenario (emgsim.pipeline.steps.outcomes_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import outcomes_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import outcomes_step
 
 
 def main(smk) -> None:

@@ -1,9 +1,9 @@
-"""Snakemake adapter: the audit of the paper's Table 4 (emgsim.steps.paper_audit_step)."""
+"""Snakemake adapter: the audit of the paper's Table 4 (emgsim.pipeline.steps.paper_audit_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import paper_audit_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import paper_audit_step
 
 
 def main(smk) -> None:

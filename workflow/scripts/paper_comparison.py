@@ -1,9 +1,9 @@
-"""Snakemake adapter: the paper's claims beside our results (emgsim.steps.paper_comparison_step)."""
+"""Snakemake adapter: the paper's claims beside our results (emgsim.pipeline.steps.paper_comparison_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import paper_comparison_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import paper_comparison_step
 
 
 def main(smk) -> None:

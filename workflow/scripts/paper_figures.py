@@ -1,9 +1,9 @@
-"""Snakemake adapter: the paper's Figures 1-13 (emgsim.steps.paper_figures_step)."""
+"""Snakemake adapter: the paper's Figures 1-13 (emgsim.pipeline.steps.paper_figures_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import paper_figures_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import paper_figures_step
 
 
 def main(smk) -> None:

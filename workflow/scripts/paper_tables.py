@@ -1,9 +1,9 @@
-"""Snakemake adapter: the paper's Tables 1-4 (emgsim.steps.paper_tables_step)."""
+"""Snakemake adapter: the paper's Tables 1-4 (emgsim.pipeline.steps.paper_tables_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import paper_tables_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import paper_tables_step
 
 
 def main(smk) -> None:

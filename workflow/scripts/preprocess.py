@@ -1,9 +1,9 @@
-"""Snakemake adapter: preprocess one participant (emgsim.steps.preprocess_step)."""
+"""Snakemake adapter: preprocess one participant (emgsim.pipeline.steps.preprocess_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import preprocess_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import preprocess_step
 
 
 def main(smk) -> None:

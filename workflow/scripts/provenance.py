@@ -1,9 +1,9 @@
-"""Snakemake adapter: write the provenance manifest and its summary (emgsim.provenance.provenance_step)."""
+"""Snakemake adapter: write the provenance manifest and its summary (emgsim.report.provenance.provenance_step)."""
 
 from pathlib import Path
 
-from emgsim.provenance import provenance_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.report.provenance import provenance_step
 
 
 def main(smk) -> None:

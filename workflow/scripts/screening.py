@@ -1,9 +1,9 @@
-"""Snakemake adapter: screen every participant and choose the representative (emgsim.steps.screening_step)."""
+"""Snakemake adapter: screen every participant and choose the representative (emgsim.pipeline.steps.screening_step)."""
 
 from pathlib import Path
 
-from emgsim.steps import participants_table, screening_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import participants_table, screening_step
 
 OUTPUTS = ("table", "summary", "representative", "selection", "heatmap", "selected_cycles")
 

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from emgsim.steps import simulate_family_step
-from emgsim.workflow import run_step
+from emgsim.pipeline.runner import run_step
+from emgsim.pipeline.steps import simulate_family_step
 
 
 def main(smk) -> None:

@@ -1,4 +1,4 @@
-"""OpenSim 4.6 reference computations, run in their own process: ``python -m emgsim.opensim_reference``.
+"""OpenSim 4.6 reference computations, run in their own process: ``python -m emgsim.biomech.opensim_reference``.
 
 This is the ONLY module of emgsim that imports ``opensim``; it imports neither ``casadi`` nor any emgsim
 module that does (the ``opensim`` wheel bundles its own CasADi libraries, and both in one process fail
@@ -188,7 +188,7 @@ def read_sto_with_opensim(sto: Path, out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point (see module docstring)."""
     parser = argparse.ArgumentParser(
-        prog="python -m emgsim.opensim_reference", description=__doc__.split("\n")[0]
+        prog="python -m emgsim.biomech.opensim_reference", description=__doc__.split("\n")[0]
     )
     sub = parser.add_subparsers(dest="command", required=True)
     p_curves = sub.add_parser("curves")

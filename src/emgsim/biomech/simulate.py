@@ -1,13 +1,13 @@
 """EMG-driven forward dynamics of the elbow model (paper §2.3, §2.6): excitations in, motion and moments out.
 
 No tracking, feedback or optimisation: prescribed excitations (linear between grid samples) drive
-activation dynamics, Hill muscles (``emgsim.muscle``) and the elbow's rigid-body dynamics, integrated with
+activation dynamics, Hill muscles (``emgsim.biomech.muscle``) and the elbow's rigid-body dynamics, integrated with
 CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint moment.
 
 Two engines compute the elbow acceleration:
 
 * ``"symbolic"``: ``qdd = (tau - g(q)) / I`` with ``I`` and ``g(q) = g0 + gc cos q + gs sin q`` taken from
-  Pinocchio's CRBA/RNEA (``emgsim.model.dynamics_terms``; exact for one revolute joint, tested against
+  Pinocchio's CRBA/RNEA (``emgsim.biomech.model.dynamics_terms``; exact for one revolute joint, tested against
   ``pin.aba``); the whole right-hand side is one compiled CasADi graph.
 * ``"callback"``: ``pin.aba`` inside the graph as a ``casadi.Callback`` with the Jacobian from
   ``pin.computeABADerivatives`` (for models with more joints; slower, Python call per evaluation).
@@ -25,8 +25,8 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
-from emgsim import muscle as mus
-from emgsim.model import (
+from emgsim.biomech import muscle as mus
+from emgsim.biomech.model import (
     ElbowModel,
     build_pinocchio_model,
     dynamics_terms,
@@ -529,7 +529,7 @@ def write_outputs(
     Returns:
         ``{"table", "states", "controls"}`` paths.
     """
-    from emgsim.stofile import write_sto
+    from emgsim.biomech.sto import write_sto
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

@@ -33,8 +33,8 @@ from typing import Any
 import pandas as pd
 
 import emgsim
+from emgsim.datafiles import read_parquet
 from emgsim.errors import EmgsimError
-from emgsim.tables import read_parquet
 
 __all__ = [
     "KERNELSPEC",
@@ -174,7 +174,7 @@ def execute_notebook(
         cwd: working directory of the kernel; default the folder of ``src``.
 
     The kernel's own stderr (start-up warnings, a crash) goes to ``sys.stderr`` when that is a file (the
-    rule's log, ``emgsim.workflow.run_step``).
+    rule's log, ``emgsim.pipeline.runner.run_step``).
 
     Returns:
         ``dst``.
@@ -297,7 +297,7 @@ def _parquet_metadata(path: Path) -> dict[str, Any]:
     """The ``emgsim`` key-value metadata of a parquet file, without reading its data."""
     import pyarrow.parquet as pq
 
-    from emgsim.tables import METADATA_KEY
+    from emgsim.datafiles import METADATA_KEY
 
     raw = (pq.read_schema(path).metadata or {}).get(METADATA_KEY)
     return json.loads(raw) if raw else {}
@@ -305,7 +305,7 @@ def _parquet_metadata(path: Path) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class FamilyRuns:
-    """The runs of one participant x impairment family, ready for ``emgsim.figures``.
+    """The runs of one participant x impairment family, ready for ``emgsim.report.figures``.
 
     Attributes:
         participant_id: the participant.

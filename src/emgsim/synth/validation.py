@@ -12,22 +12,22 @@ import numpy as np
 import pandas as pd
 
 from emgsim import MUSCLES
-from emgsim import io as eio
-from emgsim import preprocess as pp
-from emgsim.steps import filter_spec, participants_table, segmentation_spec
-from emgsim.synth import TRUTH_DECIMATION
+from emgsim.emg import preprocess as pp
+from emgsim.emg import readers
+from emgsim.pipeline.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.synth.cohort import TRUTH_DECIMATION
 
 
 def preprocess_cohort(config: Mapping, *, root: Path) -> dict[str, tuple]:
     """Read and preprocess every participant of ``config``'s sheet, in memory (no files written).
 
     Returns:
-        participant id -> (recordings, :class:`~emgsim.preprocess.ParticipantPreprocessing`).
+        participant id -> (recordings, :class:`~emgsim.emg.preprocess.ParticipantPreprocessing`).
     """
     sheet = participants_table(root / config["participants"], root=root / config["raw_root"])
     results = {}
     for row in sheet.to_dict("records"):
-        recs = eio.read_participant(
+        recs = readers.read_participant(
             row,
             root=root / config["raw_root"],
             max_gap_samples=int(config["io"]["max_gap_samples"]),
@@ -51,13 +51,13 @@ def envelope_recovery(results: Mapping[str, tuple], *, truth_root: Path) -> pd.D
     """Pearson r between each recorded muscle's normalised envelope and its hidden drive.
 
     Args:
-        results: participant id -> (recordings, :class:`~emgsim.preprocess.ParticipantPreprocessing`).
+        results: participant id -> (recordings, :class:`~emgsim.emg.preprocess.ParticipantPreprocessing`).
         truth_root: folder holding ``<participant>/truth/<trial>.csv``.
 
     Returns:
         One row per participant and recorded muscle: ``participant_id, muscle, n_samples, pearson_r``,
         with the envelope taken at the truth file's samples (every
-        :data:`~emgsim.synth.TRUTH_DECIMATION`-th raw sample) over all trials, rest segments included.
+        :data:`~emgsim.synth.cohort.TRUTH_DECIMATION`-th raw sample) over all trials, rest segments included.
         Both signals are divided by their maximum across trials (the same normalisation); Pearson's r
         does not depend on it.
     """

@@ -2,8 +2,8 @@
 
 :func:`mqi_range_figure` draws, for every family x scenario of one participant, the range of the MQI over the
 Dirichlet-sampled weights of ``results/outcomes/mqi_weight_sensitivity.tsv``
-(``emgsim.mqi.weight_sensitivity``) beside the MQI under the reference (equal) weights and, optionally, the
-paper's published value. It uses the style of :mod:`emgsim.figures` (family colours of the paper's Fig. 13,
+(``emgsim.study.mqi.weight_sensitivity``) beside the MQI under the reference (equal) weights and, optionally, the
+paper's published value. It uses the style of :mod:`emgsim.report.figures` (family colours of the paper's Fig. 13,
 the same MQI axis label) and, like the figures there, builds a :class:`matplotlib.figure.Figure` without
 pyplot (nothing global, no file I/O).
 """
@@ -17,7 +17,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from emgsim.figures import MQI_LABEL, FigureInputError, family_colour, label_family_groups
+from emgsim.report.figures import MQI_LABEL, FigureInputError, family_colour, label_family_groups
 
 __all__ = ["SENSITIVITY_COLUMNS", "mqi_range_figure"]
 
@@ -51,7 +51,7 @@ def _one_participant(sensitivity: object, participant_id: str | None) -> pd.Data
     missing = [c for c in SENSITIVITY_COLUMNS if c not in sensitivity.columns]
     if missing:
         raise FigureInputError(
-            f"sensitivity: missing column(s) {missing}; expected the table of emgsim.mqi.weight_sensitivity "
+            f"sensitivity: missing column(s) {missing}; expected the table of emgsim.study.mqi.weight_sensitivity "
             "(results/outcomes/mqi_weight_sensitivity.tsv)"
         )
     table = sensitivity
@@ -90,7 +90,7 @@ def mqi_range_figure(
 
     Args:
         sensitivity: the weight-sensitivity table (``family, scenario, mqi_reference, mqi_mean, mqi_p05,
-            mqi_p95``, optionally ``participant_id``; ``emgsim.mqi.weight_sensitivity``). MQI in points
+            mqi_p95``, optionally ``participant_id``; ``emgsim.study.mqi.weight_sensitivity``). MQI in points
             (0-100). Families and scenarios are drawn in the table's row order.
         participant_id: the participant to draw (required when the table holds several).
         paper_mqi: optional (family, scenario) -> the paper's published MQI (Table 4), drawn as a black

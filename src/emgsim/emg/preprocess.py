@@ -392,7 +392,7 @@ def preprocess_participant(
     """Run the §2.2 chain on all trials of one participant.
 
     Args:
-        recordings: :class:`emgsim.io.Recording` objects of one participant (at least one trial).
+        recordings: :class:`emgsim.emg.readers.Recording` objects of one participant (at least one trial).
         filters: band-pass and envelope parameters.
         segmentation: cycle-detection parameters.
         segmentation_source: ``angle`` (goniometer) or ``emg`` (summed flexor envelope).

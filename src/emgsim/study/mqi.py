@@ -2,7 +2,7 @@
 
 The paper defines the MQI only in words: kinematic, kinetic (moment) and stability components, each
 normalised to a unitless scale, aggregated with equal weights on 0-100. Table 4 lists the component scores,
-and its numbers pin the two component formulas down (verified in ``emgsim.paper.audit_table4`` and
+and its numbers pin the two component formulas down (verified in ``emgsim.report.audit.audit_table4`` and
 ``tests/test_mqi.py``):
 
 * moment score ``= 1 - |M_peak / M_peak,healthy - 1|`` (symmetric: a peak moment 40 % above healthy scores
@@ -11,7 +11,7 @@ and its numbers pin the two component formulas down (verified in ``emgsim.paper.
   least stable condition of each family scores exactly 0 and the healthy score depends on the family).
 
 The kinematic score is not defined by the paper and cannot be reproduced from its published numbers (see
-``emgsim.paper.kinematic_candidates``). Our default, ``rom_ratio``, is the same symmetric form applied to
+``emgsim.report.audit.kinematic_candidates``). Our default, ``rom_ratio``, is the same symmetric form applied to
 the elbow range of motion: ``1 - |ROM / ROM_healthy - 1|``. Reasons: ROM is the first outcome of §2.5 and the
 quantity of Fig. 3; the symmetric form matches the moment score, and it explains the paper's Table 4 pattern
 that co-activation and tremor *increase* flexion excursion (§3.2, §3.4.1) yet lower the kinematic score.
@@ -118,7 +118,7 @@ def stability_scores(oi: np.ndarray, *, baseline_oi: float, method: str = "famil
 def _wide(outcomes: pd.DataFrame) -> pd.DataFrame:
     """Wide outcomes (one row per participant x scenario) from tidy or wide input."""
     if "measure" in outcomes.columns:
-        from emgsim.outcomes import outcomes_wide
+        from emgsim.study.outcomes import outcomes_wide
 
         return outcomes_wide(outcomes)
     return outcomes
@@ -138,7 +138,7 @@ def component_scores(
     participant's healthy baseline, which is repeated as the family's first row, as in Table 4.
 
     Args:
-        outcomes: tidy table of ``emgsim.outcomes.outcomes_table`` or its wide form; needs the measures
+        outcomes: tidy table of ``emgsim.study.outcomes.outcomes_table`` or its wide form; needs the measures
             ``peak_moment_nm``, ``oscillation_index`` and the kinematic method's measure.
         baseline_scenario: scenario id of the healthy baseline.
         baseline_family: family label of the baseline rows.

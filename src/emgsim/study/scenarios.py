@@ -81,7 +81,7 @@ __all__ = [
 
 #: Schema of ``config/scenarios.yaml``, found from this file's location (repository layout ``src/emgsim/``).
 DEFAULT_SCHEMA_PATH: Path = (
-    Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "scenarios.schema.yaml"
+    Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "scenarios.schema.yaml"
 )
 
 #: A tremor needs at least this many samples per period on the activation grid to be represented without

@@ -300,7 +300,7 @@ def write_trial_file(
     values = _file_values(trial, spec)
     cols = _columns(spec)
     if spec.file_format == "c3d":
-        from emgsim.io import write_c3d
+        from emgsim.emg.readers import write_c3d
 
         write_c3d(
             path,

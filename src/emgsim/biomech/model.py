@@ -25,8 +25,8 @@ import pinocchio as pin
 import yaml
 from numpy.polynomial import chebyshev as cheb
 
-#: Repository root (``src/emgsim/model.py`` -> repository); used to find the schema next to the config.
-_REPO_ROOT = Path(__file__).resolve().parents[2]
+#: Repository root (``src/emgsim/biomech/model.py`` -> repository); used to find the schema next to the config.
+_REPO_ROOT = Path(__file__).resolve().parents[3]
 SCHEMA_PATH = _REPO_ROOT / "workflow" / "schemas" / "model.schema.yaml"
 DEFAULT_MODEL_PATH = _REPO_ROOT / "config" / "model.yaml"
 
@@ -110,7 +110,7 @@ class ElbowModel:
         passive: passive joint parameters.
         gravity_m_s2: gravity in ground.
         surrogates: per-muscle Chebyshev fits of the musculotendon length.
-        simulation: the ``simulation`` block of ``model.yaml`` (options; see ``emgsim.simulate``).
+        simulation: the ``simulation`` block of ``model.yaml`` (options; see ``emgsim.biomech.simulate``).
         source: the file the model was loaded from.
     """
 

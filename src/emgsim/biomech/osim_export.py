@@ -14,7 +14,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from emgsim.model import ElbowModel
+from emgsim.biomech.model import ElbowModel
 
 
 def _num(x: float) -> str:
@@ -42,7 +42,7 @@ def pin_frame_orientation(axis: tuple[float, float, float]) -> tuple[float, floa
 
 
 def passive_expression(model: ElbowModel) -> str:
-    """Lepton expression (variables ``q``, ``qdot``) of the passive elbow moment of ``emgsim.model``."""
+    """Lepton expression (variables ``q``, ``qdot``) of the passive elbow moment of ``emgsim.biomech.model``."""
     p = model.passive
     lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
     w = np.deg2rad(p.limit_width_deg)
@@ -141,7 +141,7 @@ def osim_xml(
         '<?xml version="1.0" encoding="UTF-8" ?>\n'
         '<OpenSimDocument Version="40000">\n'
         '  <Model name="emgsim_elbow">\n'
-        "    <credits>emgsim elbow model (exported by emgsim.osim_export); geometry and inertia from OpenSim "
+        "    <credits>emgsim elbow model (exported by emgsim.biomech.osim_export); geometry and inertia from OpenSim "
         "Arm26 (Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)</credits>\n"
         f"    <gravity>{_vec(model.gravity_m_s2)}</gravity>\n"
         "    <length_units>meters</length_units>\n"

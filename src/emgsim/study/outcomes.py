@@ -1,6 +1,6 @@
 """Outcome measures of one simulated movement cycle (paper §2.5, §2.8).
 
-Every function here is pure: it reads a simulation table (the ``emgsim.simulate`` output contract, see
+Every function here is pure: it reads a simulation table (the ``emgsim.biomech.simulate`` output contract, see
 ``docs/DESIGN.md``) and returns numbers; nothing is written to disk.
 
 Definitions (all documented here because the paper states the measures but not their formulas):

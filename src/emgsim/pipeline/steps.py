@@ -14,17 +14,17 @@ from typing import Any
 import pandas as pd
 
 from emgsim import MUSCLES
-from emgsim import io as eio
-from emgsim import preprocess as pp
+from emgsim.datafiles import config_hash, write_json, write_parquet, write_text, write_tsv
+from emgsim.emg import preprocess as pp
+from emgsim.emg import readers, sheet
 from emgsim.errors import ConfigError
-from emgsim.provenance import code_version_string
-from emgsim.tables import config_hash, write_json, write_parquet, write_text, write_tsv
+from emgsim.report.provenance import code_version_string
 
 log = logging.getLogger("emgsim")
 
 
 def filter_spec(config: Mapping[str, Any]) -> pp.FilterSpec:
-    """The :class:`~emgsim.preprocess.FilterSpec` of ``config['preprocess']``."""
+    """The :class:`~emgsim.emg.preprocess.FilterSpec` of ``config['preprocess']``."""
     c = config["preprocess"]
     return pp.FilterSpec(
         bandpass_low_hz=float(c["bandpass_low_hz"]),
@@ -37,7 +37,7 @@ def filter_spec(config: Mapping[str, Any]) -> pp.FilterSpec:
 
 
 def segmentation_spec(config: Mapping[str, Any]) -> pp.SegmentationSpec:
-    """The :class:`~emgsim.preprocess.SegmentationSpec` of ``config['segmentation']``."""
+    """The :class:`~emgsim.emg.preprocess.SegmentationSpec` of ``config['segmentation']``."""
     c = config["segmentation"]
     return pp.SegmentationSpec(
         angle_lowpass_hz=float(c["angle_lowpass_hz"]),
@@ -53,7 +53,7 @@ def provenance_metadata(config: Mapping[str, Any], **fields: Any) -> dict[str, A
 
     ``emgsim_version`` is the package version with the git commit (and ``.dirty`` for an uncommitted tree) as
     PEP 440 local part, e.g. ``0.1.0+g1a2b3c4d5e6f``; without git, a hash of the package source
-    (:func:`emgsim.provenance.code_version_string`). Two clean runs of the same commit give the same value.
+    (:func:`emgsim.report.provenance.code_version_string`). Two clean runs of the same commit give the same value.
     """
     return {**fields, "config_sha256": config_hash(config), "emgsim_version": code_version_string()}
 
@@ -69,9 +69,9 @@ def preprocess_step(
     report: Path,
 ) -> pp.ParticipantPreprocessing:
     """Preprocess one participant (paper §2.2) and write its activations, cycles, QC figure and report."""
-    from emgsim.figures import qc_preprocessing, save_figure
+    from emgsim.report.figures import qc_preprocessing, save_figure
 
-    recordings = eio.read_participant(
+    recordings = readers.read_participant(
         row, root=root, max_gap_samples=int(config["io"]["max_gap_samples"]), muscles=MUSCLES
     )
     spec = filter_spec(config)
@@ -140,8 +140,8 @@ def preprocess_step(
 
 
 def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
-    """The validated participants sheet (see :func:`emgsim.io.load_participants`)."""
-    return eio.load_participants(path, muscles=MUSCLES, root=root)
+    """The validated participants sheet (see :func:`emgsim.emg.sheet.load_participants`)."""
+    return sheet.load_participants(path, muscles=MUSCLES, root=root)
 
 
 def selected_cycle(
@@ -184,11 +184,11 @@ def simulate_family_step(
     (parquet and OpenSim controls ``.sto``), simulate the elbow's forward dynamics from them, and write the
     simulation (parquet and OpenSim states ``.sto``). ``outputs`` maps scenario name to the four paths.
     """
-    from emgsim.model import load_model
-    from emgsim.scenarios import apply_scenario, load_scenarios
-    from emgsim.simulate import SimulationOptions, simulate, states_table
-    from emgsim.stofile import write_sto
-    from emgsim.tables import read_parquet
+    from emgsim.biomech.model import load_model
+    from emgsim.biomech.simulate import SimulationOptions, simulate, states_table
+    from emgsim.biomech.sto import write_sto
+    from emgsim.datafiles import read_parquet
+    from emgsim.study.scenarios import apply_scenario, load_scenarios
 
     act, act_meta = read_parquet(activations)
     selected = pd.read_csv(selected_cycles, sep="\t", dtype={"participant_id": str, "trial": str})
@@ -233,7 +233,7 @@ def simulate_family_step(
 
 def _tremor_of(scenario: Any) -> tuple[list[tuple[float, float]] | None, float | None]:
     """Tremor windows (% cycle) and frequency (Hz) of a scenario's first tremor operator, if any."""
-    from emgsim.scenarios import Tremor, merge_windows
+    from emgsim.study.scenarios import Tremor, merge_windows
 
     for op in scenario.operators:
         if isinstance(op, Tremor):
@@ -258,11 +258,11 @@ def outcomes_step(
     (parquet + TSV), the MQI scores per participant x family x scenario (with the configured weights as
     ``mqi`` and the Table 4-implied weights as ``mqi_table4``), and the Dirichlet weight-sensitivity summary.
     """
-    from emgsim import mqi as mq
-    from emgsim import outcomes as oc
-    from emgsim import paper
-    from emgsim.scenarios import load_scenarios
-    from emgsim.tables import read_parquet
+    from emgsim import reference
+    from emgsim.datafiles import read_parquet
+    from emgsim.study import mqi as mq
+    from emgsim.study import outcomes as oc
+    from emgsim.study.scenarios import load_scenarios
 
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
     params = _config_value(oc.OutcomeParams.from_mapping, config["outcomes"], where="config.yaml outcomes")
@@ -294,7 +294,7 @@ def outcomes_step(
         kinematic_method=c["kinematic_method"],
         stability_method=c["stability_method"],
     )
-    table4 = paper.load_table4()
+    table4 = reference.load_table4()
     scores["mqi"] = mq.mqi(scores, weights=mq.resolve_weights(c["weights"], table4=table4))
     scores["mqi_table4"] = mq.mqi(scores, weights=mq.resolve_weights("table4", table4=table4))
     s = c["sensitivity"]
@@ -349,13 +349,13 @@ def screening_step(
             (the forward-dynamics criterion enters the choice of the representative). ``None``: not written;
             without ``representative`` no representative is chosen and the step returns ``None``.
         simulations: hook for the forward-dynamics criterion: per participant the healthy baseline simulation
-            table (parquet). ``None`` (the default until ``emgsim.simulate`` lands): the criterion is
+            table (parquet). ``None`` (the default until ``emgsim.biomech.simulate`` lands): the criterion is
             reported ``not_evaluated``.
             A participant missing from the mapping, or whose file is missing or unreadable, fails the
             integrator check.
 
     Returns:
-        The :class:`emgsim.screening.Selection`.
+        The :class:`emgsim.study.screening.Selection`.
 
     Raises:
         ScreeningError: no participant passes and ``screening.allow_flagged`` is false.
@@ -363,9 +363,10 @@ def screening_step(
     """
     import json
 
-    from emgsim import screening as sc
-    from emgsim.figures import save_figure
-    from emgsim.tables import read_parquet
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import screening as screening_report
+    from emgsim.report.figures import save_figure
+    from emgsim.study import screening as sc
 
     scfg = config["screening"]
     spec = sc.spec_from_config(scfg)
@@ -373,7 +374,7 @@ def screening_step(
     parts, cycle_rows = [], []
     for pid in sorted(preprocessed):
         paths = preprocessed[pid]
-        recordings = eio.read_participant(
+        recordings = readers.read_participant(
             sheet.loc[pid].to_dict(),
             root=root,
             max_gap_samples=int(config["io"]["max_gap_samples"]),
@@ -440,7 +441,7 @@ def screening_step(
     )
     write_text(text, representative)
     write_text(
-        sc.selection_markdown(
+        screening_report.selection_markdown(
             selection=chosen,
             summary=summ,
             metrics=metrics,
@@ -451,7 +452,7 @@ def screening_step(
         ),
         selection,
     )
-    save_figure(sc.heatmap_figure(long), heatmap)
+    save_figure(screening_report.heatmap_figure(long), heatmap)
     return chosen
 
 
@@ -486,36 +487,37 @@ def paper_tables_step(
     Also writes ``metadata.json`` beside them: the representative dataset, its screening flag (when no
     dataset passed every criterion), the config hash and the code version.
     """
-    from emgsim import paper
-    from emgsim.scenarios import load_scenarios
-    from emgsim.screening import read_representative
-    from emgsim.tables import read_parquet
+    from emgsim import reference
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import tables as paper_tables
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
 
     outcomes, _ = read_parquet(outcomes_parquet)
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
     write_json(dataset_metadata(config, rep_info), out_dir / "metadata.json")
-    frames = paper.build_tables(
+    frames = paper_tables.build_tables(
         outcomes,
         scores,
         participant_id=rep,
-        table3=paper.load_table3(),
-        table4=paper.load_table4(),
-        literature=paper.load_literature_tables(),
+        table3=reference.load_table3(),
+        table4=reference.load_table4(),
+        literature=reference.load_literature_tables(),
         scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
-    return paper.write_table_files(frames, out_dir)
+    return paper_tables.write_table_files(frames, out_dir)
 
 
 def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
     """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7)."""
-    from emgsim import paper
-
+    from emgsim import reference
+    from emgsim.report import audit as paper_audit
     s = config["mqi"]["sensitivity"]
-    text = paper.audit_markdown(
-        paper.load_table4(),
-        paper.load_table3(),
+    text = paper_audit.audit_markdown(
+        reference.load_table4(),
+        reference.load_table3(),
         sensitivity_samples=int(s["n_samples"]),
         sensitivity_seed=int(s["seed"]),
     )
@@ -533,19 +535,19 @@ def paper_comparison_step(
     out_tsv: Path,
 ) -> None:
     """``results/paper/comparison.md``: every claim of the paper's Results beside our value."""
-    from emgsim import paper
-    from emgsim.scenarios import load_scenarios
-    from emgsim.screening import read_representative
-    from emgsim.tables import read_parquet
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import claims as paper_claims
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
 
     outcomes, _ = read_parquet(outcomes_parquet)
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
     tolerances = _config_value(
-        paper.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
+        paper_claims.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
     )
-    claims = paper.compare_claims(
+    claims = paper_claims.compare_claims(
         outcomes,
         scores,
         participant_id=rep,
@@ -553,7 +555,7 @@ def paper_comparison_step(
         scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
     write_tsv(claims, out_tsv)
-    text = paper.comparison_markdown(claims, participant_id=rep)
+    text = paper_claims.comparison_markdown(claims, participant_id=rep)
     if rep_info["flagged"]:
         text += (
             f"\n**Flagged dataset.** No participant passed every screening criterion; {rep} was used with "
@@ -584,12 +586,12 @@ def paper_figures_step(
     participants) and ``mqi_weight_sensitivity.<fmt>`` (the MQI range of the representative under Dirichlet-
     sampled weights, the paper's future work) to ``out_dir``.
     """
-    from emgsim import figures as fg
-    from emgsim import paper
-    from emgsim.outcomes import outcomes_wide
-    from emgsim.scenarios import load_scenarios
-    from emgsim.screening import read_representative
-    from emgsim.tables import read_parquet
+    from emgsim import reference
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import figures as fg
+    from emgsim.study.outcomes import outcomes_wide
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
 
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
     rep = read_representative(representative)["participant_id"]
@@ -603,7 +605,7 @@ def paper_figures_step(
     wide = outcomes_wide(outcomes)
     wide = wide[wide["participant_id"] == rep]
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
-    table4 = paper.load_table4()
+    table4 = reference.load_table4()
     paper_mqi = {
         (f, _scenario_maps(scenarios).get(c, c)): v
         for f, c, v in table4[["family", "condition", "mqi"]].itertuples(index=False)
@@ -650,7 +652,7 @@ def paper_figures_step(
             labels=d["labels"],
             title=f"Figure {number} (cohort mean ± SD, n = {len(cohort)})",
         )
-    from emgsim.sensitivity_figures import mqi_range_figure
+    from emgsim.report.sensitivity_figures import mqi_range_figure
 
     sensitivity = pd.read_csv(sensitivity_tsv, sep="\t", dtype={"participant_id": str})
     built["mqi_weight_sensitivity"] = mqi_range_figure(

@@ -48,8 +48,8 @@ from pathlib import Path
 from typing import Any
 
 from emgsim import __version__
+from emgsim.datafiles import METADATA_KEY, config_hash, write_json
 from emgsim.errors import EmgsimError
-from emgsim.tables import METADATA_KEY, config_hash, write_json
 
 __all__ = [
     "MANIFEST_FORMAT",
@@ -80,7 +80,7 @@ __all__ = [
 #: Identifies the manifest layout; bump when the layout changes.
 MANIFEST_FORMAT = "emgsim-provenance/1"
 #: Package folder whose source files make up the code hash (this file's own package).
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
 #: Files below results/ that are not results and so not in the manifest: Snakemake logs, benchmark timings,
 #: the manifest itself and the report built from the results afterwards (with its screenshot).
 NOT_RESULTS: tuple[str, ...] = (

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from emgsim.model import MuscleParameters
+from emgsim.biomech.model import MuscleParameters
 
 # Active force-length (sum of three Gaussian-like curves), OpenSim 4.6 constants.
 B1 = (0.8150671134243542, 0.433004984392647, 0.1)

@@ -1,0 +1,141 @@
+"""Screening outputs for readers: ``selection.md`` (why the representative was chosen) and the heat map of
+every criterion's margin (``heatmap.png``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+
+from emgsim.study.screening import CRITERIA, ScreeningSpec, Selection, _threshold, distances_to_median
+
+
+def _fmt(x: float) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.4g}"
+
+
+def selection_markdown(
+    *,
+    selection: Selection,
+    summary: pd.DataFrame,
+    metrics: pd.DataFrame,
+    used: Sequence[str],
+    dropped: Sequence[str],
+    selected_cycles: pd.DataFrame,
+    spec: ScreeningSpec,
+) -> str:
+    """``selection.md``: which dataset was chosen and why, with the numbers."""
+    pid = selection.participant_id
+    cyc = selected_cycles.set_index("participant_id").loc[pid]
+    how = {
+        "median_closest": "it passes every evaluated criterion and is, among the passing datasets, the "
+        "closest "
+        "to the cohort median of the screening metrics (typical, not best; paper §3.1)",
+        "override": "it was set explicitly by `screening.representative` in config/config.yaml (override)",
+        "flagged_median_closest": "NO dataset passes every criterion; `screening.allow_flagged: true` let "
+        "the "
+        "workflow continue with the dataset closest to the cohort median. Its outputs are FLAGGED",
+    }[selection.reason]
+    lines = [
+        "# Representative dataset (paper §3.1)",
+        "",
+        f"**{pid}** was chosen: {how}.",
+        "",
+        f"- typical cycle: trial `{cyc['trial']}`, cycle {int(cyc['cycle'])} (distance to the participant's "
+        f"median cycle {_fmt(float(cyc['distance_to_median']))}), initial angle "
+        f"{_fmt(float(cyc['initial_angle_deg']))} deg",
+        f"- distance to the cohort median: {_fmt(selection.distance_to_cohort_median)} (RMS robust z-score "
+        f"over {len(used)} metrics: {', '.join(used) or 'none'})",
+        f"- flagged: {'yes (' + selection.failing_criteria + ')' if selection.flagged else 'no'}",
+    ]
+    if dropped:
+        lines.append(
+            f"- metrics without spread across the cohort (not used for ranking): {', '.join(dropped)}"
+        )
+    not_eval = sorted({c for s in summary["not_evaluated"] for c in s.split(";") if c})
+    if not_eval:
+        lines.append(
+            f"- not evaluated (never counted as passed): {', '.join(not_eval)}; the forward-dynamics check "
+            "runs once the baseline simulation exists"
+        )
+    lines += [
+        "",
+        "## Participants",
+        "",
+        "| participant | trials | evaluated | failed | failing criteria (rows) | distance to median "
+        "| chosen |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    dist, _, _ = distances_to_median(metrics)
+    for r in summary.itertuples(index=False):
+        lines.append(
+            f"| {r.participant_id} | {r.n_trials} | {r.n_evaluated} | {r.n_failed} "
+            f"| {r.failed_criteria or '-'} | {_fmt(float(dist.get(r.participant_id, math.nan)))} "
+            f"| {'**yes**' if r.participant_id == pid else ''} |"
+        )
+    lines += [
+        "",
+        "## Screening metrics (median over trials and muscles)",
+        "",
+        "| criterion | threshold | " + " | ".join(metrics.index) + " | cohort median |",
+        "|---|---|" + "---|" * (len(metrics.index) + 1),
+    ]
+    for c in metrics.columns:
+        _, unit, direction, _, _ = CRITERIA[c]
+        unit_text = "" if unit == "-" else f" {unit}"
+        thr = f"{'<=' if direction == 'max' else '>='} {_fmt(_threshold(spec, c))}{unit_text}"
+        vals = " | ".join(_fmt(float(v)) for v in metrics[c])
+        lines.append(f"| {c} | {thr} | {vals} | {_fmt(float(metrics[c].median()))} |")
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Figure: participants x criteria heat map of margins
+# ---------------------------------------------------------------------------------------------------------
+def heatmap_figure(table: pd.DataFrame, *, margin_limit: float = 2.0):
+    """Participants x criteria heat map of the worst margin to threshold (over trials and muscles).
+
+    The margin is signed (> 0 passes) in units of the threshold (see :func:`margin`). Colours saturate at
+    ``+-margin_limit`` (the colour bar's arrows say so); every cell is annotated with its actual worst margin,
+    and criteria not evaluated are grey with ``n/e``.
+    """
+    from matplotlib.colors import Normalize
+
+    from emgsim.report.figures import plt
+
+    participants = sorted(table["participant_id"].unique())
+    criteria = [c for c in CRITERIA if c in set(table["criterion"])]
+    values = np.full((len(participants), len(criteria)), np.nan)
+    text = [["" for _ in criteria] for _ in participants]
+    for i, p in enumerate(participants):
+        for j, c in enumerate(criteria):
+            cell = table[(table["participant_id"] == p) & (table["criterion"] == c)]
+            evaluated = cell[cell["status"].isin(["pass", "fail"])]
+            if evaluated.empty:
+                text[i][j] = "n/e" if (cell["status"] == "not_evaluated").any() else "n/a"
+                continue
+            worst = float(evaluated["margin"].min()) if evaluated["margin"].notna().all() else math.nan
+            failed = bool((evaluated["status"] == "fail").any())
+            values[i, j] = worst if math.isfinite(worst) else -margin_limit
+            text[i][j] = ("FAIL\n" if failed else "") + (_fmt(worst) if math.isfinite(worst) else "n/a")
+    fig, ax = plt.subplots(figsize=(1.0 + 0.85 * len(criteria), 1.2 + 0.55 * len(participants)))
+    cmap = plt.get_cmap("RdBu").with_extremes(bad="0.85")
+    image = ax.imshow(
+        np.ma.masked_invalid(values),
+        cmap=cmap,
+        aspect="auto",
+        norm=Normalize(vmin=-margin_limit, vmax=margin_limit),
+    )
+    for i in range(len(participants)):
+        for j in range(len(criteria)):
+            ax.text(j, i, text[i][j], ha="center", va="center", fontsize=6)
+    ax.set_xticks(range(len(criteria)), criteria, rotation=45, ha="right")
+    ax.set_yticks(range(len(participants)), participants)
+    bar = fig.colorbar(image, ax=ax, extend="both")
+    bar.set_label("worst margin to threshold\n(units of threshold; > 0 passes)")
+    ax.set_title("Dataset screening (paper §3.1): margin to threshold")
+    fig.tight_layout()
+    return fig
