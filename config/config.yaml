@@ -112,6 +112,6 @@ screening:                    # dataset screening and choice of the representati
     min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995
     max_duration_cv: 0.15     # max coefficient of variation of cycle durations (-); clean <= 0.051
   forward_dynamics:           # "smooth ... forward dynamic behaviour without numerical instability", §3.1
-    joint_range_deg: [0.0, 130.0]  # elbow range (deg): OpenSim Arm26 r_elbow_flex range 0-130 deg
+                              # (the joint range checked is the model's: config/model.yaml elbow.range_deg)
     pin_tolerance_deg: 1.0    # angle within 1 deg of a limit counts as pinned (deg)
     max_pinned_fraction: 0.05 # max share of simulated time pinned at a limit (-)

@@ -22,7 +22,7 @@ from emgsim.study.outcomes import (
 
 FS_HZ = 500.0
 DURATION_S = 2.6
-PARAMS = OutcomeParams()
+PARAMS = OutcomeParams.from_mapping({})
 
 
 def _cycle(
@@ -163,7 +163,7 @@ def test_bad_tables_raise_naming_the_field() -> None:
     with pytest.raises(ValueError, match="samples"):
         cycle_outcomes(base, tremor_windows_pct=[(20, 21)], params=PARAMS)
     with pytest.raises(ValueError, match="below the tremor band"):
-        OutcomeParams(trend_cutoff_hz=5.0)
+        OutcomeParams.from_mapping({"trend_cutoff_hz": 5.0})
 
 
 def test_outcomes_table_relative_to_own_baseline_and_deterministic() -> None:

@@ -306,7 +306,7 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
         )
         for s, (fam, rom, mom, trem, fs, es) in spec.items()
     ]
-    tidy = outcomes_table(runs, params=OutcomeParams())
+    tidy = outcomes_table(runs, params=OutcomeParams.from_mapping({}))
     scores = component_scores(tidy)
     scores["mqi"] = mqi(scores, weights=resolve_weights("equal"))
     weak = scores[scores["family"] == "weakness"].set_index("scenario")
@@ -331,7 +331,7 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
 
 def test_claim_tolerances_from_config() -> None:
     tol = paper_claims.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
-    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper_claims.ClaimTolerances().mqi_points
+    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper_claims.ClaimTolerances.from_mapping({}).mqi_points
     with pytest.raises(ValueError, match="unknown key"):
         paper_claims.ClaimTolerances.from_mapping({"ratio": 0.05})
     with pytest.raises(ValueError, match=">= 0"):

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
 from scipy import signal
 
 from emgsim import MUSCLES
+from emgsim.config import config_block
 from emgsim.emg import preprocess as pp
 
 FS = 2000.0
+FILTERS = pp.FilterSpec.from_config(config_block({}, "preprocess"))
+SEGMENTATION = pp.SegmentationSpec.from_config(config_block({}, "segmentation"))
 MINUS_3DB = 20 * np.log10(2**-0.5)  # -3.0103 dB
 MINUS_6DB = 2 * MINUS_3DB
 
@@ -26,7 +31,7 @@ def zero_lag_gain_db(filt, f_hz: float) -> float:
 
 @pytest.mark.parametrize("convention, expected", [("per_pass", MINUS_6DB), ("effective", MINUS_3DB)])
 def test_bandpass_cutoff_points(convention: str, expected: float) -> None:
-    spec = pp.FilterSpec(cutoff_convention=convention)
+    spec = dataclasses.replace(FILTERS, cutoff_convention=convention)
     for f in (spec.bandpass_low_hz, spec.bandpass_high_hz):
         gain = zero_lag_gain_db(lambda x: pp.band_pass(x, sampling_rate_hz=FS, spec=spec), f)
         assert gain == pytest.approx(expected, abs=0.05)
@@ -36,7 +41,7 @@ def test_bandpass_cutoff_points(convention: str, expected: float) -> None:
 
 
 def test_bandpass_design_is_minus_3db_per_pass_at_cutoffs() -> None:
-    sos = pp.bandpass_sos(sampling_rate_hz=FS, spec=pp.FilterSpec())
+    sos = pp.bandpass_sos(sampling_rate_hz=FS, spec=FILTERS)
     _, h = signal.sosfreqz(sos, worN=[20.0, 450.0], fs=FS)
     np.testing.assert_allclose(20 * np.log10(np.abs(h)), MINUS_3DB, atol=1e-6)
 
@@ -55,7 +60,7 @@ def test_zero_lag_keeps_a_peak_in_place() -> None:
     smoothed = pp.low_pass(pulse, sampling_rate_hz=FS, cutoff_hz=5.0, order=4)
     assert np.argmax(smoothed) == np.argmax(pulse)
     burst = pulse * np.sin(2 * np.pi * 100 * (t - 1.7))  # odd-symmetric about the centre
-    filtered = pp.band_pass(burst, sampling_rate_hz=FS, spec=pp.FilterSpec())
+    filtered = pp.band_pass(burst, sampling_rate_hz=FS, spec=FILTERS)
     # a zero-phase filter preserves the odd symmetry about the centre sample
     c = int(1.7 * FS)
     np.testing.assert_allclose(filtered[c - 400 : c], -filtered[c + 400 : c : -1], atol=1e-6)
@@ -63,7 +68,7 @@ def test_zero_lag_keeps_a_peak_in_place() -> None:
 
 def test_too_low_sampling_rate_is_a_clear_error() -> None:
     with pytest.raises(pp.PreprocessingError, match="Nyquist"):
-        pp.band_pass(np.zeros(1000), sampling_rate_hz=800.0, spec=pp.FilterSpec())
+        pp.band_pass(np.zeros(1000), sampling_rate_hz=800.0, spec=FILTERS)
 
 
 def test_normalisation_makes_the_participant_maximum_exactly_one() -> None:
@@ -110,7 +115,7 @@ def _angle_train(
 def test_angle_segmentation_on_an_analytic_train() -> None:
     durations = [2.5, 2.8, 2.6, 3.0, 2.7]
     angle, bounds = _angle_train(durations)
-    cycles = pp.segment_cycles_from_angle(angle, sampling_rate_hz=FS, spec=pp.SegmentationSpec())
+    cycles = pp.segment_cycles_from_angle(angle, sampling_rate_hz=FS, spec=SEGMENTATION)
     assert len(cycles) == len(durations)
     # sin^2 reaches 1 deg above rest (of 70) at 3.8 % of the cycle, and the 6 Hz smoothing spreads the slow
     # start, so threshold-based onsets/ends sit 0.1-0.2 s inside the true (zero-velocity) bounds
@@ -121,7 +126,7 @@ def test_angle_segmentation_on_an_analytic_train() -> None:
 def test_emg_segmentation_counts_bursts() -> None:
     t = np.arange(int(20 * FS)) / FS
     env = 0.05 + sum(np.exp(-0.5 * ((t - c) / 0.25) ** 2) for c in (2.0, 5.0, 8.2, 11.0, 14.1, 17.0))
-    cycles = pp.segment_cycles_from_emg(env, sampling_rate_hz=FS, spec=pp.SegmentationSpec())
+    cycles = pp.segment_cycles_from_emg(env, sampling_rate_hz=FS, spec=SEGMENTATION)
     assert len(cycles) == 6
     assert (cycles["duration_s"] > 2.0).all()
 

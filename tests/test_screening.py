@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from emgsim import MUSCLES
+from emgsim.config import config_block
 from emgsim.emg import preprocess as pp
 from emgsim.emg import quality, readers
 from emgsim.errors import ConfigError
@@ -20,6 +21,7 @@ from emgsim.report import screening as screening_report
 from emgsim.study import screening as sc
 
 FS = 2000.0
+FILTERS = pp.FilterSpec.from_config(config_block({}, "preprocess"))
 
 
 @pytest.mark.parametrize("module", [quality, sc])
@@ -101,10 +103,10 @@ def test_snr_of_noise_with_known_rms_ratio() -> None:
     rest = np.zeros(n, dtype=bool)
     rest[: n // 4 - 2000] = True
     rest[3 * n // 4 + 2000 :] = True
-    got = quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=rest, filters=pp.FilterSpec())
+    got = quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=rest, filters=FILTERS)
     assert got == pytest.approx(20.0, abs=0.3)
     assert math.isnan(
-        quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=np.zeros(n, bool), filters=pp.FilterSpec())
+        quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=np.zeros(n, bool), filters=FILTERS)
     )
 
 
@@ -197,7 +199,7 @@ def sheet(repo) -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def spec(study_config) -> sc.ScreeningSpec:
-    return sc.spec_from_config(study_config["screening"])
+    return sc.spec_from_config(config_block(study_config, "screening"), joint_range_deg=(0.0, 130.0))
 
 
 def _preprocess(recordings, config) -> pp.ParticipantPreprocessing:
@@ -469,14 +471,21 @@ def test_representative_text_round_trip(tmp_path: Path) -> None:
 
 
 def test_spec_from_config_rejects_unknown_and_bad_values(study_config) -> None:
-    cfg = dict(study_config["screening"])
-    assert sc.spec_from_config(cfg) == sc.ScreeningSpec()  # the config states the documented defaults
+    cfg = config_block(study_config, "screening")
+    rng = (0.0, 130.0)
+    # the shipped config states the schema's defaults (allow_flagged aside, which is not part of the spec)
+    defaults = sc.spec_from_config(config_block({}, "screening"), joint_range_deg=rng)
+    assert sc.spec_from_config(cfg, joint_range_deg=rng) == defaults
     with pytest.raises(ConfigError, match="max_snr"):
-        sc.spec_from_config({**cfg, "snr": {"max_snr": 3.0}})
+        sc.spec_from_config({**cfg, "snr": {"max_snr": 3.0}}, joint_range_deg=rng)
     with pytest.raises(ConfigError, match="motion_band_hz"):
         sc.spec_from_config(
-            {**cfg, "motion": {"motion_band_hz": [20.0, 1.0], "max_low_freq_power_frac": 0.1}}
+            {**cfg, "motion": {"motion_band_hz": [20.0, 1.0], "max_low_freq_power_frac": 0.1}}, joint_range_deg=rng
         )
+    with pytest.raises(ConfigError, match="joint_range_deg"):
+        sc.spec_from_config(cfg, joint_range_deg=(130.0, 0.0))
+    with pytest.raises(ConfigError, match="missing key"):
+        sc.spec_from_config({"snr": {"min_snr_db": 6.0}}, joint_range_deg=rng)
 
 
 def test_heatmap_has_a_labelled_colour_bar(cohort_tables) -> None:

@@ -184,7 +184,7 @@ def test_input_errors(model, pattern):
             model, time_s=t, excitation={"BRA": exc["BRA"][:-1]}, initial_angle_deg=0.0, options=opts
         )
     with pytest.raises(ValueError, match="engine"):
-        sim.SimulationOptions(engine="rk4")
+        sim.SimulationOptions.from_model(model, engine="rk4")
 
 
 def test_integrator_failure_names_input_and_time(model, pattern):

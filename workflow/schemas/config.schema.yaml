@@ -1,6 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
+# The one home of every study parameter's type, bounds, default and description (emgsim.config reads it; the
+# workflow validates config/config.yaml against it at start-up and fills the defaults). config/config.yaml
+# states the study's values with their sources; a key left out there takes the default below.
 description: emgsim study configuration (config/config.yaml)
 type: object
+additionalProperties: false
 properties:
   participants:
     type: string
@@ -16,58 +20,68 @@ properties:
     description: folder the sheet's trial paths are relative to
   io:
     type: object
+    default: {}
+    additionalProperties: false
     properties:
       max_gap_samples:
         type: integer
         minimum: 0
-        description: longest run of missing samples that is interpolated
-    required: [max_gap_samples]
-    additionalProperties: false
+        default: 10
+        description: longest run of missing samples that is linearly interpolated (samples)
   preprocess:
     type: object
+    default: {}
+    additionalProperties: false
+    description: EMG preprocessing, paper §2.2
     properties:
-      bandpass_low_hz: {type: number, exclusiveMinimum: 0, description: band-pass lower cut-off (Hz)}
-      bandpass_high_hz: {type: number, exclusiveMinimum: 0, description: band-pass upper cut-off (Hz)}
-      bandpass_order: {type: integer, minimum: 1, maximum: 10, description: Butterworth design order per edge}
-      envelope_cutoff_hz: {type: number, exclusiveMinimum: 0, description: envelope low-pass cut-off (Hz)}
-      envelope_order: {type: integer, minimum: 1, maximum: 10, description: envelope Butterworth order}
+      bandpass_low_hz: {type: number, exclusiveMinimum: 0, default: 20.0, description: band-pass lower cut-off (Hz), paper §2.2}
+      bandpass_high_hz: {type: number, exclusiveMinimum: 0, default: 450.0, description: band-pass upper cut-off (Hz), paper §2.2}
+      bandpass_order: {type: integer, minimum: 1, maximum: 10, default: 4, description: Butterworth design order per band edge, paper §2.2}
+      envelope_cutoff_hz: {type: number, exclusiveMinimum: 0, default: 5.0, description: linear-envelope low-pass cut-off (Hz), paper §2.2}
+      envelope_order: {type: integer, minimum: 1, maximum: 10, default: 4, description: envelope Butterworth order (our choice)}
       cutoff_convention:
         enum: [per_pass, effective]
-        description: whether cut-offs are the designed filter's -3 dB point or the zero-lag response's
-      resample_dt_s: {type: number, exclusiveMinimum: 0, maximum: 0.05, description: simulation time step (s)}
-    required: [bandpass_low_hz, bandpass_high_hz, bandpass_order, envelope_cutoff_hz, envelope_order,
-               cutoff_convention, resample_dt_s]
-    additionalProperties: false
+        default: per_pass
+        description: whether cut-offs are the designed filter's -3 dB point (per_pass) or the zero-lag response's
+      resample_dt_s: {type: number, exclusiveMinimum: 0, maximum: 0.05, default: 0.005, description: simulation time step the envelopes are resampled to (s)}
   segmentation:
     type: object
-    properties:
-      angle_lowpass_hz: {type: number, exclusiveMinimum: 0, description: angle low-pass before detection (Hz)}
-      min_excursion_deg: {type: number, exclusiveMinimum: 0, description: minimum flexion peak prominence (deg)}
-      onset_threshold_deg: {type: number, exclusiveMinimum: 0, description: onset/completion threshold (deg)}
-      min_cycle_s: {type: number, exclusiveMinimum: 0, description: shortest plausible cycle (s)}
-      emg_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
-                      description: EMG burst threshold as a fraction of the flexor envelope range}
-    required: [angle_lowpass_hz, min_excursion_deg, onset_threshold_deg, min_cycle_s, emg_threshold]
+    default: {}
     additionalProperties: false
+    description: cycle segmentation (onset to completion of one flexion-extension cycle, paper §2.5)
+    properties:
+      angle_lowpass_hz: {type: number, exclusiveMinimum: 0, default: 6.0, description: zero-lag low-pass of the angle before detection (Hz)}
+      min_excursion_deg: {type: number, exclusiveMinimum: 0, default: 20.0, description: minimum flexion peak prominence (deg)}
+      onset_threshold_deg: {type: number, exclusiveMinimum: 0, default: 1.0, description: onset/completion = angle within this of the trough (deg)}
+      min_cycle_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: shortest plausible cycle (s)}
+      emg_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3,
+                      description: EMG segmentation burst threshold, fraction of the flexor envelope range}
   outcomes:
     type: object
-    description: outcome-measure parameters (emgsim.study.outcomes.OutcomeParams); unknown keys are errors
-    properties:
-      trend_cutoff_hz: {type: number, exclusiveMinimum: 0}
-      trend_filter_order: {type: integer, minimum: 1, maximum: 10}
-      tremor_band_hz: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
-      spectrum_resolution_hz: {type: number, exclusiveMinimum: 0}
-      min_window_periods: {type: number, exclusiveMinimum: 0}
+    default: {}
     additionalProperties: false
+    description: outcome-measure parameters (emgsim.study.outcomes.OutcomeParams), paper §2.5 and §2.8
+    properties:
+      trend_cutoff_hz: {type: number, exclusiveMinimum: 0, default: 2.0, description: low-pass cut-off of the net moment's smooth trend (Hz)}
+      trend_filter_order: {type: integer, minimum: 1, maximum: 10, default: 4, description: Butterworth order per pass of the trend filter}
+      tremor_band_hz: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: [3.0, 15.0],
+                       description: band searched for the dominant tremor component (Hz)}
+      spectrum_resolution_hz: {type: number, exclusiveMinimum: 0, default: 0.05, description: coarse periodogram bin (Hz)}
+      min_window_periods: {type: number, exclusiveMinimum: 0, default: 1.0, description: a tremor window holds at least this many periods of the band's low edge}
   similarity_points:
     type: integer
     minimum: 11
-    description: points of the time-normalised waveform comparison (101 = 1 % steps)
+    default: 101
+    description: points of the time-normalised waveform comparison (101 = 1 % steps), paper §2.5
   mqi:
     type: object
+    default: {}
+    additionalProperties: false
+    description: Movement Quality Index, paper §2.7
     properties:
       weights:
         description: equal | table4 | explicit component weights
+        default: equal
         oneOf:
           - enum: [equal, table4]
           - type: object
@@ -77,114 +91,121 @@ properties:
               stability: {type: number, minimum: 0}
             required: [kinematic, moment, stability]
             additionalProperties: false
-      kinematic_method: {enum: [rom_ratio, peak_flexion_ratio, angle_correlation]}
-      stability_method: {enum: [family_max, baseline_ratio]}
+      kinematic_method: {enum: [rom_ratio, peak_flexion_ratio, angle_correlation], default: rom_ratio, description: kinematic score formula}
+      stability_method: {enum: [family_max, baseline_ratio], default: family_max, description: stability score formula}
       sensitivity:
         type: object
-        properties:
-          n_samples: {type: integer, minimum: 10}
-          seed: {type: integer, minimum: 0}
-          concentration: {type: number, exclusiveMinimum: 0}
-        required: [n_samples, seed, concentration]
+        default: {}
         additionalProperties: false
-    required: [weights, kinematic_method, stability_method, sensitivity]
-    additionalProperties: false
+        description: weight sensitivity (Dirichlet samples on the weight simplex)
+        properties:
+          n_samples: {type: integer, minimum: 10, default: 2000, description: Dirichlet weight samples}
+          seed: {type: integer, minimum: 0, default: 0, description: RNG seed}
+          concentration: {type: number, exclusiveMinimum: 0, default: 1.0, description: Dirichlet concentration (1 = uniform)}
   claims:
     type: object
+    default: {}
+    additionalProperties: false
     description: decision thresholds of the claim-by-claim comparison (emgsim.report.claims.ClaimTolerances)
-    additionalProperties: {type: number, minimum: 0}
+    properties:
+      ratio_abs: {type: number, minimum: 0, default: 0.10, description: "|our ratio to healthy - paper's ratio| for a quantitative yes"}
+      mqi_points: {type: number, minimum: 0, default: 5.0, description: MQI values within this many points count as reproduced}
+      phase_pct: {type: number, minimum: 0, default: 5.0, description: similar phase within this share of the cycle (%)}
+      preserved_correlation: {type: number, minimum: 0, maximum: 1, default: 0.99, description: angle r to healthy counted as kinematics preserved}
+      return_fraction_of_rom: {type: number, minimum: 0, default: 0.05, description: "|return error| above this x healthy ROM = no full return"}
+      similar_mqi_points: {type: number, minimum: 0, default: 5.0, description: two MQIs similar within this many points}
+      input_ratio_abs: {type: number, minimum: 0, default: 0.02, description: scenario input ratios must follow the scenario definition within this}
+      end_deviation_fraction: {type: number, minimum: 0, default: 0.25, description: minimal deviation at movement start/end, share of the largest}
   screening:
     type: object
+    default: {}
+    additionalProperties: false
     description: dataset screening thresholds and the representative choice (paper §3.1)
     properties:
       representative:
         type: ["string", "null"]
         pattern: "^[A-Za-z0-9_-]+$"
+        default: null
         description: participant id forced as the representative (override); null = automatic
-      allow_flagged: {type: boolean, description: continue with flagged data when no dataset passes}
-      rest_guard_s: {type: number, exclusiveMinimum: 0, description: rest excludes samples this close to a cycle (s)}
-      spectral_segment_s: {type: number, exclusiveMinimum: 0, description: Welch segment length (s)}
+      allow_flagged: {type: boolean, default: false, description: continue with flagged data when no dataset passes}
+      rest_guard_s: {type: number, exclusiveMinimum: 0, default: 0.3, description: rest excludes samples this close to a cycle (s)}
+      spectral_segment_s: {type: number, exclusiveMinimum: 0, default: 2.0, description: Welch segment length of the spectral criteria (s)}
       baseline:
         type: object
-        properties:
-          baseline_lowpass_hz: {type: number, exclusiveMinimum: 0, description: slow-baseline low-pass (Hz)}
-          max_baseline_drift_ratio: {type: number, exclusiveMinimum: 0, description: max drift ratio (-)}
-        required: [baseline_lowpass_hz, max_baseline_drift_ratio]
+        default: {}
         additionalProperties: false
+        properties:
+          baseline_lowpass_hz: {type: number, exclusiveMinimum: 0, default: 1.0, description: slow-baseline low-pass (Hz)}
+          max_baseline_drift_ratio: {type: number, exclusiveMinimum: 0, default: 0.5, description: max rest-baseline RMS / active band-passed RMS (-)}
       saturation:
         type: object
-        properties:
-          saturation_tolerance_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
-          saturation_min_run_samples: {type: integer, minimum: 2}
-          max_saturation_fraction: {type: number, minimum: 0, maximum: 1}
-        required: [saturation_tolerance_frac, saturation_min_run_samples, max_saturation_fraction]
+        default: {}
         additionalProperties: false
+        properties:
+          saturation_tolerance_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.001, description: at an extreme = within this share of the range (-)}
+          saturation_min_run_samples: {type: integer, minimum: 2, default: 3, description: a flat top is at least this many consecutive samples}
+          max_saturation_fraction: {type: number, minimum: 0, maximum: 1, default: 0.001, description: max share of samples in flat tops (-)}
       motion:
         type: object
+        default: {}
+        additionalProperties: false
         properties:
           motion_band_hz:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 2
             maxItems: 2
+            default: [1.0, 20.0]
             description: motion-artefact band [low, high] (Hz)
-          max_low_freq_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1}
-        required: [motion_band_hz, max_low_freq_power_frac]
-        additionalProperties: false
+          max_low_freq_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: max share of raw power in the motion band (-)}
       mains:
         type: object
+        default: {}
+        additionalProperties: false
         properties:
           mains_hz:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 1
+            default: [50.0, 60.0]
             description: candidate mains frequencies (Hz)
-          mains_halfwidth_hz: {type: number, exclusiveMinimum: 0}
+          mains_halfwidth_hz: {type: number, exclusiveMinimum: 0, default: 1.0, description: half width of each line band (Hz)}
           mains_floor_hz:
             type: array
             items: {type: number, exclusiveMinimum: 0}
             minItems: 2
             maxItems: 2
-          max_mains_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1}
-        required: [mains_hz, mains_halfwidth_hz, mains_floor_hz, max_mains_power_frac]
-        additionalProperties: false
+            default: [3.0, 8.0]
+            description: local floor band on either side of each line (Hz)
+          max_mains_power_frac: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: max line power above floor / EMG-band power (-)}
       snr:
         type: object
-        properties:
-          min_snr_db: {type: number, description: minimum SNR (dB)}
-        required: [min_snr_db]
+        default: {}
         additionalProperties: false
+        properties:
+          min_snr_db: {type: number, default: 6.0, description: minimum active/rest RMS ratio (dB)}
       timing:
         type: object
-        properties:
-          burst_threshold_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-          burst_pre_onset_s: {type: number, minimum: 0, description: burst window start before onset (s)}
-          max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100}
-        required: [burst_threshold_frac, burst_pre_onset_s, max_jitter_pct]
+        default: {}
         additionalProperties: false
+        properties:
+          burst_threshold_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3, description: burst onset/offset level, share of the envelope range}
+          burst_pre_onset_s: {type: number, minimum: 0, default: 0.3, description: burst window start before movement onset (s)}
+          max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100, default: 5.0, description: max SD of burst onset/offset across cycles (% cycle)}
       movement:
         type: object
-        properties:
-          n_phase_points: {type: integer, minimum: 3}
-          min_angle_correlation: {type: number, minimum: -1, maximum: 1}
-          max_duration_cv: {type: number, exclusiveMinimum: 0}
-        required: [n_phase_points, min_angle_correlation, max_duration_cv]
+        default: {}
         additionalProperties: false
+        properties:
+          n_phase_points: {type: integer, minimum: 3, default: 101, description: points of the time-normalised cycle}
+          min_angle_correlation: {type: number, minimum: -1, maximum: 1, default: 0.95, description: min correlation of a cycle's angle with the trial mean}
+          max_duration_cv: {type: number, exclusiveMinimum: 0, default: 0.15, description: max coefficient of variation of cycle durations}
       forward_dynamics:
         type: object
-        properties:
-          joint_range_deg:
-            type: array
-            items: {type: number}
-            minItems: 2
-            maxItems: 2
-            description: elbow joint range [lower, upper] (deg)
-          pin_tolerance_deg: {type: number, minimum: 0}
-          max_pinned_fraction: {type: number, minimum: 0, maximum: 1}
-        required: [joint_range_deg, pin_tolerance_deg, max_pinned_fraction]
+        default: {}
         additionalProperties: false
-    required: [representative, allow_flagged, rest_guard_s, spectral_segment_s, baseline, saturation, motion,
-               mains, snr, timing, movement, forward_dynamics]
-    additionalProperties: false
-required: [participants, scenarios, model, raw_root, io, preprocess, segmentation, screening, outcomes, similarity_points,
-           mqi, claims]
+        description: baseline simulation checks; the joint range is the model's (config/model.yaml elbow.range_deg)
+        properties:
+          pin_tolerance_deg: {type: number, minimum: 0, default: 1.0, description: angle within this of a limit counts as pinned (deg)}
+          max_pinned_fraction: {type: number, minimum: 0, maximum: 1, default: 0.05, description: max share of simulated time pinned at a limit}
+required: [participants, scenarios, model, raw_root]

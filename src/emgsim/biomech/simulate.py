@@ -41,7 +41,7 @@ class SimulationError(RuntimeError):
 
 @dataclass(frozen=True)
 class SimulationOptions:
-    """Integration options (``simulation`` block of ``config/model.yaml``).
+    """Integration options (``simulation`` block of ``config/model.yaml``, their one home: :meth:`from_model`).
 
     Attributes:
         engine: ``"symbolic"`` or ``"callback"`` (see module docstring).
@@ -52,11 +52,11 @@ class SimulationOptions:
         label: description of the input used in error messages (e.g. ``"P03 healthy"``).
     """
 
-    engine: str = "symbolic"
-    tendon: str = "compliant"
-    rtol: float = 1e-8
-    atol: float = 1e-8
-    max_num_steps: int = 100000
+    engine: str
+    tendon: str
+    rtol: float
+    atol: float
+    max_num_steps: int
     label: str = "simulation"
 
     def __post_init__(self) -> None:

@@ -21,8 +21,8 @@ zero-lag response; the design cut-off is moved outward to get it).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import Literal
+from dataclasses import dataclass, fields
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -47,12 +47,24 @@ class FilterSpec:
         cutoff_convention: ``per_pass`` or ``effective`` (see the module docstring).
     """
 
-    bandpass_low_hz: float = 20.0
-    bandpass_high_hz: float = 450.0
-    bandpass_order: int = 4
-    envelope_cutoff_hz: float = 5.0
-    envelope_order: int = 4
-    cutoff_convention: CutoffConvention = "per_pass"
+    bandpass_low_hz: float
+    bandpass_high_hz: float
+    bandpass_order: int
+    envelope_cutoff_hz: float
+    envelope_order: int
+    cutoff_convention: CutoffConvention
+
+    @classmethod
+    def from_config(cls, block: Mapping[str, Any]) -> FilterSpec:
+        """From the complete ``preprocess`` block (:func:`emgsim.config.config_block`)."""
+        return cls(
+            bandpass_low_hz=float(block["bandpass_low_hz"]),
+            bandpass_high_hz=float(block["bandpass_high_hz"]),
+            bandpass_order=int(block["bandpass_order"]),
+            envelope_cutoff_hz=float(block["envelope_cutoff_hz"]),
+            envelope_order=int(block["envelope_order"]),
+            cutoff_convention=block["cutoff_convention"],
+        )
 
 
 def _zero_lag_factor(order: int) -> float:
@@ -233,11 +245,16 @@ class SegmentationSpec:
         emg_threshold: for EMG segmentation, the burst threshold as a fraction of the flexor envelope's range.
     """
 
-    angle_lowpass_hz: float = 6.0
-    min_excursion_deg: float = 20.0
-    onset_threshold_deg: float = 3.0
-    min_cycle_s: float = 1.0
-    emg_threshold: float = 0.3
+    angle_lowpass_hz: float
+    min_excursion_deg: float
+    onset_threshold_deg: float
+    min_cycle_s: float
+    emg_threshold: float
+
+    @classmethod
+    def from_config(cls, block: Mapping[str, Any]) -> SegmentationSpec:
+        """From the complete ``segmentation`` block (:func:`emgsim.config.config_block`)."""
+        return cls(**{f.name: float(block[f.name]) for f in fields(cls)})
 
 
 def segment_cycles_from_angle(

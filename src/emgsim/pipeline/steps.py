@@ -14,6 +14,7 @@ from typing import Any
 import pandas as pd
 
 from emgsim import MUSCLES
+from emgsim.config import config_block
 from emgsim.datafiles import config_hash, write_json, write_parquet, write_text, write_tsv
 from emgsim.emg import preprocess as pp
 from emgsim.emg import readers, sheet
@@ -24,28 +25,13 @@ log = logging.getLogger("emgsim")
 
 
 def filter_spec(config: Mapping[str, Any]) -> pp.FilterSpec:
-    """The :class:`~emgsim.emg.preprocess.FilterSpec` of ``config['preprocess']``."""
-    c = config["preprocess"]
-    return pp.FilterSpec(
-        bandpass_low_hz=float(c["bandpass_low_hz"]),
-        bandpass_high_hz=float(c["bandpass_high_hz"]),
-        bandpass_order=int(c["bandpass_order"]),
-        envelope_cutoff_hz=float(c["envelope_cutoff_hz"]),
-        envelope_order=int(c["envelope_order"]),
-        cutoff_convention=c["cutoff_convention"],
-    )
+    """The :class:`~emgsim.emg.preprocess.FilterSpec` of ``config['preprocess']`` (schema defaults filled)."""
+    return pp.FilterSpec.from_config(config_block(config, "preprocess"))
 
 
 def segmentation_spec(config: Mapping[str, Any]) -> pp.SegmentationSpec:
-    """The :class:`~emgsim.emg.preprocess.SegmentationSpec` of ``config['segmentation']``."""
-    c = config["segmentation"]
-    return pp.SegmentationSpec(
-        angle_lowpass_hz=float(c["angle_lowpass_hz"]),
-        min_excursion_deg=float(c["min_excursion_deg"]),
-        onset_threshold_deg=float(c["onset_threshold_deg"]),
-        min_cycle_s=float(c["min_cycle_s"]),
-        emg_threshold=float(c["emg_threshold"]),
-    )
+    """The :class:`~emgsim.emg.preprocess.SegmentationSpec` of ``config['segmentation']`` (defaults filled)."""
+    return pp.SegmentationSpec.from_config(config_block(config, "segmentation"))
 
 
 def provenance_metadata(config: Mapping[str, Any], **fields: Any) -> dict[str, Any]:
@@ -363,13 +349,15 @@ def screening_step(
     """
     import json
 
+    from emgsim.biomech.model import load_model
     from emgsim.datafiles import read_parquet
     from emgsim.report import screening as screening_report
     from emgsim.report.figures import save_figure
     from emgsim.study import screening as sc
 
-    scfg = config["screening"]
-    spec = sc.spec_from_config(scfg)
+    scfg = config_block(config, "screening")
+    joint_range_deg = tuple(load_model(Path(config["model"])).range_deg)
+    spec = sc.spec_from_config(scfg, joint_range_deg=joint_range_deg)
     filters = filter_spec(config)
     parts, cycle_rows = [], []
     for pid in sorted(preprocessed):

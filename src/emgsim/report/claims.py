@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from emgsim import EXTENSORS, FLEXORS
+from emgsim.config import config_block
 from emgsim.reference import FAMILY_CONDITIONS
 from emgsim.report.render import render_table
 from emgsim.study.mqi import (
@@ -44,23 +45,24 @@ class ClaimTolerances:
             when below this fraction of the largest deviation.
     """
 
-    ratio_abs: float = 0.10
-    mqi_points: float = 5.0
-    phase_pct: float = 5.0
-    preserved_correlation: float = 0.99
-    return_fraction_of_rom: float = 0.05
-    similar_mqi_points: float = 5.0
-    input_ratio_abs: float = 0.02
-    end_deviation_fraction: float = 0.25
+    ratio_abs: float
+    mqi_points: float
+    phase_pct: float
+    preserved_correlation: float
+    return_fraction_of_rom: float
+    similar_mqi_points: float
+    input_ratio_abs: float
+    end_deviation_fraction: float
 
     @classmethod
     def from_mapping(cls, config: Mapping[str, float], *, where: str = "config claims") -> ClaimTolerances:
-        """Build from a config mapping (the ``claims`` section); unknown keys raise ``ValueError``."""
+        """Build from a config mapping (the ``claims`` section); keys left out take the schema's defaults
+        (:func:`emgsim.config.config_block`); unknown keys raise ``ValueError``."""
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(config) - known)
         if unknown:
             raise ValueError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
-        values = {k: float(v) for k, v in config.items()}
+        values = {k: float(v) for k, v in {**config_block({}, "claims"), **config}.items()}
         bad = [k for k, v in values.items() if not (v >= 0 and math.isfinite(v))]
         if bad:
             raise ValueError(f"{where}: {bad} must be finite and >= 0")
@@ -913,7 +915,7 @@ def compare_claims(
         scores=own_scores.set_index(["family", "scenario"]),
         scenario_map=dict(scenario_map or {}),
         family_map=dict(family_map or {}),
-        tol=tolerances or ClaimTolerances(),
+        tol=tolerances or ClaimTolerances.from_mapping({}),
     )
     rows = []
     for claim in CLAIMS if claims is None else claims:

@@ -47,6 +47,7 @@ import pandas as pd
 from scipy import optimize, signal
 
 from emgsim import MUSCLES
+from emgsim.config import config_block
 from emgsim.errors import EmgsimError
 
 __all__ = [
@@ -114,18 +115,19 @@ class OutcomeParams:
             rejected (too short to estimate a frequency).
     """
 
-    trend_cutoff_hz: float = 2.0
-    trend_filter_order: int = 4
-    tremor_band_hz: tuple[float, float] = (3.0, 15.0)
-    spectrum_resolution_hz: float = 0.05
-    min_window_periods: float = 1.0
+    trend_cutoff_hz: float
+    trend_filter_order: int
+    tremor_band_hz: tuple[float, float]
+    spectrum_resolution_hz: float
+    min_window_periods: float
 
     @classmethod
     def from_mapping(cls, config: Mapping[str, object], *, where: str = "config outcomes") -> OutcomeParams:
         """Build from a config mapping (e.g. the ``outcomes`` section of config.yaml).
 
         Args:
-            config: keys are the attribute names; missing keys take the defaults.
+            config: keys are the attribute names; missing keys take the schema's defaults
+                (:func:`emgsim.config.config_block`).
             where: label of the config section for error messages.
 
         Returns:
@@ -138,7 +140,7 @@ class OutcomeParams:
         unknown = sorted(set(config) - known)
         if unknown:
             raise ValueError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(known)}")
-        kwargs = dict(config)
+        kwargs = {**config_block({}, "outcomes"), **config}
         if "tremor_band_hz" in kwargs:
             band = kwargs["tremor_band_hz"]
             if not isinstance(band, Sequence) or len(band) != 2:

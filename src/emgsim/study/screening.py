@@ -131,29 +131,29 @@ class ScreeningSpec:
         max_pinned_fraction: maximum share of simulated time pinned at a limit (-).
     """
 
-    rest_guard_s: float = 0.3
-    baseline_lowpass_hz: float = 1.0
-    max_baseline_drift_ratio: float = 0.5
-    saturation_tolerance_frac: float = 0.001
-    saturation_min_run_samples: int = 3
-    max_saturation_fraction: float = 0.001
-    motion_band_hz: tuple[float, float] = (1.0, 20.0)
-    max_low_freq_power_frac: float = 0.1
-    mains_hz: tuple[float, ...] = (50.0, 60.0)
-    mains_halfwidth_hz: float = 1.0
-    mains_floor_hz: tuple[float, float] = (3.0, 8.0)
-    max_mains_power_frac: float = 0.05
-    spectral_segment_s: float = 2.0
-    min_snr_db: float = 6.0
-    burst_threshold_frac: float = 0.3
-    burst_pre_onset_s: float = 0.3
-    max_jitter_pct: float = 5.0
-    n_phase_points: int = 101
-    min_angle_correlation: float = 0.95
-    max_duration_cv: float = 0.15
-    joint_range_deg: tuple[float, float] = (0.0, 130.0)
-    pin_tolerance_deg: float = 1.0
-    max_pinned_fraction: float = 0.05
+    rest_guard_s: float
+    baseline_lowpass_hz: float
+    max_baseline_drift_ratio: float
+    saturation_tolerance_frac: float
+    saturation_min_run_samples: int
+    max_saturation_fraction: float
+    motion_band_hz: tuple[float, float]
+    max_low_freq_power_frac: float
+    mains_hz: tuple[float, ...]
+    mains_halfwidth_hz: float
+    mains_floor_hz: tuple[float, float]
+    max_mains_power_frac: float
+    spectral_segment_s: float
+    min_snr_db: float
+    burst_threshold_frac: float
+    burst_pre_onset_s: float
+    max_jitter_pct: float
+    n_phase_points: int
+    min_angle_correlation: float
+    max_duration_cv: float
+    joint_range_deg: tuple[float, float]
+    pin_tolerance_deg: float
+    max_pinned_fraction: float
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -223,13 +223,16 @@ FAMILIES: tuple[str, ...] = (
 )
 
 
-def spec_from_config(screening: Mapping[str, Any]) -> ScreeningSpec:
-    """The :class:`ScreeningSpec` of ``config['screening']`` (keys: the spec's fields, nested as in the file).
+def spec_from_config(screening: Mapping[str, Any], *, joint_range_deg: Sequence[float]) -> ScreeningSpec:
+    """The :class:`ScreeningSpec` of the complete ``screening`` block (:func:`emgsim.config.config_block`).
+
+    ``joint_range_deg`` is the model's elbow range (``config/model.yaml`` ``elbow.range_deg``): the one home of
+    the joint range, which the forward-dynamics criterion checks the baseline against.
 
     Raises:
         ConfigError: an unknown key, or a value the spec rejects.
     """
-    flat: dict[str, Any] = {}
+    flat: dict[str, Any] = {"joint_range_deg": joint_range_deg}
     for key, value in screening.items():
         if key in ("representative", "allow_flagged"):
             continue
@@ -242,6 +245,9 @@ def spec_from_config(screening: Mapping[str, Any]) -> ScreeningSpec:
     unknown = sorted(set(flat) - set(known))
     if unknown:
         raise ConfigError(f"screening: unknown key(s) {', '.join(unknown)}; expected some of {sorted(known)}")
+    missing = sorted(set(known) - set(flat))
+    if missing:
+        raise ConfigError(f"screening: missing key(s) {', '.join(missing)} (use emgsim.config.config_block)")
     kwargs = {k: (tuple(float(x) for x in v) if isinstance(v, list | tuple) else v) for k, v in flat.items()}
     return ScreeningSpec(**kwargs)
 

@@ -12,9 +12,10 @@ import numpy as np
 import pandas as pd
 
 from emgsim import MUSCLES
+from emgsim.config import config_block
 from emgsim.emg import preprocess as pp
 from emgsim.emg import readers
-from emgsim.pipeline.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.emg.sheet import load_participants
 from emgsim.synth.cohort import TRUTH_DECIMATION
 
 
@@ -24,7 +25,7 @@ def preprocess_cohort(config: Mapping, *, root: Path) -> dict[str, tuple]:
     Returns:
         participant id -> (recordings, :class:`~emgsim.emg.preprocess.ParticipantPreprocessing`).
     """
-    sheet = participants_table(root / config["participants"], root=root / config["raw_root"])
+    sheet = load_participants(root / config["participants"], muscles=MUSCLES, root=root / config["raw_root"])
     results = {}
     for row in sheet.to_dict("records"):
         recs = readers.read_participant(
@@ -37,8 +38,8 @@ def preprocess_cohort(config: Mapping, *, root: Path) -> dict[str, tuple]:
             recs,
             pp.preprocess_participant(
                 recs,
-                filters=filter_spec(config),
-                segmentation=segmentation_spec(config),
+                filters=pp.FilterSpec.from_config(config_block(config, "preprocess")),
+                segmentation=pp.SegmentationSpec.from_config(config_block(config, "segmentation")),
                 segmentation_source=row["segmentation"],
                 dt_s=float(config["preprocess"]["resample_dt_s"]),
                 muscles=MUSCLES,
