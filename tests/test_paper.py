@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from emgsim import reference
 from emgsim.report import audit as paper_audit
@@ -185,7 +186,8 @@ def _paper_like_results(t3: pd.DataFrame, t4: pd.DataFrame) -> tuple[pd.DataFram
 def test_claims_on_the_papers_own_numbers(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
     outcomes, scores = _paper_like_results(t3, t4)
     claims = paper_claims.compare_claims(outcomes, scores, participant_id="X").set_index("claim_id")
-    assert list(claims.index) == [c.claim_id for c in paper_claims.CLAIMS]
+    assert list(claims.index) == [c.claim_id for c in paper_claims.load_claims()]
+    assert len(claims) == 44 and claims.index.is_unique
     for cid in (
         "W1",
         "W2",
@@ -325,7 +327,8 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
     assert verdict["T6"] == "yes"  # angle preserved (r ~ 1), OI above healthy
     assert verdict["S1"] == "not evaluated"  # no spasticity scenario simulated
     assert "mild" in claims.loc["S1", "our_value"]
-    md = render.render_table(paper_tables.table3_comparison(tidy, reference.load_table3(), participant_id="P01"), "md")
+    table3 = paper_tables.table3_comparison(tidy, reference.load_table3(), participant_id="P01")
+    md = render.render_table(table3, "md")
     assert "| weakness_60 | 40.000 | 43.690 |" in md
 
 
@@ -336,6 +339,231 @@ def test_claim_tolerances_from_config() -> None:
         paper_claims.ClaimTolerances.from_mapping({"ratio": 0.05})
     with pytest.raises(ValueError, match=">= 0"):
         paper_claims.ClaimTolerances.from_mapping({"ratio_abs": -1})
+
+
+# ---- claims as data: data/reference/claims.yaml and its loader -------------------------------------------
+
+
+def _claims_file(tmp_path: Path, *entries: dict) -> Path:
+    path = tmp_path / "claims.yaml"
+    path.write_text(yaml.safe_dump({"claims": list(entries)}, allow_unicode=True, sort_keys=False))
+    return path
+
+
+def _entry(cid: str = "X1", rule: str = "trend", **args) -> dict:
+    return {
+        "id": cid,
+        "section": "§0",
+        "kind": "qualitative",
+        "text": "a claim",
+        "paper_value": "a value",
+        "decision": "a rule",
+        "rule": rule,
+        "args": args or {"measure": "m", "conditions": ["weakness_20"], "direction": "decreasing"},
+    }
+
+
+def test_shipped_claims_file_follows_its_schema_and_the_registry() -> None:
+    import inspect
+
+    import jsonschema
+
+    schema = yaml.safe_load(paper_claims.SCHEMA_PATH.read_text(encoding="utf-8"))
+    jsonschema.Draft202012Validator.check_schema(schema)
+    data = yaml.safe_load((reference.reference_dir() / "claims.yaml").read_text(encoding="utf-8"))
+    jsonschema.Draft202012Validator(schema).validate(data)
+    claims = paper_claims.load_claims()
+    assert {c.kind for c in claims} == {"quantitative", "qualitative"}
+    assert {c.rule for c in claims} == set(paper_claims.RULES)  # every rule is used
+    for name, rule in paper_claims.RULES.items():
+        keyword_only = [
+            p.name for p in inspect.signature(rule.function).parameters.values() if p.kind is p.KEYWORD_ONLY
+        ]
+        assert keyword_only == list(rule.params), name
+        assert all(p.kind in paper_claims.PARAM_KINDS for p in rule.params.values()), name
+
+
+def test_claims_read_published_numbers_from_the_tables(t3: pd.DataFrame, t4: pd.DataFrame) -> None:
+    claims = {c.claim_id: c for c in paper_claims.load_claims()}
+    assert claims["W2"].args["paper"] == dict(zip(t3["condition"], t3["peak_flexion_deg"], strict=True))
+    tremor = t4[t4["family"] == "tremor"]
+    assert claims["M7"].args["paper"] == dict(zip(tremor["condition"], tremor["mqi"], strict=True))
+    # C3's numbers are printed only in the text (Table 4 has 105.02 and 117.27 N m): typed, with a source
+    assert claims["C3"].args["paper"]["coactivation_3"] == 117.6 and "117.6 Nm" in claims["C3"].source
+    # the displayed ratios of ratio claims agree with the numbers the rule compares against
+    for c in claims.values():
+        if c.rule == "ratio_to_healthy":
+            paper = c.args["paper"]
+            shown = ", ".join(f"{paper[k] / paper['healthy']:.2f}" for k in c.args["conditions"])
+            assert c.paper_value == f"ratios {shown}", c.claim_id
+    # a different published table changes the verdict: the rule reads the table, not a copy of it
+    outcomes, scores = _paper_like_results(t3, t4)
+    assert (
+        paper_claims.compare_claims(outcomes, scores, participant_id="X")
+        .set_index("claim_id")
+        .loc["M7", "reproduced"]
+        == "yes"
+    )
+    shifted = t4.copy()
+    shifted.loc[(shifted["family"] == "tremor") & (shifted["condition"] == "tremor_60"), "mqi"] = 60.0
+    other = paper_claims.load_claims(table4=shifted)
+    verdicts = paper_claims.compare_claims(outcomes, scores, participant_id="X", claims=other)
+    assert verdicts.set_index("claim_id").loc["M7", "reproduced"] == "partial"  # 66.3 is not within 5 of 60
+
+
+def _constructed(values: dict[str, dict[str, float]]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Outcomes of participant X: scenario -> {measure: value}; MQI scores are not needed by these rules."""
+    outcomes = pd.DataFrame([{"participant_id": "X", "scenario": s, **m} for s, m in values.items()])
+    scores = pd.DataFrame(columns=["participant_id", "family", "scenario", "mqi"])
+    return outcomes, scores
+
+
+_W6 = {
+    "condition": "weakness_20",
+    "paper_reduction": 0.4,
+    "proportional_reduction": 0.2,
+    "tolerance": "ratio_abs",
+}
+_W4 = {"conditions": ["weakness_40", "weakness_60"], "paper_range_pct": [5.0, 8.0], "slack_pct": 0.5}
+_C2 = {"lowered": ["coactivation_1"], "raised": ["coactivation_2", "coactivation_3"]}
+_S = {"conditions": ["mild", "moderate", "severe"]}
+
+
+@pytest.mark.parametrize(
+    ("rule", "args", "values", "expected"),
+    [
+        # against the paper's 40 % (ratio_abs 0.10): 40.3 % reduction yes; 25 % more than proportional
+        # (> 20 %), partial; 10 % no
+        ("reduction_vs_healthy", _W6, {"healthy": 100.0, "weakness_20": 59.7}, "yes"),
+        ("reduction_vs_healthy", _W6, {"healthy": 100.0, "weakness_20": 75.0}, "partial"),
+        ("reduction_vs_healthy", _W6, {"healthy": 100.0, "weakness_20": 90.0}, "no"),
+        # peak 4.6 and 8.4 % earlier: inside 5-8 % widened by 0.5; 5 and 9 % earlier: outside, still earlier
+        ("phase_shift_earlier", _W4, {"healthy": 40.0, "weakness_40": 35.4, "weakness_60": 31.6}, "yes"),
+        ("phase_shift_earlier", _W4, {"healthy": 40.0, "weakness_40": 35.0, "weakness_60": 31.0}, "partial"),
+        # +20 % below healthy, +40/+60 % above and rising: yes; +20 % above healthy: partial
+        (
+            "lowered_then_raised",
+            _C2,
+            {"healthy": 74, "coactivation_1": 69, "coactivation_2": 105, "coactivation_3": 118},
+            "yes",
+        ),
+        (
+            "lowered_then_raised",
+            _C2,
+            {"healthy": 74, "coactivation_1": 80, "coactivation_2": 105, "coactivation_3": 118},
+            "partial",
+        ),
+        (
+            "trend",
+            _S | {"direction": "decreasing"},
+            {"healthy": 4.0, "mild": 3.0, "moderate": 3.5, "severe": 1.0},
+            "partial",
+        ),
+        (
+            "trend",
+            _S | {"direction": "increasing"},
+            {"healthy": 4.0, "mild": 3.0, "moderate": 3.5, "severe": 1.0},
+            "no",
+        ),
+    ],
+)
+def test_claim_rules_on_constructed_outcomes(
+    tmp_path: Path, rule: str, args: dict, values: dict[str, float], expected: str
+) -> None:
+    path = _claims_file(tmp_path, _entry(rule=rule, measure="m", **args) | {"source": "§0: a quote"})
+    outcomes, scores = _constructed({s: {"m": v} for s, v in values.items()})
+    claims = paper_claims.compare_claims(
+        outcomes, scores, participant_id="X", claims=paper_claims.load_claims(path)
+    )
+    assert claims.loc[0, "reproduced"] == expected, claims.loc[0, "our_value"]
+    assert claims.loc[0, "rule"] == "a rule"  # the decision text of the claims file
+
+
+_TREND = {"measure": "m", "conditions": ["mild"], "direction": "decreasing"}
+_MQI = {
+    "family": "tremor",
+    "paper": {"table": "table4", "family": "tremor", "column": "mqi"},
+    "tolerance": "mqi_points",
+}
+_RATIO = {"measure": "m", "conditions": ["mild"], "tolerance": "ratio_abs"}
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "message"),
+    [
+        ({"rule": "no_such_rule"}, "rule", "unknown rule 'no_such_rule'"),
+        ({"args": {"measure": "m", "conditions": ["weakness_20"]}}, "args.direction", "missing"),
+        (
+            {"args": _TREND | {"conditions": ["weakness_80"]}},
+            "args.conditions[0]",
+            "'weakness_80' is not in table4.csv",
+        ),
+        ({"args": _TREND | {"direction": "down"}}, "args.direction", "unknown direction 'down'"),
+        ({"args": _TREND | {"tol": 1}}, "args.tol", "not an argument of rule 'trend'"),
+        (
+            {"rule": "mqi_values", "args": _MQI | {"tolerance": "mqi_pts"}},
+            "args.tolerance",
+            "unknown tolerance key",
+        ),
+        (
+            {
+                "rule": "mqi_values",
+                "args": _MQI | {"paper": {"table": "table4", "family": "tremor", "column": "MQI"}},
+            },
+            "args.paper.column",
+            "unknown table4 column 'MQI'",
+        ),
+        (
+            {
+                "rule": "ratio_to_healthy",
+                "args": _RATIO | {"paper": {"table": "table3", "column": "peak_flexion_deg"}},
+            },
+            "args.paper",
+            "no published value for condition(s) ['mild']",
+        ),
+        (
+            {
+                "rule": "ratio_to_healthy",
+                "args": _RATIO | {"paper": {"values": {"healthy": 1.0, "mild": 0.9}}},
+            },
+            "source",
+            "numbers typed from the paper",
+        ),
+        (
+            {
+                "rule": "phase_shift_earlier",
+                "source": "§0",
+                "args": _W4 | {"measure": "m", "paper_range_pct": [5.0]},
+            },
+            "args.paper_range_pct",
+            "expected 2 values, got 1",
+        ),
+        ({"kind": "anecdotal"}, "kind", "is not one of"),
+        ({"decision": None}, "decision", "None is not of type 'string'"),
+        ({"note": "x"}, "note", "Additional properties are not allowed"),
+    ],
+)
+def test_claims_loader_names_file_claim_and_field(
+    tmp_path: Path, change: dict, field: str, message: str
+) -> None:
+    entry = _entry("Q7") | change
+    path = _claims_file(tmp_path, _entry("Q1"), entry)
+    with pytest.raises(paper_claims.ClaimsFileError) as err:
+        paper_claims.load_claims(path)
+    text = str(err.value)
+    assert text.startswith(f"{path}: claim 'Q7', field '{field}': "), text
+    assert message in text, text
+
+
+def test_claims_loader_rejects_duplicates_and_missing_fields(tmp_path: Path) -> None:
+    with pytest.raises(paper_claims.ClaimsFileError, match=r"claim 'Q1', field 'id': duplicate claim id"):
+        paper_claims.load_claims(_claims_file(tmp_path, _entry("Q1"), _entry("Q1")))
+    entry = _entry("Q2")
+    del entry["text"]
+    with pytest.raises(paper_claims.ClaimsFileError, match=r"claim 'Q2', field 'text': 'text' is a required"):
+        paper_claims.load_claims(_claims_file(tmp_path, entry))
+    with pytest.raises(paper_claims.ClaimsFileError, match="claims file not found"):
+        paper_claims.load_claims(tmp_path / "absent.yaml")
 
 
 def test_audit_reports_weight_sensitivity(t3: pd.DataFrame, t4: pd.DataFrame) -> None:

@@ -1,8 +1,11 @@
 """The paper's claims against our results (``results/paper/comparison.md``).
 
-:func:`compare_claims` evaluates every quantitative and qualitative claim of the paper's §3 Results, §4 and §5
-against our outcomes and MQI; :func:`comparison_markdown` renders the comparison. Pass ``scenario_map`` when
-the pipeline names its scenarios differently from the paper's condition ids.
+Owns the decision rules (:data:`RULES`, name -> function of our results and a claim's arguments), the loader
+of the claims themselves, which are data (``data/reference/claims.yaml``, checked by :func:`load_claims`
+against ``workflow/schemas/claims.schema.yaml``, :data:`RULES` and Table 4), their tolerances
+(:class:`ClaimTolerances`, config section ``claims``), :func:`compare_claims` and :func:`comparison_markdown`.
+Published numbers are read through :mod:`emgsim.reference`, never typed here; it imports only that,
+``emgsim`` (muscle groups), ``emgsim.study.mqi`` (component names) and ``emgsim.report.render``.
 """
 
 from __future__ import annotations
@@ -10,16 +13,26 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
 
+import jsonschema
 import numpy as np
 import pandas as pd
+import yaml
 
 from emgsim import EXTENSORS, FLEXORS
-from emgsim.reference import FAMILY_CONDITIONS
-from emgsim.report.render import render_table
-from emgsim.study.mqi import (
-    COMPONENTS,
+from emgsim.reference import (
+    FAMILY_CONDITIONS,
+    TABLE3_COLUMNS,
+    TABLE4_COLUMNS,
+    ReferenceDataError,
+    load_table3,
+    load_table4,
+    reference_dir,
 )
+from emgsim.report.render import render_table
+from emgsim.study.mqi import COMPONENTS
 
 # ----------------------------------------------------------------------------------------------------------
 # claims of the paper against our results
@@ -109,31 +122,16 @@ class _Results:
 Evaluation = tuple[str, str]  # (our value as text, "yes" | "partial" | "no")
 
 
-@dataclass(frozen=True)
-class Claim:
-    """One claim of the paper.
-
-    Attributes:
-        claim_id: short id, e.g. ``"W1"``.
-        section: paper section.
-        kind: ``"quantitative"`` or ``"qualitative"``.
-        text: the claim, quoted or closely paraphrased.
-        paper_value: the paper's value(s) as text.
-        rule: how "reproduced" is decided.
-        evaluate: function of our results -> (our value, verdict).
-    """
-
-    claim_id: str
-    section: str
-    kind: str
-    text: str
-    paper_value: str
-    rule: str
-    evaluate: Callable[[_Results], Evaluation]
+# ----------------------------------------------------------------------------------------------------------
+# decision rules: functions of our results and the claim's arguments -> (our value as text, verdict)
 
 
 def _fmt(values: Sequence[float], digits: int = 2) -> str:
     return ", ".join(f"{v:.{digits}f}" for v in values)
+
+
+def _with_unit(text: str, unit: str) -> str:
+    return f"{text} {unit}" if unit else text
 
 
 def _monotone(values: np.ndarray, *, decreasing: bool) -> bool:
@@ -141,216 +139,10 @@ def _monotone(values: np.ndarray, *, decreasing: bool) -> bool:
     return bool(np.all(d < 0) if decreasing else np.all(d > 0))
 
 
-def _ratio_claim(measure: str, conditions: Sequence[str], paper_ratios: Sequence[float], digits: int = 2):
-    """Claim evaluator: our values relative to healthy against the paper's ratios."""
-
-    def evaluate(r: _Results) -> Evaluation:
-        base = r.value("healthy", measure)
-        ours = r.values(conditions, measure) / base
-        paper = np.asarray(paper_ratios)
-        text = f"ratios to healthy {_fmt(ours)} (healthy {base:.{digits}f})"
-        if np.all(np.abs(ours - paper) <= r.tol.ratio_abs):
-            return text, "yes"
-        same_direction = np.all(np.sign(ours - 1.0) == np.sign(paper - 1.0))
-        return text, "partial" if same_direction else "no"
-
-    return evaluate
-
-
-def _trend_claim(measure: str, conditions: Sequence[str], *, decreasing: bool, include_healthy: bool = True):
-    """Claim evaluator: strictly monotone across (healthy +) conditions."""
-
-    def evaluate(r: _Results) -> Evaluation:
-        seq = (["healthy"] if include_healthy else []) + list(conditions)
-        values = r.values(seq, measure)
-        ok = _monotone(values, decreasing=decreasing)
-        if ok:
-            return _fmt(values), "yes"
-        overall = values[-1] < values[0] if decreasing else values[-1] > values[0]
-        return _fmt(values), "partial" if overall else "no"
-
-    return evaluate
-
-
-def _mqi_values_claim(family: str, paper: Sequence[float]):
-    def evaluate(r: _Results) -> Evaluation:
-        ours = r.scores_of(family, ("healthy", *FAMILY_CONDITIONS[family]), "mqi")
-        within = np.all(np.abs(ours - np.asarray(paper)) <= r.tol.mqi_points)
-        ordered = _monotone(ours, decreasing=True)
-        verdict = "yes" if within and ordered else ("partial" if ordered else "no")
-        return _fmt(ours, 1), verdict
-
-    return evaluate
-
-
 def _family_drop(r: _Results, family: str) -> float:
     conds = ("healthy", *FAMILY_CONDITIONS[family])
     values = r.scores_of(family, conds, "mqi")
     return float(values[0] - values[-1])
-
-
-def _eval_nonlinear_moment(r: _Results) -> Evaluation:
-    ratio = r.value("weakness_20", "peak_moment_nm") / r.value("healthy", "peak_moment_nm")
-    reduction = 1.0 - ratio
-    verdict = "yes" if abs(reduction - 0.40) <= r.tol.ratio_abs else ("partial" if reduction > 0.20 else "no")
-    return f"{100 * reduction:.1f} % reduction", verdict
-
-
-def _eval_peak_phase_earlier(r: _Results) -> Evaluation:
-    h = r.value("healthy", "peak_flexion_phase_pct")
-    d = [h - r.value(c, "peak_flexion_phase_pct") for c in ("weakness_40", "weakness_60")]
-    ok = all(5.0 - 0.5 <= x <= 8.0 + 0.5 for x in d)
-    return f"{_fmt(d, 1)} % of cycle earlier", "yes" if ok else ("partial" if all(x > 0 for x in d) else "no")
-
-
-def _eval_return(r: _Results) -> Evaluation:
-    limit = r.tol.return_fraction_of_rom * r.value("healthy", "rom_deg")
-    errs = r.values(("healthy", *FAMILY_CONDITIONS["weakness"]), "return_error_deg")
-    not_returned = np.abs(errs) > limit
-    text = f"return error {_fmt(errs, 1)} deg (limit {limit:.1f})"
-    if not_returned[-1] and not not_returned[:-1].any():
-        return text, "yes"
-    return text, "partial" if not_returned[-1] else "no"
-
-
-def _eval_coact_moment(r: _Results) -> Evaluation:
-    seq = ("healthy", *FAMILY_CONDITIONS["coactivation"])
-    v = r.values(seq, "peak_moment_nm")
-    ok = v[1] < v[0] < v[2] < v[3]
-    higher = v[2] > v[0] and v[3] > v[0]
-    return _fmt(v, 1) + " N m", "yes" if ok else ("partial" if higher else "no")
-
-
-def _eval_severe_earlier(r: _Results) -> Evaluation:
-    h, s = r.value("healthy", "time_to_peak_flexion_s"), r.value("severe", "time_to_peak_flexion_s")
-    return f"{h:.3f} -> {s:.3f} s", "yes" if s < h else "no"
-
-
-def _eval_rom_constrained(r: _Results) -> Evaluation:
-    ratios = r.values(FAMILY_CONDITIONS["spasticity"], "rom_deg") / r.value("healthy", "rom_deg")
-    mild_ok = abs(ratios[0] - 1.0) <= r.tol.ratio_abs
-    constrained = ratios[1] < 1.0 - r.tol.ratio_abs and ratios[2] < 1.0 - r.tol.ratio_abs
-    verdict = "yes" if mild_ok and constrained else ("partial" if constrained else "no")
-    return f"ROM ratios mild/moderate/severe {_fmt(ratios)}", verdict
-
-
-def _eval_severe_mid_range(r: _Results) -> Evaluation:
-    healthy_peak = r.value("healthy", "peak_flexion_deg")
-    severe = r.value("severe", "peak_flexion_deg")
-    return (
-        f"{severe:.1f} deg vs mid-range {healthy_peak / 2:.1f} deg",
-        "yes" if severe < healthy_peak / 2 else "no",
-    )
-
-
-def _eval_tremor_phase(r: _Results) -> Evaluation:
-    v = r.values(("healthy", *FAMILY_CONDITIONS["tremor"]), "peak_flexion_phase_pct")
-    ok = float(np.max(np.abs(v - v[0]))) <= r.tol.phase_pct
-    return _fmt(v, 1) + " % of cycle", "yes" if ok else "no"
-
-
-def _eval_tremor_peak_flexion(r: _Results) -> Evaluation:
-    v = r.values(("healthy", *FAMILY_CONDITIONS["tremor"]), "peak_flexion_deg")
-    largest = int(np.argmax(v)) == len(v) - 1
-    verdict = "yes" if largest and _monotone(v, decreasing=False) else ("partial" if largest else "no")
-    return _fmt(v, 1) + " deg", verdict
-
-
-def _eval_tremor_oscillation(r: _Results) -> Evaluation:
-    v = r.values(FAMILY_CONDITIONS["tremor"], "tremor_moment_amplitude_nm")
-    oi = r.values(("healthy", *FAMILY_CONDITIONS["tremor"]), "oscillation_index")
-    ok = _monotone(v, decreasing=False) and _monotone(oi, decreasing=False)
-    return f"tremor moment amplitude {_fmt(v)} N m; OI {_fmt(oi, 3)}", "yes" if ok else (
-        "partial" if v[-1] > v[0] else "no"
-    )
-
-
-def _eval_tremor_moment_timing(r: _Results) -> Evaluation:
-    v = r.values(("healthy", *FAMILY_CONDITIONS["tremor"]), "peak_moment_phase_pct")
-    shift = abs(v[-1] - v[0])
-    return f"{_fmt(v, 1)} % of cycle", "yes" if shift > 1.0 else "no"
-
-
-def _eval_tremor_dissociation(r: _Results) -> Evaluation:
-    corr = r.values(FAMILY_CONDITIONS["tremor"], "angle_correlation")
-    oi = r.values(("healthy", *FAMILY_CONDITIONS["tremor"]), "oscillation_index")
-    kin_ok = bool(np.all(corr >= r.tol.preserved_correlation))
-    osc_ok = bool(oi[-1] > oi[0])
-    text = f"angle r {_fmt(corr, 3)}; OI {oi[0]:.3f} -> {oi[-1]:.3f}"
-    return text, "yes" if kin_ok and osc_ok else ("partial" if kin_ok or osc_ok else "no")
-
-
-def _eval_spasticity_moment_vs_rom(r: _Results) -> Evaluation:
-    m = r.value("severe", "peak_moment_nm") / r.value("healthy", "peak_moment_nm")
-    rom = r.value("severe", "rom_deg") / r.value("healthy", "rom_deg")
-    return f"moment ratio {m:.2f}, ROM ratio {rom:.2f}", "yes" if m < rom else "no"
-
-
-def _eval_coact_preserved_kinematics(r: _Results) -> Evaluation:
-    moments = r.values(("healthy", "coactivation_3"), "peak_moment_nm")
-    corr = r.values(FAMILY_CONDITIONS["coactivation"], "angle_correlation")
-    up = moments[1] > moments[0]
-    kin = bool(np.all(corr >= r.tol.preserved_correlation))
-    text = f"peak moment {moments[0]:.1f} -> {moments[1]:.1f} N m; angle r {_fmt(corr, 3)}"
-    return text, "yes" if up and kin else ("partial" if up or kin else "no")
-
-
-def _eval_weakness_conclusion(r: _Results) -> Evaluation:
-    m = r.values(("healthy", "weakness_60"), "peak_moment_nm")
-    rom = r.values(("healthy", "weakness_60"), "rom_deg")
-    ok_m, ok_r = m[1] < m[0], rom[1] < rom[0]
-    return f"peak moment {_fmt(m, 1)} N m; ROM {_fmt(rom, 1)} deg", "yes" if ok_m and ok_r else (
-        "partial" if ok_m or ok_r else "no"
-    )
-
-
-def _eval_coact_less_steep(r: _Results) -> Evaluation:
-    c, w = _family_drop(r, "coactivation"), _family_drop(r, "weakness")
-    return f"MQI drop co-activation {c:.1f} vs weakness {w:.1f}", "yes" if c < w else "no"
-
-
-def _eval_spasticity_large_drop(r: _Results) -> Evaluation:
-    drops = {f: _family_drop(r, f) for f in FAMILY_CONDITIONS}
-    order = sorted(drops, key=drops.get, reverse=True)
-    text = "MQI drops " + ", ".join(f"{f} {drops[f]:.1f}" for f in order)
-    return text, "yes" if order.index("spasticity") <= 1 else "no"
-
-
-def _eval_severe_similar(r: _Results) -> Evaluation:
-    s, w = r.score("spasticity", "severe", "mqi"), r.score("weakness", "weakness_60", "mqi")
-    return f"severe spasticity {s:.1f} vs weakness -60 % {w:.1f}", (
-        "yes" if abs(s - w) <= r.tol.similar_mqi_points else "no"
-    )
-
-
-def _eval_tremor_smallest(r: _Results) -> Evaluation:
-    drops = {f: _family_drop(r, f) for f in FAMILY_CONDITIONS}
-    smallest = min(drops, key=drops.get)
-    return "MQI drops " + ", ".join(f"{f} {v:.1f}" for f, v in drops.items()), (
-        "yes" if smallest == "tremor" else "no"
-    )
-
-
-def _eval_tremor_stability_driven(r: _Results) -> Evaluation:
-    cond = FAMILY_CONDITIONS["tremor"][-1]
-    drops = {
-        c: r.score("tremor", "healthy", f"{c}_score") - r.score("tremor", cond, f"{c}_score")
-        for c in COMPONENTS
-    }
-    biggest = max(drops, key=drops.get)
-    return "score drops " + ", ".join(f"{c} {v:.3f}" for c, v in drops.items()), (
-        "yes" if biggest == "stability" else "no"
-    )
-
-
-def _eval_severity_differentiation(r: _Results) -> Evaluation:
-    ok = []
-    for family, conds in FAMILY_CONDITIONS.items():
-        ok.append(_monotone(r.scores_of(family, ("healthy", *conds), "mqi"), decreasing=True))
-    n = sum(ok)
-    return f"MQI strictly decreasing with severity in {n} of {len(ok)} families", (
-        "yes" if n == len(ok) else ("partial" if n else "no")
-    )
 
 
 def _driven(r: _Results, muscles: Sequence[str]) -> list[str]:
@@ -376,43 +168,177 @@ def _excitation_ratios(
     )
 
 
-def _eval_weakness_inputs(r: _Results) -> Evaluation:
-    flexors = _driven(r, FLEXORS)
-    ratios = _excitation_ratios(r, flexors, _W, "peak")
-    target = np.array([0.8, 0.6, 0.4])
+def _tol(r: _Results, key: str) -> float:
+    return float(getattr(r.tol, key))
+
+
+def trend(
+    r: _Results, *, measure: str, conditions: Sequence[str], direction: str, digits: int = 2, unit: str = ""
+) -> Evaluation:
+    """Strictly monotone over healthy + conditions (partial: the last condition beyond healthy)."""
+    values = r.values(["healthy", *conditions], measure)
+    decreasing = direction == "decreasing"
+    text = _with_unit(_fmt(values, digits), unit)
+    if _monotone(values, decreasing=decreasing):
+        return text, "yes"
+    overall = values[-1] < values[0] if decreasing else values[-1] > values[0]
+    return text, "partial" if overall else "no"
+
+
+def ratio_to_healthy(
+    r: _Results, *, measure: str, conditions: Sequence[str], paper: Mapping[str, float], tolerance: str
+) -> Evaluation:
+    """Our ratios to healthy each within ``tolerance`` of the paper's (partial: same side of 1)."""
+    base = r.value("healthy", measure)
+    ours = r.values(conditions, measure) / base
+    ratios = np.asarray([paper[c] / paper["healthy"] for c in conditions])
+    text = f"ratios to healthy {_fmt(ours)} (healthy {base:.2f})"
+    if np.all(np.abs(ours - ratios) <= _tol(r, tolerance)):
+        return text, "yes"
+    same_direction = np.all(np.sign(ours - 1.0) == np.sign(ratios - 1.0))
+    return text, "partial" if same_direction else "no"
+
+
+def mqi_values(r: _Results, *, family: str, paper: Mapping[str, float], tolerance: str) -> Evaluation:
+    """MQI of healthy + the family's conditions within ``tolerance`` points and strictly decreasing."""
+    conditions = ("healthy", *FAMILY_CONDITIONS[family])
+    ours = r.scores_of(family, conditions, "mqi")
+    within = np.all(np.abs(ours - np.asarray([paper[c] for c in conditions])) <= _tol(r, tolerance))
+    ordered = _monotone(ours, decreasing=True)
+    verdict = "yes" if within and ordered else ("partial" if ordered else "no")
+    return _fmt(ours, 1), verdict
+
+
+def input_scaling(
+    r: _Results,
+    *,
+    muscles: Sequence[str],
+    conditions: Sequence[str],
+    targets: Sequence[float],
+    phase_pct: float,
+    tolerance: str,
+) -> Evaluation:
+    """Driven muscles' peak excitation ratios at ``targets`` and their peak phase within ``phase_pct``."""
+    driven = _driven(r, muscles)
+    ratios = _excitation_ratios(r, driven, conditions, "peak")
     phase = np.array(
-        [[r.value(c, f"{m}_peak_excitation_phase_pct") for c in ("healthy", *_W)] for m in flexors]
+        [[r.value(c, f"{m}_peak_excitation_phase_pct") for c in ("healthy", *conditions)] for m in driven]
     )
-    scaled = bool(np.all(np.abs(ratios - target) <= r.tol.input_ratio_abs))
-    timed = bool(np.all(np.abs(phase - phase[:, :1]) <= 1.0))
-    text = "; ".join(f"{m} peak ratios {_fmt(row)}" for m, row in zip(flexors, ratios, strict=True))
+    scaled = bool(np.all(np.abs(ratios - np.asarray(targets)) <= _tol(r, tolerance)))
+    timed = bool(np.all(np.abs(phase - phase[:, :1]) <= phase_pct))
+    text = "; ".join(f"{m} peak ratios {_fmt(row)}" for m, row in zip(driven, ratios, strict=True))
     return text, "yes" if scaled and timed else ("partial" if scaled or timed else "no")
 
 
-def _eval_weakness_antagonist(r: _Results) -> Evaluation:
-    ext = _driven(r, EXTENSORS)
-    ratios = np.concatenate([_excitation_ratios(r, ext, _W, k).ravel() for k in ("peak", "mean")])
-    ok = bool(np.all(np.abs(ratios - 1.0) <= r.tol.input_ratio_abs))
-    return f"{', '.join(ext)} peak/mean ratios {_fmt(ratios)}", "yes" if ok else "no"
+def inputs_unchanged(
+    r: _Results, *, muscles: Sequence[str], conditions: Sequence[str], kinds: Sequence[str], tolerance: str
+) -> Evaluation:
+    """Driven muscles' excitation ratios (each of ``kinds``: peak, mean) within ``tolerance`` of 1."""
+    driven = _driven(r, muscles)
+    ratios = np.concatenate([_excitation_ratios(r, driven, conditions, k).ravel() for k in kinds])
+    ok = bool(np.all(np.abs(ratios - 1.0) <= _tol(r, tolerance)))
+    return f"{', '.join(driven)} {'/'.join(kinds)} ratios {_fmt(ratios)}", "yes" if ok else "no"
 
 
-def _eval_coact_inputs(r: _Results) -> Evaluation:
+def mean_activation_similar(
+    r: _Results, *, muscles: Sequence[str], conditions: Sequence[str], tolerance: str
+) -> Evaluation:
+    """Driven muscles' mean excitation ratios within ``tolerance`` of 1."""
+    driven = _driven(r, muscles)
+    ratios = _excitation_ratios(r, driven, conditions, "mean")
+    ok = bool(np.all(np.abs(ratios - 1.0) <= _tol(r, tolerance)))
+    return f"mean excitation ratios {_fmt(ratios.ravel())}", "yes" if ok else "no"
+
+
+def coactivation_inputs(
+    r: _Results, *, conditions: Sequence[str], antagonist_targets: Sequence[float], tolerance: str
+) -> Evaluation:
+    """Flexor peak ratios 1 and extensor peak ratios at ``antagonist_targets`` (partial: flexors only)."""
     flexors, ext = _driven(r, FLEXORS), _driven(r, EXTENSORS)
-    f_ratios = _excitation_ratios(r, flexors, _C, "peak")
-    e_ratios = _excitation_ratios(r, ext, _C, "peak")
-    f_ok = bool(np.all(np.abs(f_ratios - 1.0) <= r.tol.input_ratio_abs))
-    e_ok = bool(np.all(np.abs(e_ratios - np.array([1.2, 1.4, 1.6])) <= r.tol.input_ratio_abs))
+    f_ratios = _excitation_ratios(r, flexors, conditions, "peak")
+    e_ratios = _excitation_ratios(r, ext, conditions, "peak")
+    tol = _tol(r, tolerance)
+    f_ok = bool(np.all(np.abs(f_ratios - 1.0) <= tol))
+    e_ok = bool(np.all(np.abs(e_ratios - np.asarray(antagonist_targets)) <= tol))
     text = f"flexor peak ratios {_fmt(f_ratios.ravel())}; extensor {_fmt(e_ratios.ravel())}"
     return text, "yes" if f_ok and e_ok else ("partial" if f_ok else "no")
 
 
-def _eval_coact_deviation_location(r: _Results) -> Evaluation:
+def phase_shift_earlier(
+    r: _Results,
+    *,
+    measure: str,
+    conditions: Sequence[str],
+    paper_range_pct: Sequence[float],
+    slack_pct: float,
+) -> Evaluation:
+    """Each condition's phase earlier than healthy by the paper's range widened by ``slack_pct``."""
+    h = r.value("healthy", measure)
+    d = [h - r.value(c, measure) for c in conditions]
+    lo, hi = paper_range_pct
+    ok = all(lo - slack_pct <= x <= hi + slack_pct for x in d)
+    return f"{_fmt(d, 1)} % of cycle earlier", "yes" if ok else ("partial" if all(x > 0 for x in d) else "no")
+
+
+def not_returned_at_last(r: _Results, *, conditions: Sequence[str], tolerance: str) -> Evaluation:
+    """Only the last condition's return error exceeds ``tolerance`` x healthy ROM (partial: last does)."""
+    limit = _tol(r, tolerance) * r.value("healthy", "rom_deg")
+    errs = r.values(("healthy", *conditions), "return_error_deg")
+    not_returned = np.abs(errs) > limit
+    text = f"return error {_fmt(errs, 1)} deg (limit {limit:.1f})"
+    if not_returned[-1] and not not_returned[:-1].any():
+        return text, "yes"
+    return text, "partial" if not_returned[-1] else "no"
+
+
+def reduction_vs_healthy(
+    r: _Results,
+    *,
+    measure: str,
+    condition: str,
+    paper_reduction: float,
+    proportional_reduction: float,
+    tolerance: str,
+) -> Evaluation:
+    """Relative reduction from healthy within ``tolerance`` of the paper's (partial: > proportional)."""
+    ratio = r.value(condition, measure) / r.value("healthy", measure)
+    reduction = 1.0 - ratio
+    tol = _tol(r, tolerance)
+    verdict = (
+        "yes"
+        if abs(reduction - paper_reduction) <= tol
+        else ("partial" if reduction > proportional_reduction else "no")
+    )
+    return f"{100 * reduction:.1f} % reduction", verdict
+
+
+def lowered_then_raised(
+    r: _Results,
+    *,
+    measure: str,
+    lowered: Sequence[str],
+    raised: Sequence[str],
+    digits: int = 2,
+    unit: str = "",
+) -> Evaluation:
+    """``lowered`` below healthy, healthy < ``raised`` strictly increasing (partial: all raised above)."""
+    v = r.values(("healthy", *lowered, *raised), measure)
+    h, low, high = v[0], v[1 : 1 + len(lowered)], v[1 + len(lowered) :]
+    ok = bool(np.all(low < h)) and _monotone(np.concatenate([[h], high]), decreasing=False)
+    higher = bool(np.all(high > h))
+    return _with_unit(_fmt(v, digits), unit), "yes" if ok else ("partial" if higher else "no")
+
+
+def deviation_mid_flexion(
+    r: _Results, *, conditions: Sequence[str], start_pct: float, tolerance: str
+) -> Evaluation:
+    """Largest angle deviation between ``start_pct`` and the healthy peak-flexion phase, small at the ends."""
     peak_phase = r.value("healthy", "peak_flexion_phase_pct")
-    where = r.values(_C, "angle_max_deviation_phase_pct")
-    size = r.values(_C, "angle_max_deviation_deg")
-    ends = r.values(_C, "angle_end_deviation_deg")
-    mid = bool(np.all((where >= 10.0) & (where <= peak_phase)))
-    small_ends = bool(np.all(ends < r.tol.end_deviation_fraction * size))
+    where = r.values(conditions, "angle_max_deviation_phase_pct")
+    size = r.values(conditions, "angle_max_deviation_deg")
+    ends = r.values(conditions, "angle_end_deviation_deg")
+    mid = bool(np.all((where >= start_pct) & (where <= peak_phase)))
+    small_ends = bool(np.all(ends < _tol(r, tolerance) * size))
     text = (
         f"largest deviation at {_fmt(where, 0)} % (flexion phase ends {peak_phase:.0f} %); "
         f"ends {_fmt(ends, 1)} deg"
@@ -420,439 +346,633 @@ def _eval_coact_deviation_location(r: _Results) -> Evaluation:
     return text, "yes" if mid and small_ends else ("partial" if mid or small_ends else "no")
 
 
-def _eval_coact_moment_timing(r: _Results) -> Evaluation:
-    v = r.values(("healthy", *_C), "peak_moment_phase_pct")
-    return f"{_fmt(v, 1)} % of cycle", "yes" if abs(v[-1] - v[0]) > 1.0 else "no"
+def timing_shift(r: _Results, *, measure: str, conditions: Sequence[str], min_shift_pct: float) -> Evaluation:
+    """The last condition's phase differs from healthy by more than ``min_shift_pct``."""
+    v = r.values(("healthy", *conditions), measure)
+    return f"{_fmt(v, 1)} % of cycle", "yes" if abs(v[-1] - v[0]) > min_shift_pct else "no"
 
 
-def _eval_spasticity_duration(r: _Results) -> Evaluation:
-    v = r.values(("healthy", *_S), "half_peak_moment_duration_s")
-    ok = _monotone(v, decreasing=True)
-    return _fmt(v, 3) + " s", "yes" if ok else ("partial" if v[-1] < v[0] else "no")
+def lower_than_healthy(
+    r: _Results, *, measure: str, condition: str, digits: int = 2, unit: str = ""
+) -> Evaluation:
+    """The condition's value below healthy."""
+    h, s = r.value("healthy", measure), r.value(condition, measure)
+    return _with_unit(f"{h:.{digits}f} -> {s:.{digits}f}", unit), "yes" if s < h else "no"
 
 
-def _eval_tremor_mean_activation(r: _Results) -> Evaluation:
-    muscles = _driven(r, (*FLEXORS, *EXTENSORS))
-    ratios = _excitation_ratios(r, muscles, _T, "mean")
-    ok = bool(np.all(np.abs(ratios - 1.0) <= r.tol.ratio_abs))
-    return f"mean excitation ratios {_fmt(ratios.ravel())}", "yes" if ok else "no"
+def similar_then_constrained(
+    r: _Results,
+    *,
+    measure: str,
+    label: str,
+    similar: Sequence[str],
+    constrained: Sequence[str],
+    tolerance: str,
+) -> Evaluation:
+    """Ratios to healthy of ``similar`` within ``tolerance`` of 1, of ``constrained`` below 1 - tolerance."""
+    conditions = (*similar, *constrained)
+    ratios = r.values(conditions, measure) / r.value("healthy", measure)
+    tol = _tol(r, tolerance)
+    similar_ok = bool(np.all(np.abs(ratios[: len(similar)] - 1.0) <= tol))
+    limited = bool(np.all(ratios[len(similar) :] < 1.0 - tol))
+    verdict = "yes" if similar_ok and limited else ("partial" if limited else "no")
+    return f"{label} ratios {'/'.join(conditions)} {_fmt(ratios)}", verdict
 
 
-def _eval_tremor_kinematic_oscillation(r: _Results) -> Evaluation:
-    fa = r.values(_T, "tremor_angle_frequency_hz")
-    fm = r.values(_T, "tremor_moment_frequency_hz")
-    amp = r.values(_T, "tremor_angle_amplitude_deg")
-    periodic = bool(np.all(np.abs(fa - fm) <= 0.2))
+def below_mid_range(r: _Results, *, measure: str, condition: str) -> Evaluation:
+    """The condition's angle below half the healthy one (mid-range of the healthy excursion), in deg."""
+    healthy_peak = r.value("healthy", measure)
+    value = r.value(condition, measure)
+    return (
+        f"{value:.1f} deg vs mid-range {healthy_peak / 2:.1f} deg",
+        "yes" if value < healthy_peak / 2 else "no",
+    )
+
+
+def similar_to_healthy(
+    r: _Results, *, measure: str, conditions: Sequence[str], unit: str, tolerance: str
+) -> Evaluation:
+    """Every condition within ``tolerance`` of healthy."""
+    v = r.values(("healthy", *conditions), measure)
+    ok = float(np.max(np.abs(v - v[0]))) <= _tol(r, tolerance)
+    return _with_unit(_fmt(v, 1), unit), "yes" if ok else "no"
+
+
+def largest_at_last(r: _Results, *, measure: str, conditions: Sequence[str], unit: str) -> Evaluation:
+    """Strictly increasing over healthy + conditions (partial: the last condition largest)."""
+    v = r.values(("healthy", *conditions), measure)
+    largest = int(np.argmax(v)) == len(v) - 1
+    verdict = "yes" if largest and _monotone(v, decreasing=False) else ("partial" if largest else "no")
+    return _with_unit(_fmt(v, 1), unit), verdict
+
+
+def tremor_oscillation_increasing(r: _Results, *, conditions: Sequence[str]) -> Evaluation:
+    """Tremor moment amplitude and oscillation index strictly increasing (partial: amplitude up)."""
+    v = r.values(conditions, "tremor_moment_amplitude_nm")
+    oi = r.values(("healthy", *conditions), "oscillation_index")
+    ok = _monotone(v, decreasing=False) and _monotone(oi, decreasing=False)
+    return f"tremor moment amplitude {_fmt(v)} N m; OI {_fmt(oi, 3)}", "yes" if ok else (
+        "partial" if v[-1] > v[0] else "no"
+    )
+
+
+def kinematics_preserved_oscillation_up(
+    r: _Results, *, conditions: Sequence[str], tolerance: str
+) -> Evaluation:
+    """Angle correlation to healthy >= ``tolerance`` and the last condition's OI above healthy."""
+    corr = r.values(conditions, "angle_correlation")
+    oi = r.values(("healthy", *conditions), "oscillation_index")
+    kin_ok = bool(np.all(corr >= _tol(r, tolerance)))
+    osc_ok = bool(oi[-1] > oi[0])
+    text = f"angle r {_fmt(corr, 3)}; OI {oi[0]:.3f} -> {oi[-1]:.3f}"
+    return text, "yes" if kin_ok and osc_ok else ("partial" if kin_ok or osc_ok else "no")
+
+
+def periodic_kinematics(r: _Results, *, conditions: Sequence[str], frequency_hz: float) -> Evaluation:
+    """Angle oscillation at the moment's tremor frequency (within ``frequency_hz``), amplitude increasing."""
+    fa = r.values(conditions, "tremor_angle_frequency_hz")
+    fm = r.values(conditions, "tremor_moment_frequency_hz")
+    amp = r.values(conditions, "tremor_angle_amplitude_deg")
+    periodic = bool(np.all(np.abs(fa - fm) <= frequency_hz))
     growing = _monotone(amp, decreasing=False)
     text = f"angle oscillation {_fmt(amp, 3)} deg at {_fmt(fa)} Hz (moment {_fmt(fm)} Hz)"
     return text, "yes" if periodic and growing else ("partial" if periodic else "no")
 
 
-_W = FAMILY_CONDITIONS["weakness"]
-_C = FAMILY_CONDITIONS["coactivation"]
-_S = FAMILY_CONDITIONS["spasticity"]
-_T = FAMILY_CONDITIONS["tremor"]
+def moment_ratio_below_rom_ratio(r: _Results, *, condition: str) -> Evaluation:
+    """Peak-moment ratio to healthy below the ROM ratio to healthy."""
+    m = r.value(condition, "peak_moment_nm") / r.value("healthy", "peak_moment_nm")
+    rom = r.value(condition, "rom_deg") / r.value("healthy", "rom_deg")
+    return f"moment ratio {m:.2f}, ROM ratio {rom:.2f}", "yes" if m < rom else "no"
 
-#: Every evaluable claim of the paper's §3 Results, §4 Discussion (result statements) and §5 Conclusions.
-CLAIMS: tuple[Claim, ...] = (
-    Claim(
-        "A1",
-        "§3.1",
-        "qualitative",
-        "Weakness scaled flexor activation by -20/-40/-60 % with unchanged timing",
-        "proportional, same timing",
-        "flexor peak excitation ratios within input_ratio_abs of 0.8/0.6/0.4, peak phase within 1 %",
-        _eval_weakness_inputs,
+
+def moment_and_rom_lower(r: _Results, *, condition: str) -> Evaluation:
+    """Peak moment and ROM both below healthy (partial: one of them)."""
+    m = r.values(("healthy", condition), "peak_moment_nm")
+    rom = r.values(("healthy", condition), "rom_deg")
+    ok_m, ok_r = m[1] < m[0], rom[1] < rom[0]
+    return f"peak moment {_fmt(m, 1)} N m; ROM {_fmt(rom, 1)} deg", "yes" if ok_m and ok_r else (
+        "partial" if ok_m or ok_r else "no"
+    )
+
+
+def moment_up_kinematics_preserved(
+    r: _Results, *, condition: str, conditions: Sequence[str], tolerance: str
+) -> Evaluation:
+    """Peak moment of ``condition`` above healthy and angle correlation of ``conditions`` >= ``tolerance``."""
+    moments = r.values(("healthy", condition), "peak_moment_nm")
+    corr = r.values(conditions, "angle_correlation")
+    up = moments[1] > moments[0]
+    kin = bool(np.all(corr >= _tol(r, tolerance)))
+    text = f"peak moment {moments[0]:.1f} -> {moments[1]:.1f} N m; angle r {_fmt(corr, 3)}"
+    return text, "yes" if up and kin else ("partial" if up or kin else "no")
+
+
+def smaller_mqi_drop(r: _Results, *, family: str, than: str, labels: Sequence[str]) -> Evaluation:
+    """MQI drop (healthy - last condition) of ``family`` smaller than that of ``than``."""
+    c, w = _family_drop(r, family), _family_drop(r, than)
+    return f"MQI drop {labels[0]} {c:.1f} vs {labels[1]} {w:.1f}", "yes" if c < w else "no"
+
+
+def mqi_drop_among_largest(r: _Results, *, family: str, top: int) -> Evaluation:
+    """The family's MQI drop among the ``top`` largest of all families."""
+    drops = {f: _family_drop(r, f) for f in FAMILY_CONDITIONS}
+    order = sorted(drops, key=drops.get, reverse=True)
+    text = "MQI drops " + ", ".join(f"{f} {drops[f]:.1f}" for f in order)
+    return text, "yes" if order.index(family) < top else "no"
+
+
+def similar_mqi(
+    r: _Results,
+    *,
+    family: str,
+    condition: str,
+    other_family: str,
+    other_condition: str,
+    labels: Sequence[str],
+    tolerance: str,
+) -> Evaluation:
+    """Two MQIs within ``tolerance`` points."""
+    s, w = r.score(family, condition, "mqi"), r.score(other_family, other_condition, "mqi")
+    return f"{labels[0]} {s:.1f} vs {labels[1]} {w:.1f}", (
+        "yes" if abs(s - w) <= _tol(r, tolerance) else "no"
+    )
+
+
+def smallest_mqi_drop(r: _Results, *, family: str) -> Evaluation:
+    """The family has the smallest MQI drop of all families."""
+    drops = {f: _family_drop(r, f) for f in FAMILY_CONDITIONS}
+    smallest = min(drops, key=drops.get)
+    return "MQI drops " + ", ".join(f"{f} {v:.1f}" for f, v in drops.items()), (
+        "yes" if smallest == family else "no"
+    )
+
+
+def component_drives_drop(r: _Results, *, family: str, component: str) -> Evaluation:
+    """``component`` has the largest score drop from healthy to the family's last condition."""
+    cond = FAMILY_CONDITIONS[family][-1]
+    drops = {
+        c: r.score(family, "healthy", f"{c}_score") - r.score(family, cond, f"{c}_score") for c in COMPONENTS
+    }
+    biggest = max(drops, key=drops.get)
+    return "score drops " + ", ".join(f"{c} {v:.3f}" for c, v in drops.items()), (
+        "yes" if biggest == component else "no"
+    )
+
+
+def mqi_decreasing_in_every_family(r: _Results) -> Evaluation:
+    """MQI strictly decreasing with severity in every family (partial: in some)."""
+    ok = []
+    for family, conds in FAMILY_CONDITIONS.items():
+        ok.append(_monotone(r.scores_of(family, ("healthy", *conds), "mqi"), decreasing=True))
+    n = sum(ok)
+    return f"MQI strictly decreasing with severity in {n} of {len(ok)} families", (
+        "yes" if n == len(ok) else ("partial" if n else "no")
+    )
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the registry of decision rules and the loader of data/reference/claims.yaml
+
+_REQUIRED = object()
+_MUSCLE_GROUPS: dict[str, tuple[str, ...]] = {
+    "flexors": FLEXORS,
+    "extensors": EXTENSORS,
+    "all": (*FLEXORS, *EXTENSORS),
+}
+
+
+@dataclass(frozen=True)
+class Param:
+    """One argument of a decision rule.
+
+    Attributes:
+        kind: how the YAML value is checked and converted (one of :data:`PARAM_KINDS`).
+        default: the value when the claim omits the argument (``_REQUIRED``: it must be given).
+        length: a list argument's length: a number, or the name of another list argument of the same rule.
+    """
+
+    kind: str
+    default: Any = _REQUIRED
+    length: int | str | None = None
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A decision rule: ``function(results, **args) -> (our value, verdict)`` and its parameters.
+
+    ``paper_conditions`` gives, from the claim's arguments, the conditions the ``paper`` argument must cover.
+    """
+
+    function: Callable[..., Evaluation]
+    params: Mapping[str, Param]
+    paper_conditions: Callable[[Mapping[str, Any]], Sequence[str]] | None = None
+
+
+def _healthy_and(key: str) -> Callable[[Mapping[str, Any]], Sequence[str]]:
+    return lambda args: ("healthy", *args[key])
+
+
+_CONDS = Param("conditions")
+_TOL = Param("tolerance")
+
+#: Decision rules by name (the ``rule`` field of ``claims.yaml``).
+RULES: dict[str, Rule] = {
+    "trend": Rule(
+        trend,
+        {
+            "measure": Param("measure"),
+            "conditions": _CONDS,
+            "direction": Param("direction"),
+            "digits": Param("int", 2),
+            "unit": Param("text", ""),
+        },
     ),
-    Claim(
-        "A2",
-        "§3.1",
-        "qualitative",
-        "Antagonist activation showed no relevant differences between weakness conditions",
-        "no difference",
-        "extensor peak and mean excitation ratios within input_ratio_abs of 1",
-        _eval_weakness_antagonist,
+    "ratio_to_healthy": Rule(
+        ratio_to_healthy,
+        {"measure": Param("measure"), "conditions": _CONDS, "paper": Param("paper"), "tolerance": _TOL},
+        paper_conditions=_healthy_and("conditions"),
     ),
-    Claim(
-        "W1",
-        "§3.1.1",
-        "qualitative",
-        "Maximum elbow flexion decreased monotonically with weakness",
-        "85.2, 64.8, 53.7, 43.7 deg",
-        "strictly decreasing (partial: lower at -60 % only)",
-        _trend_claim("peak_flexion_deg", _W, decreasing=True),
+    "mqi_values": Rule(
+        mqi_values,
+        {"family": Param("family"), "paper": Param("paper"), "tolerance": _TOL},
+        paper_conditions=lambda args: ("healthy", *FAMILY_CONDITIONS[args["family"]]),
     ),
-    Claim(
-        "W2",
-        "§3.1.1",
-        "quantitative",
-        "Peak flexion 85.2 -> 64.8, 53.7, 43.7 deg (Table 3)",
-        "ratios 0.76, 0.63, 0.51",
-        "ratios to healthy within ratio_abs",
-        _ratio_claim("peak_flexion_deg", _W, (64.83 / 85.18, 53.67 / 85.18, 43.69 / 85.18)),
+    "input_scaling": Rule(
+        input_scaling,
+        {
+            "muscles": Param("muscles"),
+            "conditions": _CONDS,
+            "targets": Param("paper_numbers", length="conditions"),
+            "phase_pct": Param("number"),
+            "tolerance": _TOL,
+        },
     ),
-    Claim(
-        "W3",
-        "§3.1.1",
-        "qualitative",
-        "Time to maximum flexion progressively decreased with weakness",
-        "1.319, 1.233, 1.103, 0.793 s",
-        "strictly decreasing",
-        _trend_claim("time_to_peak_flexion_s", _W, decreasing=True),
+    "inputs_unchanged": Rule(
+        inputs_unchanged,
+        {"muscles": Param("muscles"), "conditions": _CONDS, "kinds": Param("kinds"), "tolerance": _TOL},
     ),
-    Claim(
-        "W4",
-        "§3.1.1",
-        "quantitative",
-        "Flexion peak 5-8 % (of the cycle) earlier at -40 % and -60 %",
-        "5-8 %",
-        "both shifts within 4.5-8.5 % of the cycle",
-        _eval_peak_phase_earlier,
+    "mean_activation_similar": Rule(
+        mean_activation_similar, {"muscles": Param("muscles"), "conditions": _CONDS, "tolerance": _TOL}
     ),
-    Claim(
-        "W5",
-        "§3.1.1",
-        "qualitative",
-        "Full return to the starting position not achieved at -60 % only",
-        "not returned at -60 %",
-        "|final - initial angle| > return_fraction_of_rom x healthy ROM",
-        _eval_return,
+    "coactivation_inputs": Rule(
+        coactivation_inputs,
+        {
+            "conditions": _CONDS,
+            "antagonist_targets": Param("paper_numbers", length="conditions"),
+            "tolerance": _TOL,
+        },
     ),
-    Claim(
-        "W6",
-        "§3.1.2",
-        "quantitative",
-        "A 20 % activation reduction gave ~40 % lower peak moment (nonlinear)",
-        "40 %",
-        "reduction within ratio_abs of 40 % (partial: more than proportional, > 20 %)",
-        _eval_nonlinear_moment,
+    "phase_shift_earlier": Rule(
+        phase_shift_earlier,
+        {
+            "measure": Param("measure"),
+            "conditions": _CONDS,
+            "paper_range_pct": Param("paper_numbers", length=2),
+            "slack_pct": Param("number"),
+        },
     ),
-    Claim(
-        "W7",
-        "§3.1.2",
-        "quantitative",
-        "Peak net moment 74.4 -> 44.4, 30.1, 17.4 N m",
-        "ratios 0.60, 0.40, 0.23",
-        "ratios to healthy within ratio_abs",
-        _ratio_claim("peak_moment_nm", _W, (44.43 / 74.41, 30.07 / 74.41, 17.38 / 74.41)),
+    "not_returned_at_last": Rule(not_returned_at_last, {"conditions": _CONDS, "tolerance": _TOL}),
+    "reduction_vs_healthy": Rule(
+        reduction_vs_healthy,
+        {
+            "measure": Param("measure"),
+            "condition": Param("condition"),
+            "paper_reduction": Param("paper_number"),
+            "proportional_reduction": Param("paper_number"),
+            "tolerance": _TOL,
+        },
     ),
-    Claim(
-        "W8",
-        "§3.1.2",
-        "qualitative",
-        "Time to peak net moment shifts earlier with weakness (1.34 -> 0.85 s)",
-        "1.34 s -> 0.85 s",
-        "strictly decreasing",
-        _trend_claim("time_to_peak_moment_s", _W, decreasing=True),
+    "lowered_then_raised": Rule(
+        lowered_then_raised,
+        {
+            "measure": Param("measure"),
+            "lowered": _CONDS,
+            "raised": _CONDS,
+            "digits": Param("int", 2),
+            "unit": Param("text", ""),
+        },
     ),
-    Claim(
-        "A3",
-        "§3.2",
-        "qualitative",
-        "Co-activation: agonist activation identical, triceps +20/+40/+60 %",
-        "flexors unchanged; triceps 1.2/1.4/1.6",
-        "ratios within input_ratio_abs (partial: flexors unchanged only)",
-        _eval_coact_inputs,
+    "deviation_mid_flexion": Rule(
+        deviation_mid_flexion, {"conditions": _CONDS, "start_pct": Param("number"), "tolerance": _TOL}
     ),
-    Claim(
-        "C1",
-        "§3.2",
-        "qualitative",
-        "Co-activation progressively enlarged flexion excursion (largest at +60 %)",
-        "increasing ROM",
-        "ROM strictly increasing",
-        _trend_claim("rom_deg", _C, decreasing=False),
+    "timing_shift": Rule(
+        timing_shift,
+        {"measure": Param("measure"), "conditions": _CONDS, "min_shift_pct": Param("number")},
     ),
-    Claim(
-        "C2",
-        "§3.2",
-        "qualitative",
-        "Co-activation raised peak moment at +40/+60 %, lowered it at +20 %",
-        "74.4; 68.7, 104.9, 117.6 N m",
-        "+20 % < healthy < +40 % < +60 % (partial: +40/+60 % above healthy)",
-        _eval_coact_moment,
+    "lower_than_healthy": Rule(
+        lower_than_healthy,
+        {
+            "measure": Param("measure"),
+            "condition": Param("condition"),
+            "digits": Param("int", 2),
+            "unit": Param("text", ""),
+        },
     ),
-    Claim(
-        "C3",
-        "§3.2",
-        "quantitative",
-        "Peak moment at +40 % and +60 %: 104.9 and 117.6 N m",
-        "ratios 1.41, 1.58",
-        "ratios to healthy within ratio_abs",
-        _ratio_claim("peak_moment_nm", _C[1:], (104.9 / 74.4, 117.6 / 74.4)),
+    "similar_then_constrained": Rule(
+        similar_then_constrained,
+        {
+            "measure": Param("measure"),
+            "label": Param("text"),
+            "similar": _CONDS,
+            "constrained": _CONDS,
+            "tolerance": _TOL,
+        },
     ),
-    Claim(
-        "C4",
-        "§3.2",
-        "qualitative",
-        "Co-activation: minimal differences at initiation/termination, largest in mid-flexion",
-        "largest mid-flexion",
-        "largest angle deviation between 10 % and the healthy peak-flexion phase; "
-        "end deviation < end_deviation_fraction x largest",
-        _eval_coact_deviation_location,
+    "below_mid_range": Rule(below_mid_range, {"measure": Param("measure"), "condition": Param("condition")}),
+    "similar_to_healthy": Rule(
+        similar_to_healthy,
+        {"measure": Param("measure"), "conditions": _CONDS, "unit": Param("text", ""), "tolerance": _TOL},
     ),
-    Claim(
-        "C5",
-        "abstract",
-        "qualitative",
-        "Increased co-activation altered joint moment timing",
-        "altered timing",
-        "|peak-moment phase shift| at +60 % > 1 % of cycle",
-        _eval_coact_moment_timing,
+    "largest_at_last": Rule(
+        largest_at_last, {"measure": Param("measure"), "conditions": _CONDS, "unit": Param("text", "")}
     ),
-    Claim(
-        "S1",
-        "§3.3",
-        "qualitative",
-        "Peak flexion decreased progressively with spasticity severity",
-        "decreasing",
-        "strictly decreasing",
-        _trend_claim("peak_flexion_deg", _S, decreasing=True),
+    "tremor_oscillation_increasing": Rule(tremor_oscillation_increasing, {"conditions": _CONDS}),
+    "kinematics_preserved_oscillation_up": Rule(
+        kinematics_preserved_oscillation_up, {"conditions": _CONDS, "tolerance": _TOL}
     ),
-    Claim(
-        "S2",
-        "§3.3",
-        "qualitative",
-        "Earlier peak flexion in severe spasticity",
-        "earlier",
-        "time to peak flexion severe < healthy",
-        _eval_severe_earlier,
+    "periodic_kinematics": Rule(periodic_kinematics, {"conditions": _CONDS, "frequency_hz": Param("number")}),
+    "moment_ratio_below_rom_ratio": Rule(moment_ratio_below_rom_ratio, {"condition": Param("condition")}),
+    "moment_and_rom_lower": Rule(moment_and_rom_lower, {"condition": Param("condition")}),
+    "moment_up_kinematics_preserved": Rule(
+        moment_up_kinematics_preserved,
+        {"condition": Param("condition"), "conditions": _CONDS, "tolerance": _TOL},
     ),
-    Claim(
-        "S3",
-        "§3.3",
-        "qualitative",
-        "Mild spasticity similar to healthy; moderate/severe constrained ROM",
-        "mild ~ healthy",
-        "mild ROM ratio within ratio_abs of 1, moderate/severe below 1 - ratio_abs",
-        _eval_rom_constrained,
+    "smaller_mqi_drop": Rule(
+        smaller_mqi_drop,
+        {"family": Param("family"), "than": Param("family"), "labels": Param("texts", length=2)},
     ),
-    Claim(
-        "S4",
-        "§3.3",
-        "qualitative",
-        "Severe spasticity: the elbow did not reach mid-range flexion",
-        "< mid-range",
-        "severe peak flexion < half the healthy peak",
-        _eval_severe_mid_range,
+    "mqi_drop_among_largest": Rule(mqi_drop_among_largest, {"family": Param("family"), "top": Param("int")}),
+    "similar_mqi": Rule(
+        similar_mqi,
+        {
+            "family": Param("family"),
+            "condition": Param("condition"),
+            "other_family": Param("family"),
+            "other_condition": Param("condition"),
+            "labels": Param("texts", length=2),
+            "tolerance": _TOL,
+        },
     ),
-    Claim(
-        "S5",
-        "§3.3",
-        "qualitative",
-        "Peak net moment decreased monotonically with spasticity severity",
-        "76.5, 67.5, 48.4, 19.4 N m",
-        "strictly decreasing",
-        _trend_claim("peak_moment_nm", _S, decreasing=True),
+    "smallest_mqi_drop": Rule(smallest_mqi_drop, {"family": Param("family")}),
+    "component_drives_drop": Rule(
+        component_drives_drop, {"family": Param("family"), "component": Param("component")}
     ),
-    Claim(
-        "S6",
-        "§3.3/Table 4",
-        "quantitative",
-        "Spasticity peak moments 67.5, 48.4, 19.4 N m",
-        "ratios 0.88, 0.63, 0.25",
-        "ratios to healthy within ratio_abs",
-        _ratio_claim("peak_moment_nm", _S, (67.47 / 76.48, 48.40 / 76.48, 19.41 / 76.48)),
-    ),
-    Claim(
-        "S7",
-        "§3.3",
-        "qualitative",
-        "Spasticity: shorter durations of elevated flexion moment",
-        "shorter",
-        "time at or above half the own peak moment strictly decreasing",
-        _eval_spasticity_duration,
-    ),
-    Claim(
-        "A4",
-        "§3.4",
-        "qualitative",
-        "Tremor: mean activation level similar in all conditions",
-        "similar",
-        "mean excitation ratios to healthy within ratio_abs of 1",
-        _eval_tremor_mean_activation,
-    ),
-    Claim(
-        "T1",
-        "§3.4.1",
-        "qualitative",
-        "Tremor: peak flexion at similar phases of the cycle",
-        "similar",
-        "all within phase_pct of healthy",
-        _eval_tremor_phase,
-    ),
-    Claim(
-        "T2",
-        "§3.4.1",
-        "qualitative",
-        "Higher peak flexion at higher tremor, largest at 60 %",
-        "increasing",
-        "strictly increasing (partial: largest at 60 %)",
-        _eval_tremor_peak_flexion,
-    ),
-    Claim(
-        "T3",
-        "§3.4.2",
-        "qualitative",
-        "Peak net moment increased progressively from healthy to tremor 60 %",
-        "74.41, 74.44, 77.17, 81.50 N m",
-        "strictly increasing",
-        _trend_claim("peak_moment_nm", _T, decreasing=False),
-    ),
-    Claim(
-        "T4",
-        "§3.4.2",
-        "qualitative",
-        "Oscillatory moment fluctuations increased with tremor intensity",
-        "increasing",
-        "tremor amplitude and OI strictly increasing",
-        _eval_tremor_oscillation,
-    ),
-    Claim(
-        "T5",
-        "§3.4.2",
-        "qualitative",
-        "Timing of the peak net moment shifted with tremor severity",
-        "shift",
-        "|peak-moment phase shift| at 60 % > 1 % of cycle",
-        _eval_tremor_moment_timing,
-    ),
-    Claim(
-        "T6",
-        "§4/§5",
-        "qualitative",
-        "Tremor keeps angle trajectories near healthy while moments oscillate",
-        "kinematics preserved",
-        "angle r >= preserved_correlation and OI above healthy",
-        _eval_tremor_dissociation,
-    ),
-    Claim(
-        "T7",
-        "abstract",
-        "qualitative",
-        "Tremor generated periodic fluctuations in joint kinematics",
-        "periodic",
-        "angle oscillates at the moment's tremor frequency (within 0.2 Hz), amplitude increasing",
-        _eval_tremor_kinematic_oscillation,
-    ),
-    Claim(
-        "D1",
-        "§4",
-        "qualitative",
-        "Severe spasticity: peak moment decreased proportionally more than ROM",
-        "moment 0.25 vs kinematic 0.54 (Table 4)",
-        "moment ratio < ROM ratio",
-        _eval_spasticity_moment_vs_rom,
-    ),
-    Claim(
-        "D2",
-        "§5",
-        "qualitative",
-        "Weakness reduced joint moment generation and movement amplitude",
-        "both reduced",
-        "peak moment and ROM lower at -60 %",
-        _eval_weakness_conclusion,
-    ),
-    Claim(
-        "D3",
-        "§5",
-        "qualitative",
-        "Co-activation increased net moments with relatively preserved kinematics",
-        "moment up, kinematics preserved",
-        "peak moment up at +60 %, angle r >= preserved_correlation",
-        _eval_coact_preserved_kinematics,
-    ),
-    Claim(
-        "M1",
-        "§3.5.1",
-        "quantitative",
-        "Weakness MQI ~79 -> 55, 44, 34",
-        "79, 55, 44, 34",
-        "within mqi_points and strictly decreasing (partial: decreasing)",
-        _mqi_values_claim("weakness", (79, 55, 44, 34)),
-    ),
-    Claim(
-        "M2",
-        "§3.5.2",
-        "quantitative",
-        "Co-activation MQI ~76 -> 69, 58, 52",
-        "76, 69, 58, 52",
-        "within mqi_points and strictly decreasing (partial: decreasing)",
-        _mqi_values_claim("coactivation", (76, 69, 58, 52)),
-    ),
-    Claim(
-        "M3",
-        "§3.5.2",
-        "qualitative",
-        "Co-activation MQI decline less steep than weakness",
-        "24.8 vs 45.5 points (Table 4)",
-        "MQI drop (healthy - level 3) smaller than weakness (healthy - 60 %)",
-        _eval_coact_less_steep,
-    ),
-    Claim(
-        "M4",
-        "§3.5.3",
-        "quantitative",
-        "Spasticity MQI 76 -> 69, 55, 33",
-        "76, 69, 55, 33",
-        "within mqi_points and strictly decreasing (partial: decreasing)",
-        _mqi_values_claim("spasticity", (76, 69, 55, 33)),
-    ),
-    Claim(
-        "M5",
-        "§3.5.3",
-        "qualitative",
-        "Spasticity showed one of the largest MQI decreases",
-        "43.7 points",
-        "spasticity drop among the two largest families",
-        _eval_spasticity_large_drop,
-    ),
-    Claim(
-        "M6",
-        "§3.5.3",
-        "qualitative",
-        "Severe spasticity MQI similar to severe weakness",
-        "32.7 vs 33.6",
-        "within similar_mqi_points",
-        _eval_severe_similar,
-    ),
-    Claim(
-        "M7",
-        "§3.5.4",
-        "quantitative",
-        "Tremor MQI ~75 -> 74, 71, 66",
-        "75, 74, 71, 66",
-        "within mqi_points and strictly decreasing (partial: decreasing)",
-        _mqi_values_claim("tremor", (75, 74, 71, 66)),
-    ),
-    Claim(
-        "M8",
-        "§3.5.4",
-        "qualitative",
-        "Tremor had the smallest MQI decrease",
-        "9.2 points",
-        "tremor has the smallest family drop",
-        _eval_tremor_smallest,
-    ),
-    Claim(
-        "M9",
-        "§3.5.4",
-        "qualitative",
-        "Tremor MQI decrease primarily driven by the stability component",
-        "stability",
-        "stability score has the largest drop at tremor 60 %",
-        _eval_tremor_stability_driven,
-    ),
-    Claim(
-        "M10",
-        "§5/abstract",
-        "qualitative",
-        "The MQI differentiated severity levels within each mechanism",
-        "all families decreasing",
-        "MQI strictly decreasing with severity in every family",
-        _eval_severity_differentiation,
-    ),
+    "mqi_decreasing_in_every_family": Rule(mqi_decreasing_in_every_family, {}),
+}
+
+#: Kinds of rule arguments; ``paper_number(s)`` are numbers typed from the paper's text (the claim needs a
+#: ``source``), ``paper`` says where published numbers come from (Table 3, Table 4 or the text).
+PARAM_KINDS: tuple[str, ...] = tuple(
+    "measure condition conditions family component tolerance direction muscles kinds number numbers "
+    "paper_number paper_numbers int text texts paper".split()
 )
+_PAPER_TABLES: dict[str, tuple[str, ...]] = {"table3": TABLE3_COLUMNS[1:], "table4": TABLE4_COLUMNS[2:]}
+SCHEMA_PATH: Path = Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "claims.schema.yaml"
+
+
+class ClaimsFileError(ReferenceDataError):
+    """``claims.yaml`` is malformed or names an unknown rule, argument or condition (message names the file,
+    the claim id and the field)."""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper, as loaded from ``claims.yaml`` (:func:`load_claims`).
+
+    Attributes:
+        claim_id: short id, e.g. ``"W1"``.
+        section: paper section.
+        kind: ``"quantitative"`` or ``"qualitative"``.
+        text: the claim, quoted or closely paraphrased.
+        paper_value: the paper's value(s) as text (display only).
+        decision: how "reproduced" is decided, in words (the ``rule`` column of the comparison).
+        rule: name of the decision rule in :data:`RULES`.
+        args: the rule's arguments, checked and converted (published numbers resolved from the tables).
+        source: section and quote of numbers typed from the paper's text, if any.
+    """
+
+    claim_id: str
+    section: str
+    kind: str
+    text: str
+    paper_value: str
+    decision: str
+    rule: str
+    args: Mapping[str, Any]
+    source: str | None = None
+
+    def evaluate(self, results: _Results) -> Evaluation:
+        """(our value as text, verdict) by the claim's rule."""
+        return RULES[self.rule].function(results, **self.args)
+
+
+class _Checker:
+    """Checks and converts one claim's arguments; every error names the file, the claim id and the field."""
+
+    def __init__(self, path: Path, claim_id: str, table3: pd.DataFrame, table4: pd.DataFrame) -> None:
+        self.path, self.claim_id, self.table3, self.table4 = path, claim_id, table3, table4
+        self.conditions = tuple(dict.fromkeys(table4["condition"]))
+        self.needs_source: list[str] = []
+
+    def error(self, field: str, problem: str) -> ClaimsFileError:
+        return ClaimsFileError(f"{self.path}: claim {self.claim_id!r}, field {field!r}: {problem}")
+
+    def condition(self, value: Any, field: str) -> str:
+        if not isinstance(value, str) or value not in self.conditions:
+            raise self.error(
+                field, f"condition {value!r} is not in table4.csv (one of {list(self.conditions)})"
+            )
+        return value
+
+    def number(self, value: Any, field: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise self.error(field, f"expected a finite number, got {value!r}")
+        return float(value)
+
+    def items(self, value: Any, field: str) -> list[Any]:
+        if not isinstance(value, list) or not value:
+            raise self.error(field, f"expected a non-empty list, got {value!r}")
+        return value
+
+    def choice(self, value: Any, field: str, options: Sequence[str], what: str) -> str:
+        if value not in options:
+            raise self.error(field, f"unknown {what} {value!r}; expected one of {list(options)}")
+        return value
+
+    def convert(self, kind: str, value: Any, field: str) -> Any:
+        if kind == "condition":
+            return self.condition(value, field)
+        if kind == "conditions":
+            return tuple(self.condition(v, f"{field}[{i}]") for i, v in enumerate(self.items(value, field)))
+        if kind == "family":
+            return self.choice(value, field, tuple(FAMILY_CONDITIONS), "family")
+        if kind == "component":
+            return self.choice(value, field, COMPONENTS, "MQI component")
+        if kind == "tolerance":
+            return self.choice(value, field, [f.name for f in fields(ClaimTolerances)], "tolerance key")
+        if kind == "direction":
+            return self.choice(value, field, ("increasing", "decreasing"), "direction")
+        if kind == "muscles":
+            return _MUSCLE_GROUPS[self.choice(value, field, tuple(_MUSCLE_GROUPS), "muscle group")]
+        if kind == "kinds":
+            items = self.items(value, field)
+            return tuple(
+                self.choice(v, f"{field}[{i}]", ("peak", "mean"), "excitation kind")
+                for i, v in enumerate(items)
+            )
+        if kind in ("number", "paper_number"):
+            if kind == "paper_number":
+                self.needs_source.append(field)
+            return self.number(value, field)
+        if kind in ("numbers", "paper_numbers"):
+            if kind == "paper_numbers":
+                self.needs_source.append(field)
+            return tuple(self.number(v, f"{field}[{i}]") for i, v in enumerate(self.items(value, field)))
+        if kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise self.error(field, f"expected a non-negative integer, got {value!r}")
+            return value
+        if kind in ("measure", "text"):
+            if not isinstance(value, str) or (kind == "measure" and not value):
+                raise self.error(
+                    field, f"expected a {'non-empty ' if kind == 'measure' else ''}string, got {value!r}"
+                )
+            return value
+        if kind == "texts":
+            items = self.items(value, field)
+            for i, v in enumerate(items):
+                self.convert("text", v, f"{field}[{i}]")
+            return tuple(items)
+        if kind == "paper":
+            return self.paper(value, field)
+        raise AssertionError(f"unknown parameter kind {kind!r}")  # a registry bug, not a data error
+
+    def paper(self, spec: Any, field: str) -> dict[str, float]:
+        """Published numbers by condition, from Table 3, Table 4 (one family) or the text (``values``)."""
+        if not isinstance(spec, Mapping) or ("table" in spec) == ("values" in spec):
+            raise self.error(field, f"expected a mapping with either 'table' or 'values', got {spec!r}")
+        if "values" in spec:
+            extra = sorted(set(spec) - {"values"})
+            if extra:
+                raise self.error(f"{field}.{extra[0]}", "unknown key next to 'values'")
+            values = spec["values"]
+            if not isinstance(values, Mapping) or not values:
+                raise self.error(f"{field}.values", f"expected a mapping condition -> number, got {values!r}")
+            self.needs_source.append(f"{field}.values")
+            return {
+                self.condition(c, f"{field}.values"): self.number(v, f"{field}.values.{c}")
+                for c, v in values.items()
+            }
+        table = self.choice(spec["table"], f"{field}.table", tuple(_PAPER_TABLES), "reference table")
+        allowed = {"table", "column"} | ({"family"} if table == "table4" else set())
+        extra = sorted(set(spec) - allowed)
+        if extra:
+            raise self.error(f"{field}.{extra[0]}", f"unknown key for {table} (expected {sorted(allowed)})")
+        column = self.choice(spec.get("column"), f"{field}.column", _PAPER_TABLES[table], f"{table} column")
+        rows = self.table3
+        if table == "table4":
+            family = self.choice(spec.get("family"), f"{field}.family", tuple(FAMILY_CONDITIONS), "family")
+            rows = self.table4[self.table4["family"] == family]
+        return {str(c): float(v) for c, v in zip(rows["condition"], rows[column], strict=True)}
+
+
+def _schema_problem(error: Any, data: Any) -> tuple[str, str]:
+    """(claim id or '-', field) of a jsonschema error on the claims file."""
+    path = list(error.absolute_path)
+    claim_id, field = "-", ".".join(str(p) for p in path) or "(top level)"
+    if len(path) >= 2 and path[0] == "claims" and isinstance(path[1], int):
+        item = data["claims"][path[1]]
+        claim_id = str(item.get("id", f"#{path[1] + 1}")) if isinstance(item, Mapping) else f"#{path[1] + 1}"
+        field = ".".join(str(p) for p in path[2:])
+        if error.validator == "required":
+            field = next((f for f in error.validator_value if f not in error.instance), field)
+        elif error.validator == "additionalProperties":
+            field = next((f for f in error.instance if f not in error.schema.get("properties", {})), field)
+    return claim_id, field or "(entry)"
+
+
+def load_claims(
+    path: Path | None = None, *, table3: pd.DataFrame | None = None, table4: pd.DataFrame | None = None
+) -> tuple[Claim, ...]:
+    """The paper's claims from ``claims.yaml`` (default ``data/reference/claims.yaml``), checked.
+
+    The file is validated against ``workflow/schemas/claims.schema.yaml``; then every claim's ``rule`` must
+    be in :data:`RULES`, its ``args`` must be exactly that rule's parameters (required ones present, no
+    unknown one), every condition must be a condition of Table 4, every tolerance key a field of
+    :class:`ClaimTolerances`, and a claim with numbers typed from the text needs a ``source``. ``paper``
+    arguments are resolved to numbers from Table 3 / Table 4 (``table3``, ``table4``; default
+    :func:`emgsim.reference.load_table3` / ``load_table4``).
+
+    Raises:
+        ClaimsFileError: naming the file, the claim id and the field.
+    """
+    path = Path(path or reference_dir() / "claims.yaml")
+    if not path.is_file():
+        raise ClaimsFileError(f"{path}: claims file not found")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ClaimsFileError(f"{path}: not valid YAML ({exc})") from None
+    schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+    error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(data))
+    if error is not None:
+        claim_id, field = _schema_problem(error, data)
+        raise ClaimsFileError(f"{path}: claim {claim_id!r}, field {field!r}: {error.message}")
+    table3 = load_table3() if table3 is None else table3
+    table4 = load_table4() if table4 is None else table4
+    claims, seen = [], set()
+    for item in data["claims"]:
+        check = _Checker(path, item["id"], table3, table4)
+        if item["id"] in seen:
+            raise check.error("id", "duplicate claim id")
+        seen.add(item["id"])
+        rule = RULES.get(item["rule"])
+        if rule is None:
+            raise check.error("rule", f"unknown rule {item['rule']!r}; known rules: {sorted(RULES)}")
+        raw = item.get("args") or {}
+        unknown = sorted(set(raw) - set(rule.params))
+        if unknown:
+            raise check.error(
+                f"args.{unknown[0]}",
+                f"not an argument of rule {item['rule']!r} (expected {list(rule.params)})",
+            )
+        args: dict[str, Any] = {}
+        for name, param in rule.params.items():
+            if name not in raw:
+                if param.default is _REQUIRED:
+                    raise check.error(f"args.{name}", f"missing (rule {item['rule']!r} needs it)")
+                args[name] = param.default
+                continue
+            args[name] = check.convert(param.kind, raw[name], f"args.{name}")
+        for name, param in rule.params.items():
+            if param.length is None:
+                continue
+            want = param.length if isinstance(param.length, int) else len(args[param.length])
+            if len(args[name]) != want:
+                raise check.error(f"args.{name}", f"expected {want} values, got {len(args[name])}")
+        if rule.paper_conditions is not None:
+            missing = [c for c in rule.paper_conditions(args) if c not in args["paper"]]
+            if missing:
+                raise check.error("args.paper", f"no published value for condition(s) {missing}")
+        if check.needs_source and not item.get("source"):
+            raise check.error(
+                "source", f"required: {check.needs_source} hold numbers typed from the paper's text"
+            )
+        claims.append(
+            Claim(
+                claim_id=item["id"],
+                section=item["section"],
+                kind=item["kind"],
+                text=item["text"],
+                paper_value=item["paper_value"],
+                decision=item["decision"],
+                rule=item["rule"],
+                args=args,
+                source=item.get("source"),
+            )
+        )
+    return tuple(claims)
 
 
 def _one_row_per_scenario(outcomes: pd.DataFrame, participant_id: str) -> pd.DataFrame:
@@ -879,14 +999,14 @@ def compare_claims(
     """Evaluate the paper's claims on one participant's results (the representative one, as in the paper).
 
     Args:
-        outcomes: wide outcomes (``emgsim.study.outcomes.outcomes_wide``) with ``participant_id, scenario`` and the
-            measures; tidy input is pivoted.
+        outcomes: wide outcomes (``emgsim.study.outcomes.outcomes_wide``) with ``participant_id, scenario``
+            and the measures; tidy input is pivoted.
         scores: MQI component scores (``emgsim.study.mqi.component_scores``) with an ``mqi`` column.
         participant_id: whose results to use.
         scenario_map: paper condition id -> our scenario id (default identity).
         family_map: paper family -> our family label (default identity).
         tolerances: decision rules (:class:`ClaimTolerances`).
-        claims: the claims (default :data:`CLAIMS`).
+        claims: the claims (default :func:`load_claims` of ``data/reference/claims.yaml``).
 
     Returns:
         One row per claim: ``claim_id, section, kind, claim, paper_value, our_value, reproduced`` (``yes``,
@@ -916,7 +1036,7 @@ def compare_claims(
         tol=tolerances or ClaimTolerances(),
     )
     rows = []
-    for claim in CLAIMS if claims is None else claims:
+    for claim in load_claims() if claims is None else claims:
         try:
             our_value, verdict = claim.evaluate(results)
         except _MissingData as exc:
@@ -930,7 +1050,7 @@ def compare_claims(
                 "paper_value": claim.paper_value,
                 "our_value": our_value,
                 "reproduced": verdict,
-                "rule": claim.rule,
+                "rule": claim.decision,
             }
         )
     return pd.DataFrame(rows)
