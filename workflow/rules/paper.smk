@@ -48,6 +48,10 @@ rule paper_comparison:
         scores="results/outcomes/mqi.tsv",
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
+        # the claims and the published numbers they are compared with (a change re-runs the job)
+        claims=str(reference_dir() / "claims.yaml"),
+        table3=str(reference_dir() / "table3.csv"),
+        table4=str(reference_dir() / "table4.csv"),
     output:
         md="results/paper/comparison.md",
         tsv=report(

@@ -15,6 +15,7 @@ def main(smk) -> None:
         scenarios_file=Path(smk.input.scenarios),
         out_md=Path(smk.output.md),
         out_tsv=Path(smk.output.tsv),
+        claims_file=Path(smk.input.claims),
     )
 
 

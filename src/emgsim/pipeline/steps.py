@@ -533,8 +533,13 @@ def paper_comparison_step(
     scenarios_file: Path,
     out_md: Path,
     out_tsv: Path,
+    claims_file: Path | None = None,
 ) -> None:
-    """``results/paper/comparison.md``: every claim of the paper's Results beside our value."""
+    """``results/paper/comparison.md``: every claim of the paper's Results beside our value.
+
+    ``claims_file``: the claims (default ``data/reference/claims.yaml``; read by
+    :func:`emgsim.report.claims.load_claims`).
+    """
     from emgsim.datafiles import read_parquet
     from emgsim.report import claims as paper_claims
     from emgsim.study.scenarios import load_scenarios
@@ -553,6 +558,7 @@ def paper_comparison_step(
         participant_id=rep,
         tolerances=tolerances,
         scenario_map=_scenario_maps(load_scenarios(scenarios_file, muscles=MUSCLES)),
+        claims=paper_claims.load_claims(claims_file),
     )
     write_tsv(claims, out_tsv)
     text = paper_claims.comparison_markdown(claims, participant_id=rep)
