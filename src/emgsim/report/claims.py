@@ -35,7 +35,7 @@ from emgsim.report.render import render_table
 from emgsim.study.mqi import COMPONENTS
 
 # ----------------------------------------------------------------------------------------------------------
-# claims of the paper against our results
+# tolerances of the decision rules, and our results addressed by the paper's condition ids
 
 
 @dataclass(frozen=True)
@@ -724,7 +724,7 @@ RULES: dict[str, Rule] = {
 #: Kinds of rule arguments; ``paper_number(s)`` are numbers typed from the paper's text (the claim needs a
 #: ``source``), ``paper`` says where published numbers come from (Table 3, Table 4 or the text).
 PARAM_KINDS: tuple[str, ...] = tuple(
-    "measure condition conditions family component tolerance direction muscles kinds number numbers "
+    "measure condition conditions family component tolerance direction muscles kinds number "
     "paper_number paper_numbers int text texts paper".split()
 )
 _PAPER_TABLES: dict[str, tuple[str, ...]] = {"table3": TABLE3_COLUMNS[1:], "table4": TABLE4_COLUMNS[2:]}
@@ -825,9 +825,8 @@ class _Checker:
             if kind == "paper_number":
                 self.needs_source.append(field)
             return self.number(value, field)
-        if kind in ("numbers", "paper_numbers"):
-            if kind == "paper_numbers":
-                self.needs_source.append(field)
+        if kind == "paper_numbers":
+            self.needs_source.append(field)
             return tuple(self.number(v, f"{field}[{i}]") for i, v in enumerate(self.items(value, field)))
         if kind == "int":
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
