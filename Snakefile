@@ -2,13 +2,16 @@
 # This file only declares; all logic lives in the emgsim package (src/emgsim) and workflow/rules/*.smk.
 from snakemake.utils import min_version, validate
 
+from emgsim.resources import schema_path
+
 min_version("9.0")
 
 
 configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
+# the schemas are package data of emgsim (src/emgsim/schemas/), found wherever the package is installed
+validate(config, str(schema_path("config")))
 
 
 report: "workflow/report/workflow.rst"

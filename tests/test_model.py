@@ -12,10 +12,11 @@ import yaml
 
 import emgsim
 from emgsim.biomech import model as mdl
+from emgsim.resources import reference_path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "model.yaml"
-REFERENCE = ROOT / "data" / "reference" / "elbow_moment_arms_cm.csv"
+REFERENCE = reference_path("elbow_moment_arms_cm.csv")
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +32,8 @@ def _write(tmp_path: Path, config: dict) -> Path:
 
 def test_default_model_muscles_and_parameters(model):
     assert model.muscles == emgsim.MUSCLES
-    # Values from data/reference/muscle_parameters.csv (independent copy of the published table).
-    table = pd.read_csv(ROOT / "data/reference/muscle_parameters.csv", comment="#")
+    # Values from the bundled reference muscle_parameters.csv (independent copy of the published table).
+    table = pd.read_csv(reference_path("muscle_parameters.csv"), comment="#")
     for _, row in table.iterrows():
         p = model.parameters[row["muscle"]]
         assert p.max_isometric_force_n == row["max_isometric_force_n"]

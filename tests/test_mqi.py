@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
 
+from emgsim.resources import reference_path
 from emgsim.study.mqi import (
     COMPONENTS,
     component_scores,
@@ -19,12 +18,10 @@ from emgsim.study.mqi import (
     weight_sensitivity,
 )
 
-REFERENCE = Path(__file__).resolve().parents[1] / "data" / "reference"
-
 
 @pytest.fixture(scope="module")
 def table4() -> pd.DataFrame:
-    return pd.read_csv(REFERENCE / "table4.csv", comment="#")
+    return pd.read_csv(reference_path("table4.csv"), comment="#")
 
 
 def _table4_as_outcomes(table4: pd.DataFrame) -> pd.DataFrame:

@@ -21,6 +21,7 @@ from emgsim.biomech import simulate as sim
 from emgsim.biomech.model import load_model, moment_arm_m, musculotendon_length_m, with_muscle_parameters
 from emgsim.biomech.osim_export import write_osim
 from emgsim.biomech.sto import write_sto
+from emgsim.resources import reference_path
 
 pytestmark = pytest.mark.opensim
 
@@ -205,7 +206,7 @@ def test_paths_versus_opensim_arm26_wrapped_paths(model, tmp_path):
     run_reference(
         "geometry",
         "--osim",
-        str(ROOT / "data/reference/arm26.osim"),
+        str(reference_path("arm26.osim")),
         "--out",
         str(out),
         "--angles-deg",

@@ -14,6 +14,7 @@ from emgsim.report import audit as paper_audit
 from emgsim.report import claims as paper_claims
 from emgsim.report import render
 from emgsim.report import tables as paper_tables
+from emgsim.resources import reference_path
 from emgsim.study.mqi import fit_table4_weights
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,7 +42,7 @@ def test_reference_tables_equal_the_shared_copies(t3: pd.DataFrame, t4: pd.DataF
     for ours, name in ((t3, "table3.csv"), (t4, "table4.csv")):
         original = pd.read_csv(SHARED_PAPER / name)
         pd.testing.assert_frame_equal(ours, original, check_dtype=False)
-    assert (ROOT / "data/reference/table4.csv").read_text(encoding="utf-8").startswith("# Table 4")
+    assert reference_path("table4.csv").read_text(encoding="utf-8").startswith("# Table 4")
 
 
 @needs_shared

@@ -21,11 +21,12 @@ import pytest
 import yaml
 
 import emgsim
+from emgsim.resources import schema_path
 from emgsim.study import scenarios as sc
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "scenarios.yaml"
-SCHEMA = REPO / "workflow" / "schemas" / "scenarios.schema.yaml"
+SCHEMA = schema_path("scenarios")
 
 DT_S = 0.005  # 200 Hz grid: 33 samples per period at 6 Hz
 CYCLE_S = 3.0

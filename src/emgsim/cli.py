@@ -77,7 +77,12 @@ def _audit(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
-    parser = argparse.ArgumentParser(prog="emgsim", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="emgsim",
+        description=__doc__,
+        epilog="Relative paths, the defaults included, are resolved against the working directory (the study "
+        "folder, where config/ and data/raw/ are).",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("synth", help="generate the synthetic cohort from a seed")
     p.add_argument("--config", default="config/synth.yaml")

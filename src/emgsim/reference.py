@@ -1,12 +1,13 @@
-"""The paper's published values and the literature reference data, read from ``data/reference/``.
+"""The paper's published values and the literature reference data, read from the package's reference data.
 
 Cicenas & Daunoraviciene 2026 (CC BY 4.0): ``table3.csv``, ``table4.csv`` (``#`` lines are comments) and
 ``literature_tables.yaml`` (Tables 1-2). Paper condition ids (the ``condition`` column of ``table4.csv``) are
 the canonical keys: ``healthy``, ``weakness_20/40/60``, ``coactivation_1/2/3``, ``mild/moderate/severe``
 (spasticity), ``tremor_20/40/60``.
 
-Owns: locating and loading reference files, with checks that name the file and field. Imports only
-``emgsim.errors``: every stage (study, report) may read published values from here.
+The files are package data (``src/emgsim/data/reference/``, found by :func:`emgsim.resources.reference_path`).
+Owns: loading reference files, with checks that name the file and field. Imports only ``emgsim.errors`` and
+``emgsim.resources``: every stage (study, report) may read published values from here.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import pandas as pd
 import yaml
 
 from emgsim.errors import EmgsimError
+from emgsim.resources import reference_path
 
 #: Families of the paper, in its order, and the conditions of each (Table 4).
 FAMILY_CONDITIONS: dict[str, tuple[str, ...]] = {
@@ -46,11 +48,6 @@ class ReferenceDataError(EmgsimError):
 
 # ----------------------------------------------------------------------------------------------------------
 # reference data
-
-
-def reference_dir() -> Path:
-    """The repository's ``data/reference`` folder, found from this file's location (src layout)."""
-    return Path(__file__).resolve().parents[2] / "data" / "reference"
 
 
 def read_reference_csv(path: Path, *, columns: Sequence[str]) -> pd.DataFrame:
@@ -83,17 +80,17 @@ def read_reference_csv(path: Path, *, columns: Sequence[str]) -> pd.DataFrame:
 
 def load_table3(path: Path | None = None) -> pd.DataFrame:
     """The paper's Table 3 (peak elbow flexion and time to peak under weakness)."""
-    return read_reference_csv(path or reference_dir() / "table3.csv", columns=TABLE3_COLUMNS)
+    return read_reference_csv(path or reference_path("table3.csv"), columns=TABLE3_COLUMNS)
 
 
 def load_table4(path: Path | None = None) -> pd.DataFrame:
     """The paper's Table 4 (MQI components per family and condition)."""
-    return read_reference_csv(path or reference_dir() / "table4.csv", columns=TABLE4_COLUMNS)
+    return read_reference_csv(path or reference_path("table4.csv"), columns=TABLE4_COLUMNS)
 
 
 def load_literature_tables(path: Path | None = None) -> dict:
     """The paper's Tables 1-2 (literature summaries) with their references, from the YAML file."""
-    path = Path(path or reference_dir() / "literature_tables.yaml")
+    path = Path(path or reference_path("literature_tables.yaml"))
     if not path.is_file():
         raise ReferenceDataError(f"{path}: literature tables not found")
     data = yaml.safe_load(path.read_text(encoding="utf-8"))

@@ -7,11 +7,11 @@ from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
 from emgsim.pipeline.steps import participants_table
 from emgsim.pipeline.runner import load_or_exit
-from emgsim.reference import reference_dir
+from emgsim.resources import reference_path
 import sys
 
 
-# load_participants validates the sheet against workflow/schemas/participants.schema.yaml (plus semantic
+# load_participants validates the sheet against the bundled participants schema (plus semantic
 # checks: muscle names, unique ids, existing files) and reports the file, row and column of any problem.
 participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
@@ -256,8 +256,8 @@ def notebook_data(wildcards):
     return common + [
         "results/outcomes/mqi_weight_sensitivity.tsv",
         "results/outcomes/mqi_ranking_stability.tsv",
-        str(reference_dir() / "table3.csv"),
-        str(reference_dir() / "table4.csv"),
+        str(reference_path("table3.csv")),
+        str(reference_path("table4.csv")),
     ]
 
 

@@ -1,6 +1,7 @@
 """Elbow musculoskeletal model: configuration, Pinocchio skeleton and muscle-path geometry (paper §2.3).
 
-The model is defined by ``config/model.yaml`` (schema ``workflow/schemas/model.schema.yaml``). Pinocchio is
+The model is defined by a model file, the study's ``config/model.yaml`` (schema: the bundled ``model`` schema,
+``src/emgsim/schemas/model.schema.yaml``); callers pass its path, there is no default. Pinocchio is
 the source of truth for the skeleton: path-point positions come from its forward kinematics, moment arms
 from its frame Jacobians, and the elbow equation-of-motion terms (inertia about the axis, gravity torque)
 from its CRBA/RNEA. For use inside CasADi, musculotendon lengths are fitted by Chebyshev polynomials in the
@@ -25,10 +26,10 @@ import pinocchio as pin
 import yaml
 from numpy.polynomial import chebyshev as cheb
 
-#: Repository root (``src/emgsim/biomech/model.py`` -> repository); used to find the schema next to the config.
-_REPO_ROOT = Path(__file__).resolve().parents[3]
-SCHEMA_PATH = _REPO_ROOT / "workflow" / "schemas" / "model.schema.yaml"
-DEFAULT_MODEL_PATH = _REPO_ROOT / "config" / "model.yaml"
+from emgsim.resources import schema_path
+
+#: JSON Schema of the model file (package data ``emgsim/schemas/model.schema.yaml``).
+SCHEMA_PATH = schema_path("model")
 
 
 class ModelConfigError(ValueError):
@@ -137,11 +138,12 @@ def _vec3(values: Any) -> tuple[float, float, float]:
     return (float(values[0]), float(values[1]), float(values[2]))
 
 
-def load_model(path: Path | str = DEFAULT_MODEL_PATH) -> ElbowModel:
+def load_model(path: Path | str) -> ElbowModel:
     """Load and validate ``model.yaml``.
 
     Args:
-        path: the model YAML file.
+        path: the model YAML file (the study's is ``config/model.yaml``; a relative path is resolved against
+            the working directory).
 
     Returns:
         The :class:`ElbowModel`, with musculotendon-length surrogates fitted.

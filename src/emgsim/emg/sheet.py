@@ -1,8 +1,8 @@
 """The participants sheet (``config/participants.tsv``): one validated row per participant.
 
-The sheet is validated against ``workflow/schemas/participants.schema.yaml`` (JSON Schema) plus semantic
+The sheet is validated against the bundled ``participants`` schema (``src/emgsim/schemas/``) plus semantic
 checks (muscle names, duplicate ids, files that must exist); every problem names the file, the row and the
-column. A row becomes a :class:`ParticipantSpec`. Imports only ``emgsim.errors``.
+column. A row becomes a :class:`ParticipantSpec`. Imports only ``emgsim.errors`` and ``emgsim.resources``.
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ import yaml
 
 from emgsim import MUSCLES
 from emgsim.errors import ConfigError, InputError
+from emgsim.resources import schema_path
 
-#: JSON Schema of one participants-sheet row (``workflow/schemas/participants.schema.yaml``).
-SCHEMA_PATH: Path = Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "participants.schema.yaml"
+#: JSON Schema of one participants-sheet row (package data ``emgsim/schemas/participants.schema.yaml``).
+SCHEMA_PATH: Path = schema_path("participants")
 #: Trial file formats (column ``format``).
 FORMATS: tuple[str, ...] = ("csv", "tsv", "delimited", "c3d")
 #: Names allowed in the ``delimiter`` column and the character each stands for.
@@ -416,7 +417,7 @@ def load_participants(
 def typed_participants(sheet: pd.DataFrame) -> pd.DataFrame:
     """The text sheet with numbers as numbers and empty cells as ``None``, for snakemake's ``validate``.
 
-    ``snakemake.utils.validate(typed_participants(sheet), "workflow/schemas/participants.schema.yaml")``
+    ``snakemake.utils.validate(typed_participants(sheet), str(emgsim.resources.schema_path("participants")))``
     checks the same schema as :func:`load_participants` (snakemake leaves ``None`` cells out of each record).
 
     Args:

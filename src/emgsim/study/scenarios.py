@@ -3,7 +3,8 @@
 A scenario is a named, ordered list of *operators* applied to one movement cycle of the baseline (healthy)
 normalised activations; a *family* groups the levels of one impairment mechanism and the baseline belongs to
 every family. Scenarios are declared in ``config/scenarios.yaml`` and validated against
-``workflow/schemas/scenarios.schema.yaml`` plus the semantic checks a schema cannot express.
+the bundled ``scenarios`` schema (``src/emgsim/schemas/scenarios.schema.yaml``) plus the semantic checks a
+schema cannot express.
 
 Operators (registry :data:`OPERATORS`):
 
@@ -55,6 +56,7 @@ import yaml
 
 from emgsim import MUSCLES
 from emgsim.errors import ConfigError
+from emgsim.resources import schema_path
 
 __all__ = [
     "OPERATORS",
@@ -79,10 +81,8 @@ __all__ = [
     "register_operator",
 ]
 
-#: Schema of ``config/scenarios.yaml``, found from this file's location (repository layout ``src/emgsim/``).
-DEFAULT_SCHEMA_PATH: Path = (
-    Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "scenarios.schema.yaml"
-)
+#: Schema of ``config/scenarios.yaml`` (package data ``emgsim/schemas/scenarios.schema.yaml``).
+DEFAULT_SCHEMA_PATH: Path = schema_path("scenarios")
 
 #: A tremor needs at least this many samples per period on the activation grid to be represented without
 #: gross distortion (Nyquist would be 2; with 4 the largest sample is >= cos(45 deg) = 71 % of the peak).
