@@ -1,13 +1,14 @@
 # emgsim study configuration. Every value that changes a result is here, with its unit and source.
-# Validated against workflow/schemas/config.schema.yaml when the workflow starts.
+# Validated against src/emgsim/schemas/config.schema.yaml when the workflow starts.
 
 # Participants sheet: one row per participant (see config/README.md and docs/DESIGN.md).
 participants: config/participants.tsv
 # Virtual-impairment scenarios (paper §2.4): healthy baseline + families x levels, each an ordered list of
-# activation operators. Validated by workflow/schemas/scenarios.schema.yaml and emgsim.study.scenarios.load_scenarios.
+# activation operators. Validated by src/emgsim/schemas/scenarios.schema.yaml and
+# emgsim.study.scenarios.load_scenarios.
 scenarios: config/scenarios.yaml
 # The elbow musculoskeletal model (paper §2.3): skeleton, muscles, passive joint and integrator options, each
-# value with its source. Validated by workflow/schemas/model.schema.yaml and emgsim.biomech.model.load_model.
+# value with its source. Validated by src/emgsim/schemas/model.schema.yaml and emgsim.biomech.model.load_model.
 model: config/model.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)

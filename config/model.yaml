@@ -1,8 +1,8 @@
-# Elbow musculoskeletal model of emgsim (paper §2.3). Validated against workflow/schemas/model.schema.yaml.
+# Elbow musculoskeletal model of emgsim (paper §2.3). Validated against src/emgsim/schemas/model.schema.yaml.
 # Units are in the key names. Frames: OpenSim Arm26 body frames (x anterior, y superior, z lateral, right arm).
-# Every value carries its source. "arm26" = data/reference/arm26.osim (OpenSim Arm26, adapted from Holzbaur,
-# Murray & Delp 2005, Ann Biomed Eng 33:829); "MoBL-ARMS" = Saul et al. 2014 (Comput Methods Biomech Biomed
-# Eng 18:1445), numbers as quoted in data/reference/muscle_parameters.csv.
+# Every value carries its source. "arm26" = src/emgsim/data/reference/arm26.osim (OpenSim Arm26, adapted
+# from Holzbaur, Murray & Delp 2005, Ann Biomed Eng 33:829); "MoBL-ARMS" = Saul et al. 2014 (Comput Methods
+# Biomech Biomed Eng 18:1445), numbers as quoted in src/emgsim/data/reference/muscle_parameters.csv.
 
 gravity_m_s2: [0.0, -9.80665, 0.0]   # ground frame; humerus hangs vertically along -y (arm26 <gravity>, seated pose)
 
@@ -17,7 +17,7 @@ humerus:
   shoulder_in_base_m: [-0.017545, -0.007, 0.17]
 
 forearm:
-  # Forearm + hand as one body: arm26 r_ulna_radius_hand (data/reference/forearm_segment.csv).
+  # Forearm + hand as one body: arm26 r_ulna_radius_hand (src/emgsim/data/reference/forearm_segment.csv).
   mass_kg: 1.534315
   com_m: [0.0, -0.181479, 0.0]
   inertia_kgm2: [0.019281, 0.001571, 0.020062]  # Ixx Iyy Izz about the COM, body frame (products are zero)
@@ -58,7 +58,8 @@ muscle_defaults:
   activation_smoothing: 0.1                       # tanh steepness b of DeGrooteFregly2016Muscle (fixed in 4.6)
 
 muscles:
-  # Hill parameters: data/reference/muscle_parameters.csv (BIClong, TRIlong, BRA: arm26; BRD: MoBL-ARMS).
+  # Hill parameters: src/emgsim/data/reference/muscle_parameters.csv (BIClong, TRIlong, BRA: arm26;
+  # BRD: MoBL-ARMS).
   # Paths: fixed points; frame "base" = arm26 scapula frame (carried into the humerus frame on load).
   BIClong:
     max_isometric_force_n: 624.3

@@ -1,4 +1,4 @@
-# Virtual-impairment scenarios of the study (paper §2.4), validated by workflow/schemas/scenarios.schema.yaml.
+# Virtual-impairment scenarios of the study (paper §2.4), validated by src/emgsim/schemas/scenarios.schema.yaml.
 #
 # A scenario is an ordered list of operators applied to one movement cycle of the baseline (healthy)
 # normalised activations; the model and the task stay identical, so every difference in outcome comes from the
