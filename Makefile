@@ -1,5 +1,6 @@
 # emgsim: the two commands a user needs are `make reproduce` and `make test`.
-# Both create .venv from environment.lock (pinned, hashed) if it is missing.
+# Both create .venv from environment.lock (pinned, hashed) if it is missing, then install emgsim itself into it
+# (editable, without dependencies: they all come from the lock). The dependency ranges are in pyproject.toml.
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
@@ -8,6 +9,8 @@ CORES ?= 2
 
 .PHONY: reproduce test test-cluster benchmark-scaling lint lock cohort validate audit report-check lab clean
 
+# emgsim itself is installed after the lock; --no-build-isolation: its build backend (setuptools, in the
+# [test] extra) comes from the lock too, so `make` needs no network beyond the hashed downloads.
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --require-hashes -r environment.lock
@@ -47,10 +50,13 @@ lint: $(STAMP)
 	scripts/lint_workflow.sh $(BIN)/snakemake
 	$(BIN)/ruff check src tests workflow benchmarks notebooks scripts
 
-## Regenerate environment.lock from requirements.in (needs network access to PyPI).
+## Regenerate environment.lock from pyproject.toml: the dependencies and the extras the project installs
+## (notebooks, lab, slurm, test); needs network access to PyPI. uv keeps the versions already in
+## environment.lock where they still satisfy pyproject.toml (add --upgrade to move every pin to the newest).
+LOCK_EXTRAS := --extra notebooks --extra lab --extra slurm --extra test
 lock:
 	$(PYTHON) -m pip install --quiet "uv==0.13.8" --target .uv-tool
-	PYTHONPATH=.uv-tool .uv-tool/bin/uv pip compile requirements.in --python-version 3.11 \
+	PYTHONPATH=.uv-tool .uv-tool/bin/uv pip compile pyproject.toml $(LOCK_EXTRAS) --python-version 3.11 \
 	  --python-platform x86_64-manylinux_2_28 --generate-hashes -o environment.lock
 	rm -rf .uv-tool
 
