@@ -322,7 +322,7 @@ def resolve_weights(
             return dict.fromkeys(COMPONENTS, 1.0 / 3.0)
         if spec == "table4":
             if table4 is None:
-                raise ValueError("MQI weights 'table4' need the paper's Table 4 (emgsim.reference.load_table4)")
+                raise ValueError("MQI weights 'table4' need the paper's Table 4 (emgsim.reference)")
             return fit_table4_weights(table4, constrained=True).weights
         raise ValueError(f"MQI weights {spec!r} unknown; expected 'equal', 'table4' or a mapping")
     return _check_weights(spec)
