@@ -1,6 +1,6 @@
 """The study configuration: one schema holds every parameter's type, bounds, default and description.
 
-``workflow/schemas/config.schema.yaml`` is the single home of each parameter's definition; ``config/config.yaml``
+``emgsim/schemas/config.schema.yaml`` (package data) is the single home of each parameter's definition; ``config/config.yaml``
 states the study's values with their sources. :func:`validate_config` checks a config mapping against the
 schema and fills every default the config leaves out; :func:`config_block` returns one block of it, complete.
 Each stage's typed settings are built from its block by that stage's own ``from_config`` loader (e.g.
@@ -20,25 +20,21 @@ from __future__ import annotations
 import copy
 from collections.abc import Mapping
 from functools import lru_cache
-from pathlib import Path
 from typing import Any
 
 import jsonschema
 import yaml
 
 from emgsim.errors import ConfigError
-
-#: Folder of the JSON schemas (YAML) of every file the project reads.
-SCHEMA_DIR: Path = Path(__file__).resolve().parents[2] / "workflow" / "schemas"
-
+from emgsim.resources import schema_path
 
 @lru_cache(maxsize=8)
 def _schema(name: str) -> dict[str, Any]:
-    return yaml.safe_load((SCHEMA_DIR / f"{name}.schema.yaml").read_text(encoding="utf-8"))
+    return yaml.safe_load(schema_path(name).read_text(encoding="utf-8"))
 
 
 def schema(name: str) -> dict[str, Any]:
-    """A deep copy of the JSON schema ``workflow/schemas/<name>.schema.yaml``."""
+    """A deep copy of the bundled JSON schema ``<name>`` (:func:`emgsim.resources.schema_path`)."""
     return copy.deepcopy(_schema(name))
 
 

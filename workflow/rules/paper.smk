@@ -49,9 +49,9 @@ rule paper_comparison:
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
         # the claims and the published numbers they are compared with (a change re-runs the job)
-        claims=str(reference_dir() / "claims.yaml"),
-        table3=str(reference_dir() / "table3.csv"),
-        table4=str(reference_dir() / "table4.csv"),
+        claims=str(reference_path("claims.yaml")),
+        table3=str(reference_path("table3.csv")),
+        table4=str(reference_path("table4.csv")),
     output:
         md="results/paper/comparison.md",
         tsv=report(

@@ -525,7 +525,7 @@ def paper_comparison_step(
 ) -> None:
     """``results/paper/comparison.md``: every claim of the paper's Results beside our value.
 
-    ``claims_file``: the claims (default ``data/reference/claims.yaml``; read by
+    ``claims_file``: the claims (default ``emgsim/data/reference/claims.yaml``; read by
     :func:`emgsim.report.claims.load_claims`).
     """
     from emgsim.datafiles import read_parquet

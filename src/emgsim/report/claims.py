@@ -1,8 +1,8 @@
 """The paper's claims against our results (``results/paper/comparison.md``).
 
 Owns the decision rules (:data:`RULES`, name -> function of our results and a claim's arguments), the loader
-of the claims themselves, which are data (``data/reference/claims.yaml``, checked by :func:`load_claims`
-against ``workflow/schemas/claims.schema.yaml``, :data:`RULES` and Table 4), their tolerances
+of the claims themselves, which are data (``emgsim/data/reference/claims.yaml``, checked by :func:`load_claims`
+against ``emgsim/schemas/claims.schema.yaml``, :data:`RULES` and Table 4), their tolerances
 (:class:`ClaimTolerances`, config section ``claims``), :func:`compare_claims` and :func:`comparison_markdown`.
 Published numbers are read through :mod:`emgsim.reference`, never typed here; it imports only that,
 ``emgsim`` (muscle groups), ``emgsim.study.mqi`` (component names) and ``emgsim.report.render``.
@@ -23,6 +23,7 @@ import yaml
 
 from emgsim import EXTENSORS, FLEXORS
 from emgsim.config import config_block
+from emgsim.resources import reference_path, schema_path
 from emgsim.reference import (
     FAMILY_CONDITIONS,
     TABLE3_COLUMNS,
@@ -30,7 +31,6 @@ from emgsim.reference import (
     ReferenceDataError,
     load_table3,
     load_table4,
-    reference_dir,
 )
 from emgsim.report.render import render_table
 from emgsim.study.mqi import COMPONENTS
@@ -534,7 +534,7 @@ def mqi_decreasing_in_every_family(r: _Results) -> Evaluation:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# the registry of decision rules and the loader of data/reference/claims.yaml
+# the registry of decision rules and the loader of emgsim/data/reference/claims.yaml
 
 _REQUIRED = object()
 _MUSCLE_GROUPS: dict[str, tuple[str, ...]] = {
@@ -730,7 +730,7 @@ PARAM_KINDS: tuple[str, ...] = tuple(
     "paper_number paper_numbers int text texts paper".split()
 )
 _PAPER_TABLES: dict[str, tuple[str, ...]] = {"table3": TABLE3_COLUMNS[1:], "table4": TABLE4_COLUMNS[2:]}
-SCHEMA_PATH: Path = Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "claims.schema.yaml"
+SCHEMA_PATH: Path = schema_path("claims")
 
 
 class ClaimsFileError(ReferenceDataError):
@@ -896,9 +896,9 @@ def _schema_problem(error: Any, data: Any) -> tuple[str, str]:
 def load_claims(
     path: Path | None = None, *, table3: pd.DataFrame | None = None, table4: pd.DataFrame | None = None
 ) -> tuple[Claim, ...]:
-    """The paper's claims from ``claims.yaml`` (default ``data/reference/claims.yaml``), checked.
+    """The paper's claims from ``claims.yaml`` (default ``emgsim/data/reference/claims.yaml``), checked.
 
-    The file is validated against ``workflow/schemas/claims.schema.yaml``; then every claim's ``rule`` must
+    The file is validated against ``emgsim/schemas/claims.schema.yaml``; then every claim's ``rule`` must
     be in :data:`RULES`, its ``args`` must be exactly that rule's parameters (required ones present, no
     unknown one), every condition must be a condition of Table 4, every tolerance key a field of
     :class:`ClaimTolerances`, and a claim with numbers typed from the text needs a ``source``. ``paper``
@@ -908,7 +908,7 @@ def load_claims(
     Raises:
         ClaimsFileError: naming the file, the claim id and the field.
     """
-    path = Path(path or reference_dir() / "claims.yaml")
+    path = Path(path or reference_path("claims.yaml"))
     if not path.is_file():
         raise ClaimsFileError(f"{path}: claims file not found")
     try:
@@ -1007,7 +1007,7 @@ def compare_claims(
         scenario_map: paper condition id -> our scenario id (default identity).
         family_map: paper family -> our family label (default identity).
         tolerances: decision rules (:class:`ClaimTolerances`).
-        claims: the claims (default :func:`load_claims` of ``data/reference/claims.yaml``).
+        claims: the claims (default :func:`load_claims` of ``emgsim/data/reference/claims.yaml``).
 
     Returns:
         One row per claim: ``claim_id, section, kind, claim, paper_value, our_value, reproduced`` (``yes``,

@@ -1,7 +1,7 @@
-# JSON Schema (draft 2020-12, written in YAML) for data/reference/claims.yaml: the paper's claims that
+# JSON Schema (draft 2020-12, written in YAML) for emgsim/data/reference/claims.yaml: the paper's claims that
 # results/paper/comparison.md evaluates. emgsim.report.claims.load_claims validates against this file and then
 # runs the checks a schema cannot express: the rule is a key of emgsim.report.claims.RULES, its arguments are
-# exactly that rule's parameters with valid values, every condition is in data/reference/table4.csv, every
+# exactly that rule's parameters with valid values, every condition is in emgsim/data/reference/table4.csv, every
 # tolerance is a key of the config section `claims`, claim ids are unique, and numbers typed from the text
 # come with a `source`.
 $schema: "https://json-schema.org/draft/2020-12/schema"
