@@ -44,7 +44,7 @@ def _file(parts: tuple[str, ...], name: str) -> Path:
 
 
 def schema_names() -> list[str]:
-    """Names of the bundled schemas (``config``, ``model``, ``participants``, ``scenarios``), sorted."""
+    """Names of the bundled schemas (``claims``, ``config``, ``model``, ``participants``, ``scenarios``), sorted."""
     names = (p.name for p in _folder(_SCHEMAS).iterdir())
     return sorted(n.removesuffix(SCHEMA_SUFFIX) for n in names if n.endswith(SCHEMA_SUFFIX))
 
