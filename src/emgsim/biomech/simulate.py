@@ -161,8 +161,8 @@ def _surrogate_expr(model: ElbowModel, muscle: str, q: ca.SX) -> ca.SX:
     s = model.surrogates[muscle]
     x = (2.0 * q - s.lo_rad - s.hi_rad) / (s.hi_rad - s.lo_rad)
     coef = s.coefficients
-    b1 = 0
-    b2 = 0
+    b1: ca.SX | float = 0.0
+    b2: ca.SX | float = 0.0
     for c in reversed(coef[1:]):
         b1, b2 = 2 * x * b1 - b2 + c, b1
     return x * b1 - b2 + coef[0]

@@ -8,7 +8,7 @@ with fixed metadata, so the same data give byte-identical PNG and PDF files.
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -1100,7 +1100,7 @@ def paper_figure(number: int, **data: object) -> Figure:
     kind, family = PAPER_FIGURES[number]
     caption = PAPER_CAPTIONS[number]
     title = f"Figure {number}. {caption}"
-    builders = {
+    builders: dict[str, Callable[..., Figure]] = {
         "activation": activation_figure,
         "kinematics": kinematics_figure,
         "moment": moment_figure,
@@ -1110,7 +1110,7 @@ def paper_figure(number: int, **data: object) -> Figure:
     elif kind == "mqi":
         fig = mqi_figure(title=title, **data)  # type: ignore[arg-type]
     else:
-        fig = builders[kind](family=family, title=title, **data)  # type: ignore[arg-type]
+        fig = builders[kind](family=family, title=title, **data)
     fig.paper_number = number  # type: ignore[attr-defined]
     fig.paper_caption = caption  # type: ignore[attr-defined]
     return fig

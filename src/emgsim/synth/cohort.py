@@ -152,7 +152,8 @@ def synth_trial(
     lo, hi = cfg["cycles_per_trial"]
     n_cycles = int(rng.integers(lo, hi + 1))
     cycles = [_cycle_params(rng, base, cfg) for _ in range(n_cycles)]
-    pauses = rng.uniform(*mv["pause_s"], size=n_cycles - 1)
+    pause_lo, pause_hi = (float(v) for v in mv["pause_s"])
+    pauses = rng.uniform(pause_lo, pause_hi, size=n_cycles - 1)
     starts, t = [], float(mv["rest_s"])
     for k, c in enumerate(cycles):
         starts.append(t)
