@@ -46,6 +46,7 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from emgsim.datafiles import write_tsv
 from emgsim.emg.preprocess import FilterSpec, linear_envelope
 from emgsim.emg.quality import (
     angle_correlation_min,
@@ -78,6 +79,46 @@ TABLE_COLUMNS: tuple[str, ...] = (
     "margin",
     "status",
     "note",
+)
+#: Columns of ``screening_metrics.tsv`` (one row per trial x per-trial criterion (x muscle)), written by each
+#: participant's preprocessing job: the measured values before any threshold. ``status`` is ``measured`` or
+#: ``not_applicable`` (muscle or angle not recorded).
+METRIC_COLUMNS: tuple[str, ...] = (
+    "participant_id",
+    "trial",
+    "muscle",
+    "criterion",
+    "value",
+    "status",
+    "note",
+)
+#: Float format of ``screening_metrics.tsv``: 17 significant digits give back every float64 exactly.
+METRIC_FLOAT_FORMAT = "%.17g"
+#: The per-muscle criteria measured on the raw EMG signal.
+SIGNAL_CRITERIA: tuple[str, ...] = (
+    "baseline_drift_ratio",
+    "saturation_fraction",
+    "low_freq_power_frac",
+    "mains_power_frac",
+    "snr_db",
+    "onset_jitter_pct",
+    "offset_jitter_pct",
+)
+#: :class:`ScreeningSpec` fields the measured values depend on; the other fields are thresholds (and the
+#: forward-dynamics check), applied by the cohort-wide screening without re-measuring.
+MEASUREMENT_FIELDS: tuple[str, ...] = (
+    "rest_guard_s",
+    "baseline_lowpass_hz",
+    "saturation_tolerance_frac",
+    "saturation_min_run_samples",
+    "motion_band_hz",
+    "mains_hz",
+    "mains_halfwidth_hz",
+    "mains_floor_hz",
+    "spectral_segment_s",
+    "burst_threshold_frac",
+    "burst_pre_onset_s",
+    "n_phase_points",
 )
 #: Columns of ``selected_cycles.tsv`` (docs/DESIGN.md).
 SELECTED_CYCLE_COLUMNS: tuple[str, ...] = (
@@ -246,6 +287,17 @@ def spec_from_config(screening: Mapping[str, Any]) -> ScreeningSpec:
     return ScreeningSpec(**kwargs)
 
 
+def measurement_settings(screening: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`MEASUREMENT_FIELDS` of ``config['screening']`` (a parameter of the preprocessing rule:
+    editing one re-measures, editing a threshold only re-runs the cohort-wide screening).
+
+    Raises:
+        ConfigError: as :func:`spec_from_config`.
+    """
+    spec = spec_from_config(screening)
+    return {name: getattr(spec, name) for name in MEASUREMENT_FIELDS}
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Forward-dynamics criterion (participant level; the hook for emgsim.biomech.simulate)
 # ---------------------------------------------------------------------------------------------------------
@@ -384,7 +436,22 @@ def _row(
     }
 
 
-def screen_trial(
+def _metric(
+    recording: Any, *, muscle: str, criterion: str, value: float, note: str = "", status: str = "measured"
+) -> dict[str, Any]:
+    """One row of ``screening_metrics.tsv``."""
+    return {
+        "participant_id": recording.participant_id,
+        "trial": recording.trial,
+        "muscle": muscle,
+        "criterion": criterion,
+        "value": float(value),
+        "status": status,
+        "note": note,
+    }
+
+
+def measure_trial(
     recording: Any,
     activations: pd.DataFrame,
     cycles: pd.DataFrame,
@@ -393,84 +460,53 @@ def screen_trial(
     filters: FilterSpec,
     muscles: Sequence[str],
 ) -> list[dict[str, Any]]:
-    """All per-trial criteria of one recording (rows of ``screening.tsv``).
+    """The measured value of every per-trial criterion of one recording (rows of ``screening_metrics.tsv``).
+
+    Uses only the :data:`MEASUREMENT_FIELDS` of ``spec``; the thresholds are applied by
+    :func:`assess_metrics`.
 
     Args:
         recording: an :class:`emgsim.emg.readers.Recording` (raw EMG in mV, angle, sampling rate).
         activations: this trial's rows of ``activations.parquet``.
         cycles: this trial's rows of ``cycles.tsv``.
-        spec: thresholds.
+        spec: screening parameters.
         filters: the preprocessing filters (the band-pass defines the EMG band).
         muscles: model muscles; those the participant did not record get ``not_applicable`` rows.
     """
-    pid, trial, fs = recording.participant_id, recording.trial, float(recording.sampling_rate_hz)
+    fs = float(recording.sampling_rate_hz)
     rows: list[dict[str, Any]] = []
-    n = recording.n_samples
-    active, rest = segment_masks(n, cycles, sampling_rate_hz=fs, guard_s=spec.rest_guard_s)
+    active, rest = segment_masks(recording.n_samples, cycles, sampling_rate_hz=fs, guard_s=spec.rest_guard_s)
     rest_note = "" if rest.any() else "no rest samples outside the cycles"
     for m in muscles:
-        common = {"participant": pid, "trial": trial, "muscle": m}
         if m not in recording.emg_mv:
-            for c in (
-                "baseline_drift_ratio",
-                "saturation_fraction",
-                "low_freq_power_frac",
-                "mains_power_frac",
-                "snr_db",
-                "onset_jitter_pct",
-                "offset_jitter_pct",
-            ):
-                rows.append(
-                    _row(
-                        spec,
-                        **common,
-                        criterion=c,
-                        value=math.nan,
-                        status="not_applicable",
-                        note="muscle not recorded",
-                    )
+            rows.extend(
+                _metric(
+                    recording,
+                    muscle=m,
+                    criterion=c,
+                    value=math.nan,
+                    status="not_applicable",
+                    note="muscle not recorded",
                 )
+                for c in SIGNAL_CRITERIA
+            )
             continue
         x = np.asarray(recording.emg_mv[m], dtype=float)
-        rows.append(
-            _row(
-                spec,
-                **common,
-                criterion="baseline_drift_ratio",
-                note=rest_note,
-                value=baseline_drift_ratio(
-                    x,
-                    sampling_rate_hz=fs,
-                    active=active,
-                    rest=rest,
-                    lowpass_hz=spec.baseline_lowpass_hz,
-                    filters=filters,
-                ),
-            )
+        drift = baseline_drift_ratio(
+            x,
+            sampling_rate_hz=fs,
+            active=active,
+            rest=rest,
+            lowpass_hz=spec.baseline_lowpass_hz,
+            filters=filters,
         )
-        rows.append(
-            _row(
-                spec,
-                **common,
-                criterion="saturation_fraction",
-                value=saturation_fraction(
-                    x,
-                    tolerance_frac=spec.saturation_tolerance_frac,
-                    min_run_samples=spec.saturation_min_run_samples,
-                ),
-            )
+        saturation = saturation_fraction(
+            x, tolerance_frac=spec.saturation_tolerance_frac, min_run_samples=spec.saturation_min_run_samples
         )
-        rows.append(
-            _row(
-                spec,
-                **common,
-                criterion="low_freq_power_frac",
-                value=low_frequency_power_fraction(
-                    x, sampling_rate_hz=fs, band_hz=spec.motion_band_hz, segment_s=spec.spectral_segment_s
-                ),
-            )
+        low_freq = low_frequency_power_fraction(
+            x, sampling_rate_hz=fs, band_hz=spec.motion_band_hz, segment_s=spec.spectral_segment_s
         )
-        frac, f0 = mains_power_fraction(
+        mains, f0 = mains_power_fraction(
             x,
             sampling_rate_hz=fs,
             mains_hz=spec.mains_hz,
@@ -479,18 +515,7 @@ def screen_trial(
             floor_hz=spec.mains_floor_hz,
             segment_s=spec.spectral_segment_s,
         )
-        rows.append(
-            _row(spec, **common, criterion="mains_power_frac", value=frac, note=f"worst line {f0:g} Hz")
-        )
-        rows.append(
-            _row(
-                spec,
-                **common,
-                criterion="snr_db",
-                note=rest_note,
-                value=snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters),
-            )
-        )
+        snr = snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters)
         envelope = linear_envelope(x, sampling_rate_hz=fs, spec=filters)
         on, off, censored = timing_jitter_pct(
             envelope,
@@ -500,20 +525,29 @@ def screen_trial(
             pre_onset_s=spec.burst_pre_onset_s,
         )
         n_cyc = len(cycles)
-        note = "" if n_cyc >= 2 else f"{n_cyc} cycle(s): jitter needs at least 2"
+        timing_note = "" if n_cyc >= 2 else f"{n_cyc} cycle(s): jitter needs at least 2"
         if censored:
-            note = f"{censored} of {n_cyc} cycles: burst above threshold at a window edge (censored)"
-        rows.append(_row(spec, **common, criterion="onset_jitter_pct", value=on, note=note))
-        rows.append(_row(spec, **common, criterion="offset_jitter_pct", value=off, note=note))
-    common = {"participant": pid, "trial": trial, "muscle": ""}
+            timing_note = f"{censored} of {n_cyc} cycles: burst above threshold at a window edge (censored)"
+        for criterion, value, note in (
+            ("baseline_drift_ratio", drift, rest_note),
+            ("saturation_fraction", saturation, ""),
+            ("low_freq_power_frac", low_freq, ""),
+            ("mains_power_frac", mains, f"worst line {f0:g} Hz"),
+            ("snr_db", snr, rest_note),
+            ("onset_jitter_pct", on, timing_note),
+            ("offset_jitter_pct", off, timing_note),
+        ):
+            rows.append(_metric(recording, muscle=m, criterion=criterion, value=value, note=note))
     if "angle_deg" in activations.columns:
         traj = cycle_trajectories(activations, "angle_deg", n_points=spec.n_phase_points)
-        rows.append(_row(spec, **common, criterion="angle_corr_min", value=angle_correlation_min(traj)))
+        rows.append(
+            _metric(recording, muscle="", criterion="angle_corr_min", value=angle_correlation_min(traj))
+        )
     else:
         rows.append(
-            _row(
-                spec,
-                **common,
+            _metric(
+                recording,
+                muscle="",
                 criterion="angle_corr_min",
                 value=math.nan,
                 status="not_applicable",
@@ -521,12 +555,14 @@ def screen_trial(
             )
         )
     rows.append(
-        _row(spec, **common, criterion="duration_cv", value=duration_cv(cycles["duration_s"].to_numpy()))
+        _metric(
+            recording, muscle="", criterion="duration_cv", value=duration_cv(cycles["duration_s"].to_numpy())
+        )
     )
     return rows
 
 
-def screen_participant(
+def measure_participant(
     recordings: Sequence[Any],
     activations: pd.DataFrame,
     cycles: pd.DataFrame,
@@ -534,20 +570,8 @@ def screen_participant(
     spec: ScreeningSpec,
     filters: FilterSpec,
     muscles: Sequence[str],
-    simulation: pd.DataFrame | None = None,
-    simulation_error: str | None = None,
 ) -> pd.DataFrame:
-    """Every criterion of one participant: the per-trial rows plus the forward-dynamics rows.
-
-    Args:
-        recordings: the participant's raw :class:`emgsim.emg.readers.Recording` objects.
-        activations: the participant's ``activations.parquet`` table.
-        cycles: the participant's ``cycles.tsv`` table.
-        spec: thresholds.
-        filters: preprocessing filters.
-        muscles: model muscles.
-        simulation: the healthy baseline simulation table, if one exists (hook for ``emgsim.biomech.simulate``).
-        simulation_error: the integrator's error if the baseline simulation failed.
+    """``screening_metrics.tsv`` of one participant: :func:`measure_trial` of every recording, in order.
 
     Raises:
         EmgsimError: a recording's trial has no rows in the activations or cycles table.
@@ -561,8 +585,89 @@ def screen_participant(
                 f"participant {rec.participant_id!r}, trial {rec.trial!r}: no rows in the preprocessed "
                 "activations/cycles (rerun preprocessing)"
             )
-        rows.extend(screen_trial(rec, act, cyc, spec=spec, filters=filters, muscles=muscles))
-    pid = recordings[0].participant_id
+        rows.extend(measure_trial(rec, act, cyc, spec=spec, filters=filters, muscles=muscles))
+    return pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
+
+
+def write_metrics(metrics: pd.DataFrame, path: Path | str) -> None:
+    """Write ``screening_metrics.tsv`` with 17 significant digits, so :func:`read_metrics` returns the very
+    same floats (the screening outputs computed from the file equal those computed in memory)."""
+    write_tsv(metrics, path, float_format=METRIC_FLOAT_FORMAT)
+
+
+def read_metrics(path: Path | str) -> pd.DataFrame:
+    """Read ``screening_metrics.tsv`` (see :func:`write_metrics`): exact floats, empty strings kept.
+
+    Raises:
+        EmgsimError: the file lacks a column of :data:`METRIC_COLUMNS` (it names the file).
+    """
+    text_columns = [c for c in METRIC_COLUMNS if c != "value"]
+    table = pd.read_csv(
+        path,
+        sep="\t",
+        dtype=dict.fromkeys(text_columns, str),
+        keep_default_na=False,
+        na_values={"value": [""]},
+    )
+    missing = [c for c in METRIC_COLUMNS if c not in table.columns]
+    if missing:
+        raise EmgsimError(f"{path}: missing column(s) {', '.join(missing)} (rerun preprocessing)")
+    table["value"] = table["value"].astype(float)
+    return table[list(METRIC_COLUMNS)]
+
+
+def assess_metrics(metrics: pd.DataFrame, *, spec: ScreeningSpec) -> list[dict[str, Any]]:
+    """Rows of ``screening.tsv``: every measured value of ``metrics`` against its threshold in ``spec``."""
+    return [
+        _row(
+            spec,
+            participant=r.participant_id,
+            trial=r.trial,
+            muscle=r.muscle,
+            criterion=r.criterion,
+            value=r.value,
+            note=r.note,
+            status=None if r.status == "measured" else r.status,
+        )
+        for r in metrics.itertuples(index=False)
+    ]
+
+
+def screen_trial(
+    recording: Any,
+    activations: pd.DataFrame,
+    cycles: pd.DataFrame,
+    *,
+    spec: ScreeningSpec,
+    filters: FilterSpec,
+    muscles: Sequence[str],
+) -> list[dict[str, Any]]:
+    """All per-trial criteria of one recording (rows of ``screening.tsv``): measured, then assessed."""
+    measured = pd.DataFrame(
+        measure_trial(recording, activations, cycles, spec=spec, filters=filters, muscles=muscles),
+        columns=list(METRIC_COLUMNS),
+    )
+    return assess_metrics(measured, spec=spec)
+
+
+def screen_metrics(
+    metrics: pd.DataFrame,
+    *,
+    participant_id: str,
+    spec: ScreeningSpec,
+    simulation: pd.DataFrame | None = None,
+    simulation_error: str | None = None,
+) -> pd.DataFrame:
+    """Every criterion of one participant from its ``screening_metrics.tsv``, plus the forward-dynamics rows.
+
+    Args:
+        metrics: the participant's measured values (:func:`measure_participant`, :func:`read_metrics`).
+        participant_id: the participant (the ``participant_id`` of the forward-dynamics rows).
+        spec: thresholds.
+        simulation: the healthy baseline simulation table, if one exists.
+        simulation_error: the integrator's error if the baseline simulation failed.
+    """
+    rows = assess_metrics(metrics, spec=spec)
     for cv in check_forward_dynamics(
         simulation,
         joint_range_deg=spec.joint_range_deg,
@@ -573,7 +678,7 @@ def screen_participant(
         rows.append(
             _row(
                 spec,
-                participant=pid,
+                participant=participant_id,
                 trial=ALL_TRIALS,
                 muscle="",
                 criterion=cv.criterion,
@@ -583,6 +688,45 @@ def screen_participant(
             )
         )
     return pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
+
+
+def screen_participant(
+    recordings: Sequence[Any],
+    activations: pd.DataFrame,
+    cycles: pd.DataFrame,
+    *,
+    spec: ScreeningSpec,
+    filters: FilterSpec,
+    muscles: Sequence[str],
+    simulation: pd.DataFrame | None = None,
+    simulation_error: str | None = None,
+) -> pd.DataFrame:
+    """Every criterion of one participant from its raw recordings: :func:`measure_participant`, then
+    :func:`screen_metrics` (the workflow runs the two halves in different jobs).
+
+    Args:
+        recordings: the participant's raw :class:`emgsim.emg.readers.Recording` objects.
+        activations: the participant's ``activations.parquet`` table.
+        cycles: the participant's ``cycles.tsv`` table.
+        spec: thresholds.
+        filters: preprocessing filters.
+        muscles: model muscles.
+        simulation: the healthy baseline simulation table, if one exists.
+        simulation_error: the integrator's error if the baseline simulation failed.
+
+    Raises:
+        EmgsimError: a recording's trial has no rows in the activations or cycles table.
+    """
+    metrics = measure_participant(
+        recordings, activations, cycles, spec=spec, filters=filters, muscles=muscles
+    )
+    return screen_metrics(
+        metrics,
+        participant_id=recordings[0].participant_id,
+        spec=spec,
+        simulation=simulation,
+        simulation_error=simulation_error,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------
