@@ -104,7 +104,7 @@ def test_version_string_carries_commit_and_dirty_flag() -> None:
 
 
 def test_emgsim_version_in_metadata_is_the_code_version() -> None:
-    from emgsim.pipeline.steps import provenance_metadata
+    from emgsim.pipeline.common import provenance_metadata
 
     meta = provenance_metadata({"a": 1}, participant_id="P01")
     assert meta == {

@@ -15,7 +15,7 @@ from emgsim import MUSCLES
 from emgsim.emg import preprocess as pp
 from emgsim.emg import quality, readers
 from emgsim.errors import ConfigError
-from emgsim.pipeline.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.pipeline.preprocess import filter_spec, participants_table, segmentation_spec
 from emgsim.report import screening as screening_report
 from emgsim.study import screening as sc
 
@@ -222,7 +222,8 @@ def _screen(recordings, config, spec) -> pd.DataFrame:
 def cohort_tables(repo, sheet, study_config, spec) -> dict[str, pd.DataFrame]:
     tables = {}
     for pid in sheet["participant_id"]:
-        recs = readers.read_participant(sheet.loc[pid].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)
+        row = sheet.loc[pid].to_dict()
+        recs = readers.read_participant(row, root=repo, max_gap_samples=10, muscles=MUSCLES)
         tables[pid] = _screen(recs, study_config, spec)
     return tables
 
@@ -244,7 +245,8 @@ def test_unrecorded_muscle_is_not_applicable_not_passed(cohort_tables) -> None:
 
 @pytest.fixture(scope="module")
 def clean_trial(repo, sheet) -> readers.Recording:
-    return readers.read_participant(sheet.loc["P01"].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES)[0]
+    row = sheet.loc["P01"].to_dict()
+    return readers.read_participant(row, root=repo, max_gap_samples=10, muscles=MUSCLES)[0]
 
 
 def _with_emg(rec: readers.Recording, muscle: str, x: np.ndarray) -> readers.Recording:
@@ -495,7 +497,7 @@ def test_heatmap_has_a_labelled_colour_bar(cohort_tables) -> None:
 # ----------------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, dict[str, Path]]:
-    from emgsim.pipeline.steps import preprocess_step
+    from emgsim.pipeline.preprocess import preprocess_step
 
     where = tmp_path_factory.mktemp("pre")
     out = {}
@@ -506,6 +508,7 @@ def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, 
                 ("activations", "activations.parquet"),
                 ("cycles", "cycles.tsv"),
                 ("report", "report.json"),
+                ("metrics", "screening_metrics.tsv"),
             ]
         }
         preprocess_step(
@@ -515,8 +518,8 @@ def preprocessed_pair(repo, sheet, study_config, tmp_path_factory) -> dict[str, 
     return out
 
 
-def _run_step(repo, sheet, config, preprocessed, where: Path):
-    from emgsim.pipeline.steps import screening_step
+def _run_step(config, preprocessed, where: Path):
+    from emgsim.pipeline.screening import screening_step
 
     names = {
         "table": "screening.tsv",
@@ -527,13 +530,13 @@ def _run_step(repo, sheet, config, preprocessed, where: Path):
         "selected_cycles": "selected_cycles.tsv",
     }
     paths = {k: where / v for k, v in names.items()}
-    chosen = screening_step(sheet=sheet, config=config, root=repo, preprocessed=preprocessed, **paths)
+    chosen = screening_step(config=config, preprocessed=preprocessed, **paths)
     return chosen, paths
 
 
-def test_step_writes_deterministic_outputs(repo, sheet, study_config, preprocessed_pair, tmp_path) -> None:
-    chosen, first = _run_step(repo, sheet, study_config, preprocessed_pair, tmp_path / "a")
-    _, second = _run_step(repo, sheet, study_config, preprocessed_pair, tmp_path / "b")
+def test_step_writes_deterministic_outputs(study_config, preprocessed_pair, tmp_path) -> None:
+    chosen, first = _run_step(study_config, preprocessed_pair, tmp_path / "a")
+    _, second = _run_step(study_config, preprocessed_pair, tmp_path / "b")
     for key in first:
         assert first[key].read_bytes() == second[key].read_bytes(), key
     rep = sc.read_representative(first["representative"])
@@ -545,18 +548,55 @@ def test_step_writes_deterministic_outputs(repo, sheet, study_config, preprocess
     assert f"**{chosen.participant_id}** was chosen" in text and "not evaluated" in text
 
 
-def test_step_all_fail_error_and_flagged_continuation(repo, sheet, study_config, preprocessed_pair, tmp_path):
+def test_step_all_fail_error_and_flagged_continuation(study_config, preprocessed_pair, tmp_path) -> None:
     strict = {
         **study_config,
         "screening": {**study_config["screening"], "snr": {"min_snr_db": 40.0}, "allow_flagged": False},
     }
     with pytest.raises(sc.ScreeningError, match=r"P02: snr_db \(\d+\)"):
-        _run_step(repo, sheet, strict, preprocessed_pair, tmp_path / "strict")
+        _run_step(strict, preprocessed_pair, tmp_path / "strict")
     flagged = {**strict, "screening": {**strict["screening"], "allow_flagged": True}}
-    chosen, paths = _run_step(repo, sheet, flagged, preprocessed_pair, tmp_path / "flagged")
+    chosen, paths = _run_step(flagged, preprocessed_pair, tmp_path / "flagged")
     assert chosen.flagged and chosen.reason == "flagged_median_closest"
     rep = sc.read_representative(paths["representative"])
     assert rep["flagged"] is True and "snr_db" in rep["failing_criteria"]
     summary = pd.read_csv(paths["summary"], sep="\t")
     assert summary.loc[summary["selected"], "flagged"].tolist() == [True]
     assert "FLAGGED" in paths["selection"].read_text()
+
+
+def test_metrics_file_gives_the_screening_of_the_raw_recordings(
+    repo, sheet, study_config, spec, preprocessed_pair
+):
+    """screening_metrics.tsv (written by preprocessing) stands in for the raw data: the same table, exactly."""
+    from emgsim.datafiles import read_parquet
+    from emgsim.pipeline.preprocess import read_cycles
+
+    paths = preprocessed_pair["P02"]
+    recordings = readers.read_participant(
+        sheet.loc["P02"].to_dict(), root=repo, max_gap_samples=10, muscles=MUSCLES
+    )
+    direct = sc.screen_participant(
+        recordings,
+        read_parquet(paths["activations"])[0],
+        read_cycles(paths["cycles"]),
+        spec=spec,
+        filters=filter_spec(study_config),
+        muscles=MUSCLES,
+    )
+    metrics = sc.read_metrics(paths["metrics"])
+    assert list(metrics.columns) == list(sc.METRIC_COLUMNS)
+    assert set(metrics["status"]) <= {"measured", "not_applicable"}
+    from_file = sc.screen_metrics(metrics, participant_id="P02", spec=spec)
+    pd.testing.assert_frame_equal(from_file, direct, check_exact=True)
+
+
+def test_measurement_settings_leave_out_the_thresholds(study_config) -> None:
+    settings = sc.measurement_settings(study_config["screening"])
+    assert set(settings) == set(sc.MEASUREMENT_FIELDS)
+    assert not any(name.startswith(("max_", "min_")) for name in settings)
+    thresholds = {f.name for f in dataclasses.fields(sc.ScreeningSpec)} - set(settings)
+    assert all(
+        name.startswith(("max_", "min_")) or name in ("joint_range_deg", "pin_tolerance_deg")
+        for name in thresholds
+    )

@@ -5,7 +5,8 @@ from snakemake.exceptions import WorkflowError
 
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
-from emgsim.pipeline.steps import participants_table
+from emgsim.study.screening import measurement_settings
+from emgsim.pipeline.preprocess import participants_table
 from emgsim.pipeline.runner import load_or_exit
 from emgsim.reference import reference_dir
 import sys
@@ -17,6 +18,10 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+
+# The screening settings the preprocess jobs measure with (the thresholds are applied by rule screening).
+SCREENING_MEASUREMENTS = load_or_exit(measurement_settings, config["screening"])
 
 
 # The scenarios (paper §2.4): healthy baseline + families x levels, validated by load_scenarios.
@@ -60,7 +65,7 @@ def preprocessed_outputs():
     return expand(
         "results/preprocessed/{participant}/{name}",
         participant=PARTICIPANTS,
-        name=["activations.parquet", "cycles.tsv", "qc.png", "report.json"],
+        name=["activations.parquet", "cycles.tsv", "qc.png", "report.json", "screening_metrics.tsv"],
     )
 
 
@@ -156,18 +161,8 @@ def output_producers(wildcards):
 
 
 # (screening stage)
-def screening_raw_trials(wildcards):
-    """Raw trial files of every participant: raw-signal criteria re-read the raw EMG."""
-    return [
-        str(Path(config["raw_root"]) / p)
-        for pid in PARTICIPANTS
-        for p in participants.loc[pid, "trials"].split(";")
-    ]
-
-
-# (screening stage)
 def screening_preprocessed(name):
-    """One preprocessed output of every participant (activations.parquet, cycles.tsv or report.json)."""
+    """One preprocessed output of every participant (e.g. screening_metrics.tsv), in PARTICIPANTS order."""
     return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
 
 

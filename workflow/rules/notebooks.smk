@@ -17,4 +17,4 @@ rule notebooks:
     benchmark:
         "results/benchmarks/notebooks/{notebook}.tsv"
     script:
-        "../scripts/notebooks.py"
+        "../scripts/run.py"

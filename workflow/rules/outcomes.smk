@@ -25,4 +25,4 @@ rule outcomes:
     benchmark:
         "results/benchmarks/outcomes.tsv"
     script:
-        "../scripts/outcomes.py"
+        "../scripts/run.py"

@@ -27,7 +27,7 @@ rule paper_tables:
     log:
         "results/logs/paper_tables.log",
     script:
-        "../scripts/paper_tables.py"
+        "../scripts/run.py"
 
 
 rule paper_audit:
@@ -39,7 +39,7 @@ rule paper_audit:
     log:
         "results/logs/paper_audit.log",
     script:
-        "../scripts/paper_audit.py"
+        "../scripts/run.py"
 
 
 rule paper_comparison:
@@ -62,7 +62,7 @@ rule paper_comparison:
     log:
         "results/logs/paper_comparison.log",
     script:
-        "../scripts/paper_comparison.py"
+        "../scripts/run.py"
 
 
 rule paper_figures:
@@ -85,4 +85,4 @@ rule paper_figures:
     benchmark:
         "results/benchmarks/paper_figures.tsv"
     script:
-        "../scripts/paper_figures.py"
+        "../scripts/run.py"

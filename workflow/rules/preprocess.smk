@@ -1,4 +1,5 @@
-# Stage 1: EMG preprocessing per participant (paper §2.2).
+# Stage 1: EMG preprocessing per participant (paper §2.2), and the participant's screening metrics (§3.1):
+# the only rule that reads the raw recordings.
 
 
 rule preprocess:
@@ -15,9 +16,13 @@ rule preprocess:
             labels={"participant": "{participant}", "figure": "QC"},
         ),
         report="results/preprocessed/{participant}/report.json",
+        # the measured value of every per-trial screening criterion (thresholds applied by rule screening)
+        metrics="results/preprocessed/{participant}/screening_metrics.tsv",
     params:
-        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
+        # the config sections the step reads: a change re-runs the job (Snakemake params trigger); of the
+        # screening section only the settings of the measurements, not the thresholds
         settings={k: config[k] for k in ("io", "preprocess", "segmentation")},
+        measurements=SCREENING_MEASUREMENTS,
         row=participant_row,
         root=config["raw_root"],
     log:
@@ -25,4 +30,4 @@ rule preprocess:
     benchmark:
         "results/benchmarks/preprocess/{participant}.tsv"
     script:
-        "../scripts/preprocess.py"
+        "../scripts/run.py"

@@ -25,4 +25,4 @@ rule provenance:
         producers=output_producers,
         kinds=provenance_inputs,
     script:
-        "../scripts/provenance.py"
+        "../scripts/run.py"

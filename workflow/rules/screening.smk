@@ -1,36 +1,29 @@
-# Stage 2: dataset screening and the representative dataset (paper §3.1). One cheap job over everyone.
-# Input helpers live here (not in common.smk) because only this rule uses them.
+# Stage 2: dataset screening and the representative dataset (paper §3.1). Cheap jobs over everyone: they read
+# each participant's screening_metrics.tsv (measured by its preprocess job) and activations, never raw data.
 
 
 rule select_cycles:
     input:
-        trials=screening_raw_trials,
-        sheet=config["participants"],
+        metrics=screening_preprocessed("screening_metrics.tsv"),
         activations=screening_preprocessed("activations.parquet"),
-        cycles=screening_preprocessed("cycles.tsv"),
-        reports=screening_preprocessed("report.json"),
     output:
         selected_cycles="results/screening/selected_cycles.tsv",
     params:
-        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
-        settings={k: config[k] for k in ("io", "preprocess", "screening")},
+        # the config section the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["screening"],
         participants=PARTICIPANTS,
-        root=config["raw_root"],
     log:
         "results/logs/screening/select_cycles.log",
     benchmark:
         "results/benchmarks/screening/select_cycles.tsv"
     script:
-        "../scripts/screening.py"
+        "../scripts/run.py"
 
 
 rule screening:
     input:
-        trials=screening_raw_trials,
-        sheet=config["participants"],
+        metrics=screening_preprocessed("screening_metrics.tsv"),
         activations=screening_preprocessed("activations.parquet"),
-        cycles=screening_preprocessed("cycles.tsv"),
-        reports=screening_preprocessed("report.json"),
         # the forward-dynamics criterion: the healthy baseline simulation of every participant's cycle
         simulations=expand(
             "results/simulations/{participant}/{scenario}.parquet",
@@ -54,13 +47,12 @@ rule screening:
             labels={"figure": "heat map"},
         ),
     params:
-        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
-        settings={k: config[k] for k in ("io", "preprocess", "screening")},
+        # the config section the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["screening"],
         participants=PARTICIPANTS,
-        root=config["raw_root"],
     log:
         "results/logs/screening/screening.log",
     benchmark:
         "results/benchmarks/screening/screening.tsv"
     script:
-        "../scripts/screening.py"
+        "../scripts/run.py"

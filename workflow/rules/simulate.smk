@@ -32,4 +32,4 @@ for _family in JOB_FAMILIES:
         benchmark:
             f"results/benchmarks/simulate/{{participant}}_{_family}.tsv"
         script:
-            "../scripts/simulate.py"
+            "../scripts/run.py"

@@ -14,7 +14,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.emg import preprocess as pp
 from emgsim.emg import readers
-from emgsim.pipeline.steps import filter_spec, participants_table, segmentation_spec
+from emgsim.pipeline.preprocess import filter_spec, participants_table, segmentation_spec
 from emgsim.synth.cohort import TRUTH_DECIMATION
 
 

@@ -1,0 +1,277 @@
+"""Stage 6, rules ``paper_tables``, ``paper_audit``, ``paper_comparison``, ``paper_figures``: the paper's
+tables, figures, audit and claim-by-claim comparison (paper §3), from results only."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from emgsim import MUSCLES
+from emgsim.datafiles import write_json, write_text, write_tsv
+from emgsim.pipeline.common import config_value, provenance_metadata, scenario_map, tremor_of
+from emgsim.pipeline.outcomes import simulation_paths
+from emgsim.pipeline.runner import Named
+
+
+def dataset_metadata(config: Mapping[str, Any], representative: Mapping[str, Any]) -> dict[str, Any]:
+    """Sidecar metadata of the paper outputs: the representative dataset and its screening flag (§3.1)."""
+    return provenance_metadata(
+        config,
+        participant_id=representative["participant_id"],
+        trial=representative["trial"],
+        cycle=int(representative["cycle"]),
+        screening_flagged=bool(representative["flagged"]),
+        screening_failing_criteria=representative["failing_criteria"],
+    )
+
+
+def paper_tables_step(
+    *,
+    config: Mapping[str, Any],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    representative: Path,
+    scenarios_file: Path,
+    out_dir: Path,
+) -> list[Path]:
+    """The paper's Tables 1–4 (and cohort mean ± SD versions) beside its published values (§3).
+
+    Also writes ``metadata.json`` beside them: the representative dataset, its screening flag (when no
+    dataset passed every criterion), the config hash and the code version.
+    """
+    from emgsim import reference
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import tables as table_report
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
+
+    outcomes, _ = read_parquet(outcomes_parquet)
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    rep_info = read_representative(representative)
+    rep = rep_info["participant_id"]
+    write_json(dataset_metadata(config, rep_info), out_dir / "metadata.json")
+    frames = table_report.build_tables(
+        outcomes,
+        scores,
+        participant_id=rep,
+        table3=reference.load_table3(),
+        table4=reference.load_table4(),
+        literature=reference.load_literature_tables(),
+        scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
+    )
+    return table_report.write_table_files(frames, out_dir)
+
+
+def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
+    """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7)."""
+    from emgsim import reference
+    from emgsim.report import audit as audit_report
+
+    s = config["mqi"]["sensitivity"]
+    text = audit_report.audit_markdown(
+        reference.load_table4(),
+        reference.load_table3(),
+        sensitivity_samples=int(s["n_samples"]),
+        sensitivity_seed=int(s["seed"]),
+    )
+    write_text(text, out)
+
+
+def paper_comparison_step(
+    *,
+    config: Mapping[str, Any],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    representative: Path,
+    scenarios_file: Path,
+    out_md: Path,
+    out_tsv: Path,
+) -> None:
+    """``results/paper/comparison.md``: every claim of the paper's Results beside our value."""
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import claims as paper_claims
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
+
+    outcomes, _ = read_parquet(outcomes_parquet)
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    rep_info = read_representative(representative)
+    rep = rep_info["participant_id"]
+    tolerances = config_value(
+        paper_claims.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
+    )
+    claims = paper_claims.compare_claims(
+        outcomes,
+        scores,
+        participant_id=rep,
+        tolerances=tolerances,
+        scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
+    )
+    write_tsv(claims, out_tsv)
+    text = paper_claims.comparison_markdown(claims, participant_id=rep)
+    if rep_info["flagged"]:
+        text += (
+            f"\n**Flagged dataset.** No participant passed every screening criterion; {rep} was used with "
+            f"the flag `screening.allow_flagged: true`. Failing criteria: {rep_info['failing_criteria']} "
+            "(see results/screening/selection.md).\n"
+        )
+    write_text(text, out_md)
+
+
+def paper_figures_step(
+    *,
+    rulegraph: Path,
+    representative: Path,
+    scenarios_file: Path,
+    simulations: Mapping[tuple[str, str], Path],
+    excitations: Mapping[tuple[str, str], Path],
+    outcomes_parquet: Path,
+    scores_tsv: Path,
+    sensitivity_tsv: Path,
+    out_dir: Path,
+    formats: tuple[str, ...],
+) -> None:
+    """The paper's Figures 1–13 for the representative participant, plus cohort mean ± SD variants.
+
+    ``simulations`` and ``excitations`` map (participant, scenario) to every simulation and excitation table
+    (the representative is only known once screening has run, so the rule takes all of them). Writes
+    ``figureNN.<fmt>`` and ``figureNN_cohort.<fmt>`` (the kinematics and moment figures over all
+    participants) and ``mqi_weight_sensitivity.<fmt>`` (the MQI range of the representative under Dirichlet-
+    sampled weights, the paper's future work) to ``out_dir``.
+    """
+    from emgsim import reference
+    from emgsim.datafiles import read_parquet
+    from emgsim.report import figures as fg
+    from emgsim.study.outcomes import outcomes_wide
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.study.screening import read_representative
+
+    scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
+    rep = read_representative(representative)["participant_id"]
+    sims: dict[str, dict[str, pd.DataFrame]] = {}
+    for (participant, name), path in simulations.items():
+        sims.setdefault(participant, {})[name] = read_parquet(path)[0]
+    exc = {
+        name: read_parquet(path)[0] for (participant, name), path in excitations.items() if participant == rep
+    }
+    outcomes, _ = read_parquet(outcomes_parquet)
+    wide = outcomes_wide(outcomes)
+    wide = wide[wide["participant_id"] == rep]
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    table4 = reference.load_table4()
+    paper_mqi = {
+        (f, scenario_map(scenarios).get(c, c)): v
+        for f, c, v in table4[["family", "condition", "mqi"]].itertuples(index=False)
+    }
+
+    def family_data(family: str) -> dict[str, Any]:
+        members = [s.name for s in scenarios.family(family)]
+        labels = {s.name: s.level_label for s in scenarios.family(family)}
+        windows = next((w for s in scenarios.family(family) if (w := tremor_of(s)[0])), None)
+        return {"members": members, "labels": labels, "windows_pct": windows}
+
+    built: dict[str, Any] = {}
+    for number, (kind, family) in fg.PAPER_FIGURES.items():
+        name = f"figure{number:02d}"
+        if kind == "workflow":
+            built[name] = fg.paper_figure(number, rulegraph_dot=rulegraph.read_text())
+            continue
+        if kind == "mqi":
+            rows = scores[scores["participant_id"] == rep][["family", "scenario", "mqi"]].copy()
+            rows["paper_mqi"] = [
+                paper_mqi.get((f, s), float("nan"))
+                for f, s in rows[["family", "scenario"]].itertuples(index=False)
+            ]
+            built[name] = fg.paper_figure(number, mqi=rows.reset_index(drop=True))
+            continue
+        d = family_data(family)
+        if kind == "activation":
+            built[name] = fg.paper_figure(
+                number,
+                excitations={s: exc[s] for s in d["members"]},
+                labels=d["labels"],
+                windows_pct=d["windows_pct"],
+            )
+            continue
+        rep_sims = {s: sims[rep][s] for s in d["members"]}
+        built[name] = fg.paper_figure(
+            number, simulations=rep_sims, outcomes=wide, labels=d["labels"], windows_pct=d["windows_pct"]
+        )
+        cohort = {p: {s: runs[s] for s in d["members"]} for p, runs in sims.items()}
+        cohort_fn = fg.cohort_kinematics_figure if kind == "kinematics" else fg.cohort_moment_figure
+        built[f"{name}_cohort"] = cohort_fn(
+            cohort,
+            family=family,
+            labels=d["labels"],
+            title=f"Figure {number} (cohort mean ± SD, n = {len(cohort)})",
+        )
+    from emgsim.report.sensitivity_figures import mqi_range_figure
+
+    sensitivity = pd.read_csv(sensitivity_tsv, sep="\t", dtype={"participant_id": str})
+    built["mqi_weight_sensitivity"] = mqi_range_figure(
+        sensitivity,
+        participant_id=rep,
+        paper_mqi=paper_mqi,
+        title=f"MQI under Dirichlet-sampled weights (5-95 % range), participant {rep}",
+    )
+    for name, fig in built.items():
+        for fmt in formats:
+            fg.save_figure(fig, out_dir / f"{name}.{fmt}", close=fmt == formats[-1])
+
+
+def paper_tables(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``paper_tables``: :func:`paper_tables_step` into the folder of the rule's outputs."""
+    paper_tables_step(
+        config=config,
+        outcomes_parquet=Path(inputs.outcomes),
+        scores_tsv=Path(inputs.scores),
+        representative=Path(inputs.representative),
+        scenarios_file=Path(inputs.scenarios),
+        out_dir=Path(outputs[0]).parent,
+    )
+
+
+def paper_audit(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``paper_audit``: :func:`paper_audit_step`."""
+    paper_audit_step(config=config, out=Path(outputs[0]))
+
+
+def paper_comparison(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``paper_comparison``: :func:`paper_comparison_step`."""
+    paper_comparison_step(
+        config=config,
+        outcomes_parquet=Path(inputs.outcomes),
+        scores_tsv=Path(inputs.scores),
+        representative=Path(inputs.representative),
+        scenarios_file=Path(inputs.scenarios),
+        out_md=Path(outputs.md),
+        out_tsv=Path(outputs.tsv),
+    )
+
+
+def paper_figures(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``paper_figures``: :func:`paper_figures_step` into the folder of the rule's outputs."""
+    keys = list(params.simulation_keys)
+    paper_figures_step(
+        rulegraph=Path(inputs.rulegraph),
+        representative=Path(inputs.representative),
+        scenarios_file=Path(inputs.scenarios),
+        simulations=simulation_paths(keys, inputs.simulations),
+        excitations=simulation_paths(keys, inputs.excitations),
+        outcomes_parquet=Path(inputs.outcomes),
+        scores_tsv=Path(inputs.scores),
+        sensitivity_tsv=Path(inputs.sensitivity),
+        out_dir=Path(outputs[0]).parent,
+        formats=tuple(params.formats),
+    )

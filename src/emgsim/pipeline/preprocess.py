@@ -1,0 +1,179 @@
+"""Stage 1, rule ``preprocess``: one participant's raw trials to activations, cycles, QC, screening metrics.
+
+This is the only step that reads the raw recordings: besides the preprocessing (paper §2.2) it measures the
+per-trial screening criteria (``screening_metrics.tsv``), so the cohort-wide screening never re-reads them.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from emgsim import MUSCLES
+from emgsim.datafiles import read_parquet, write_json, write_parquet, write_tsv
+from emgsim.emg import preprocess as pp
+from emgsim.emg import readers, sheet
+from emgsim.pipeline.common import provenance_metadata
+from emgsim.pipeline.runner import Named
+from emgsim.study import screening as sc
+
+log = logging.getLogger("emgsim")
+
+
+def filter_spec(config: Mapping[str, Any]) -> pp.FilterSpec:
+    """The :class:`~emgsim.emg.preprocess.FilterSpec` of ``config['preprocess']``."""
+    c = config["preprocess"]
+    return pp.FilterSpec(
+        bandpass_low_hz=float(c["bandpass_low_hz"]),
+        bandpass_high_hz=float(c["bandpass_high_hz"]),
+        bandpass_order=int(c["bandpass_order"]),
+        envelope_cutoff_hz=float(c["envelope_cutoff_hz"]),
+        envelope_order=int(c["envelope_order"]),
+        cutoff_convention=c["cutoff_convention"],
+    )
+
+
+def segmentation_spec(config: Mapping[str, Any]) -> pp.SegmentationSpec:
+    """The :class:`~emgsim.emg.preprocess.SegmentationSpec` of ``config['segmentation']``."""
+    c = config["segmentation"]
+    return pp.SegmentationSpec(
+        angle_lowpass_hz=float(c["angle_lowpass_hz"]),
+        min_excursion_deg=float(c["min_excursion_deg"]),
+        onset_threshold_deg=float(c["onset_threshold_deg"]),
+        min_cycle_s=float(c["min_cycle_s"]),
+        emg_threshold=float(c["emg_threshold"]),
+    )
+
+
+def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
+    """The validated participants sheet (see :func:`emgsim.emg.sheet.load_participants`)."""
+    return sheet.load_participants(path, muscles=MUSCLES, root=root)
+
+
+def read_cycles(path: Path) -> pd.DataFrame:
+    """A ``cycles.tsv`` table (participant and trial ids as text)."""
+    return pd.read_csv(path, sep="\t", dtype={"participant_id": str, "trial": str})
+
+
+def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> dict[str, Any]:
+    """The body of ``report.json``: normalisers, absent muscles, per trial its samples, gaps and cycles."""
+    return {
+        "participant_id": result.participant_id,
+        "absent_muscles": list(result.absent_muscles),
+        "normalisers_mv": result.normalisers_mv,
+        "negative_envelope_samples": result.negative_envelope_samples,
+        "trials": [
+            {
+                "trial": r.trial,
+                "file": str(Path(r.path).as_posix()),
+                "sampling_rate_hz": r.sampling_rate_hz,
+                "n_samples": len(next(iter(r.emg_mv.values()))),
+                "gaps": r.gaps.to_records(),
+                "n_cycles": int((result.cycles["trial"] == r.trial).sum()),
+            }
+            for r in recordings
+        ],
+    }
+
+
+def _log_summary(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> None:
+    for r in recordings:
+        log.info(
+            "%s: %d samples at %g Hz, %d missing samples interpolated, %d cycles",
+            r.path,
+            r.n_samples,
+            r.sampling_rate_hz,
+            r.gaps.interpolated_samples,
+            int((result.cycles["trial"] == r.trial).sum()),
+        )
+    log.info(
+        "normalisers (mV): %s; absent muscles: %s; negative envelope samples: %s",
+        result.normalisers_mv,
+        list(result.absent_muscles) or "none",
+        result.negative_envelope_samples,
+    )
+
+
+def preprocess_step(
+    *,
+    row: Mapping[str, str],
+    config: Mapping[str, Any],
+    root: Path,
+    activations: Path,
+    cycles: Path,
+    qc: Path,
+    report: Path,
+    metrics: Path,
+) -> pp.ParticipantPreprocessing:
+    """Preprocess one participant (paper §2.2) and measure its screening criteria (§3.1).
+
+    Writes the activations (parquet), cycles (TSV), QC figure, report (JSON) and ``metrics``
+    (``screening_metrics.tsv``: :func:`emgsim.study.screening.measure_participant` on the raw recordings and
+    on the activations and cycles as written, i.e. exactly as a later rule reads them back).
+    """
+    from emgsim.report.figures import qc_preprocessing, save_figure
+
+    recordings = readers.read_participant(
+        row, root=root, max_gap_samples=int(config["io"]["max_gap_samples"]), muscles=MUSCLES
+    )
+    spec = filter_spec(config)
+    result = pp.preprocess_participant(
+        recordings,
+        filters=spec,
+        segmentation=segmentation_spec(config),
+        segmentation_source=row["segmentation"],
+        dt_s=float(config["preprocess"]["resample_dt_s"]),
+        muscles=MUSCLES,
+    )
+    _log_summary(result, recordings)
+    meta = provenance_metadata(
+        config,
+        participant_id=result.participant_id,
+        absent_muscles=list(result.absent_muscles),
+        normalisers_mv=result.normalisers_mv,
+    )
+    write_parquet(result.activations, activations, metadata=meta)
+    write_tsv(result.cycles, cycles)
+    write_json({**_report_info(result, recordings), **provenance_metadata(config)}, report)
+    first = recordings[0]
+    save_figure(
+        qc_preprocessing(
+            raw_emg_mv=first.emg_mv,
+            trial=result.trials[0],
+            spec=spec,
+            muscles=MUSCLES,
+            title=f"{result.participant_id} {first.trial}: preprocessing QC",
+        ),
+        qc,
+    )
+    # cycles.tsv rounds its times (10 significant digits): measure on the tables as written
+    measured = sc.measure_participant(
+        recordings,
+        read_parquet(activations)[0],
+        read_cycles(cycles),
+        spec=sc.spec_from_config(config["screening"]),
+        filters=spec,
+        muscles=MUSCLES,
+    )
+    sc.write_metrics(measured, metrics)
+    return result
+
+
+def preprocess(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``preprocess`` (one participant): :func:`preprocess_step` on the participant's sheet row."""
+    preprocess_step(
+        row=params.row,
+        config=config,
+        root=Path(params.root),
+        activations=Path(outputs.activations),
+        cycles=Path(outputs.cycles),
+        qc=Path(outputs.qc),
+        report=Path(outputs.report),
+        metrics=Path(outputs.metrics),
+    )

@@ -1,0 +1,180 @@
+"""Stage 2, rules ``select_cycles`` and ``screening``: dataset screening and the representative (paper §3.1).
+
+Both rules work from the participants' ``screening_metrics.tsv`` (measured by their preprocessing jobs) and
+``activations.parquet``; ``screening`` adds the forward-dynamics criterion on the healthy simulations. No raw
+recording is read here.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from emgsim import MUSCLES
+from emgsim.datafiles import read_parquet, write_text, write_tsv
+from emgsim.pipeline.common import provenance_metadata
+from emgsim.pipeline.runner import Named
+from emgsim.study import screening as sc
+
+log = logging.getLogger("emgsim")
+
+#: Output names of rule ``screening`` (its ``output:`` keys) -> :func:`screening_step` arguments.
+SCREENING_OUTPUTS: tuple[str, ...] = ("table", "summary", "representative", "selection", "heatmap")
+
+
+def _baseline_simulation(path: Path | None, participant: str) -> tuple[pd.DataFrame | None, str | None]:
+    """The healthy simulation table of a participant, or the error that stands for a failed integration."""
+    try:
+        if path is None:
+            raise FileNotFoundError(f"no baseline simulation given for {participant}")
+        return read_parquet(path)[0], None
+    except (OSError, ValueError) as err:
+        return None, f"{path}: {err}"
+
+
+def _screen_cohort(
+    preprocessed: Mapping[str, Mapping[str, Path]],
+    *,
+    spec: sc.ScreeningSpec,
+    simulations: Mapping[str, Path] | None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``screening.tsv`` of every participant (sorted), and each one's typical cycle (selected_cycles.tsv)."""
+    parts, cycle_rows = [], []
+    for pid in sorted(preprocessed):
+        paths = preprocessed[pid]
+        simulation, error = None, None
+        if simulations is not None:
+            simulation, error = _baseline_simulation(simulations.get(pid), pid)
+        screened = sc.screen_metrics(
+            sc.read_metrics(paths["metrics"]),
+            participant_id=pid,
+            spec=spec,
+            simulation=simulation,
+            simulation_error=error,
+        )
+        parts.append(screened)
+        activations, _ = read_parquet(paths["activations"])
+        row = sc.typical_cycle(
+            activations,
+            muscles=MUSCLES,
+            n_points=spec.n_phase_points,
+            eligible_trials=sc.passing_trials(screened, pid) or None,
+        )
+        cycle_rows.append({"participant_id": pid, **row})
+    cycles = pd.DataFrame(cycle_rows, columns=list(sc.SELECTED_CYCLE_COLUMNS))
+    return pd.concat(parts, ignore_index=True), cycles
+
+
+def screening_step(
+    *,
+    config: Mapping[str, Any],
+    preprocessed: Mapping[str, Mapping[str, Path]],
+    table: Path | None = None,
+    summary: Path | None = None,
+    representative: Path | None = None,
+    selection: Path | None = None,
+    heatmap: Path | None = None,
+    selected_cycles: Path | None = None,
+    simulations: Mapping[str, Path] | None = None,
+) -> sc.Selection | None:
+    """Screen every participant (paper §3.1) and choose the representative dataset; write the outputs.
+
+    Args:
+        config: the validated study config (uses ``screening``).
+        preprocessed: per participant the paths ``metrics`` (``screening_metrics.tsv``) and ``activations``
+            (``activations.parquet``) of its preprocessing.
+        table, summary, representative, selection, heatmap, selected_cycles: output paths
+            (``screening.tsv``, ``summary.tsv``, ``representative.txt``, ``selection.md``, ``heatmap.png``,
+            ``selected_cycles.tsv``). The workflow runs the step twice: first for ``selected_cycles`` alone
+            (the cycle every participant's scenarios are simulated on, chosen among trials that pass the
+            signal criteria), then, with the healthy simulations of those cycles, for the other outputs
+            (the forward-dynamics criterion enters the choice of the representative). ``None``: not written;
+            without ``representative`` no representative is chosen and the step returns ``None``.
+        simulations: per participant the healthy baseline simulation table (parquet), for the
+            forward-dynamics criterion; ``None``: the criterion is reported ``not_evaluated``. A participant
+            missing from the mapping, or whose file is missing or unreadable, fails the integrator check.
+
+    Returns:
+        The :class:`emgsim.study.screening.Selection`, or ``None`` without ``representative``.
+
+    Raises:
+        ScreeningError: no participant passes and ``screening.allow_flagged`` is false.
+        EmgsimError: a bad metrics table or config.
+    """
+    from emgsim.report import screening as screening_report
+    from emgsim.report.figures import save_figure
+
+    scfg = config["screening"]
+    spec = sc.spec_from_config(scfg)
+    long, cyc_table = _screen_cohort(preprocessed, spec=spec, simulations=simulations)
+    metrics = sc.participant_metrics(long)
+    distances, used, dropped = sc.distances_to_median(metrics)
+    summ = sc.participant_summary(long)
+    summ["distance_to_cohort_median"] = summ["participant_id"].map(distances)
+    chosen = sc.select_representative(
+        summ, distances, override=scfg["representative"], allow_flagged=bool(scfg["allow_flagged"])
+    )
+    summ["selected"] = summ["participant_id"] == chosen.participant_id
+    summ["flagged"] = summ["selected"] & chosen.flagged
+    if selected_cycles is not None:
+        write_tsv(cyc_table, selected_cycles)
+    if representative is None:
+        return None
+    write_tsv(long, table)
+    write_tsv(summ, summary)
+    chosen_row = cyc_table.set_index("participant_id").loc[chosen.participant_id]
+    not_eval = str(summ.set_index("participant_id").loc[chosen.participant_id, "not_evaluated"])
+    text = sc.representative_text(
+        chosen, chosen_row.to_dict(), not_evaluated=not_eval, provenance=provenance_metadata(config)
+    )
+    write_text(text, representative)
+    write_text(
+        screening_report.selection_markdown(
+            selection=chosen,
+            summary=summ,
+            metrics=metrics,
+            used=used,
+            dropped=dropped,
+            selected_cycles=cyc_table,
+            spec=spec,
+        ),
+        selection,
+    )
+    save_figure(screening_report.heatmap_figure(long), heatmap)
+    return chosen
+
+
+def _preprocessed(participants: Sequence[str], inputs: Named) -> dict[str, dict[str, Path]]:
+    """Participant -> its ``metrics`` and ``activations`` paths (the rule's inputs, in participant order)."""
+    return {
+        pid: {"metrics": Path(inputs.metrics[i]), "activations": Path(inputs.activations[i])}
+        for i, pid in enumerate(participants)
+    }
+
+
+def select_cycles(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``select_cycles``: every participant's typical cycle among its passing trials."""
+    screening_step(
+        config=config,
+        preprocessed=_preprocessed(params.participants, inputs),
+        selected_cycles=Path(outputs.selected_cycles),
+    )
+
+
+def screening(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rule ``screening``: the screening table and summary, the representative, selection.md, heat map."""
+    pids = list(params.participants)
+    screening_step(
+        config=config,
+        preprocessed=_preprocessed(pids, inputs),
+        simulations={pid: Path(p) for pid, p in zip(pids, inputs.simulations, strict=True)},
+        **{name: Path(getattr(outputs, name)) for name in SCREENING_OUTPUTS},
+    )

@@ -1,0 +1,132 @@
+"""Stages 3-4, rules ``simulate_<family>``: one family's scenarios (paper §2.4) simulated for one participant
+(EMG-driven forward dynamics, §2.3, §2.6)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from emgsim import MUSCLES
+from emgsim.datafiles import write_parquet
+from emgsim.errors import ConfigError
+from emgsim.pipeline.common import provenance_metadata
+from emgsim.pipeline.runner import Named
+
+#: Output names of a family rule (its ``output:`` keys, one path per scenario) -> the keys of
+#: :func:`simulate_family_step`'s ``outputs``.
+FAMILY_OUTPUTS: dict[str, str] = {
+    "excitations": "excitations",
+    "controls": "controls",
+    "simulations": "simulation",
+    "states": "states",
+}
+
+
+def selected_cycle(
+    activations: pd.DataFrame, selected: pd.DataFrame, *, participant: str
+) -> tuple[pd.DataFrame, dict]:
+    """The participant's selected cycle (from screening) as a table starting at ``time_s = 0``.
+
+    Returns the cycle's rows of ``activations`` and the selection row (``trial, cycle, initial_angle_deg``).
+    """
+    rows = selected[selected["participant_id"] == participant]
+    if len(rows) != 1:
+        raise ConfigError(
+            f"screening/selected_cycles.tsv: expected one row for participant {participant!r}, "
+            f"found {len(rows)}"
+        )
+    row = rows.iloc[0].to_dict()
+    cycle = activations[(activations["trial"] == row["trial"]) & (activations["cycle"] == int(row["cycle"]))]
+    if cycle.empty:
+        raise ConfigError(
+            f"participant {participant!r}: selected trial {row['trial']!r} cycle {row['cycle']} "
+            "is not in the preprocessed activations"
+        )
+    return cycle.reset_index(drop=True), row
+
+
+def simulate_family_step(
+    *,
+    participant: str,
+    family: str,
+    config: Mapping[str, Any],
+    activations: Path,
+    selected_cycles: Path,
+    scenarios_file: Path,
+    model_file: Path,
+    outputs: Mapping[str, Mapping[str, Path]],
+) -> None:
+    """Build and simulate every scenario of one family for one participant (paper §2.4, §2.3, §2.6).
+
+    For each scenario: apply its operators to the selected cycle's activations, write the excitations
+    (parquet and OpenSim controls ``.sto``), simulate the elbow's forward dynamics from them, and write the
+    simulation (parquet and OpenSim states ``.sto``). ``outputs`` maps scenario name to the four paths.
+    """
+    from emgsim.biomech.model import load_model
+    from emgsim.biomech.simulate import SimulationOptions, simulate, states_table
+    from emgsim.biomech.sto import write_sto
+    from emgsim.datafiles import read_parquet
+    from emgsim.study.scenarios import apply_scenario, load_scenarios
+
+    act, act_meta = read_parquet(activations)
+    selected = pd.read_csv(selected_cycles, sep="\t", dtype={"participant_id": str, "trial": str})
+    cycle, selection = selected_cycle(act, selected, participant=participant)
+    scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
+    model = load_model(model_file)
+    absent = tuple(act_meta.get("absent_muscles", ()))
+    for name, paths in outputs.items():
+        scenario = scenarios[name]
+        excitations, scen_meta = apply_scenario(
+            cycle[["time_s", "phase_pct", *MUSCLES]], scenario, muscles=MUSCLES, absent_muscles=absent
+        )
+        meta = provenance_metadata(
+            config,
+            participant_id=participant,
+            scenario=name,
+            family=family,
+            trial=selection["trial"],
+            cycle=int(selection["cycle"]),
+            scenario_metadata=scen_meta,
+        )
+        write_parquet(excitations, paths["excitations"], metadata=meta)
+        write_sto(
+            paths["controls"],
+            excitations[["time_s", *MUSCLES]],
+            name=f"{participant}_{name}_controls",
+            in_degrees=False,
+        )
+        options = SimulationOptions.from_model(model, label=f"{participant} {name} ({activations})")
+        sim = simulate(
+            model,
+            time_s=excitations["time_s"].to_numpy(),
+            excitation={m: excitations[m].to_numpy() for m in MUSCLES if m not in absent},
+            initial_angle_deg=float(selection["initial_angle_deg"]),
+            options=options,
+        )
+        write_parquet(sim, paths["simulation"], metadata=meta)
+        write_sto(
+            paths["states"], states_table(sim, model), name=f"{participant}_{name}_states", in_degrees=True
+        )
+
+
+def simulate_family(
+    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
+) -> None:
+    """Rules ``simulate_<family>`` (one participant x family): :func:`simulate_family_step`."""
+    paths = {
+        name: {key: Path(getattr(outputs, kind)[i]) for kind, key in FAMILY_OUTPUTS.items()}
+        for i, name in enumerate(params.scenarios)
+    }
+    simulate_family_step(
+        participant=wildcards.participant,
+        family=params.family,
+        config=config,
+        activations=Path(inputs.activations),
+        selected_cycles=Path(inputs.selected),
+        scenarios_file=Path(params.scenarios_file),
+        model_file=Path(inputs.model),
+        outputs=paths,
+    )

@@ -1,0 +1,9 @@
+"""The one Snakemake script of every rule: run the step of ``snakemake.rule`` (see emgsim.pipeline.rules).
+
+Each step gets the job's named inputs, outputs, params, wildcards and config; its log is the job's log, and
+a user's mistake (an EmgsimError) is one line there and exit code 1 (emgsim.pipeline.runner.run_step).
+"""
+
+from emgsim.pipeline.runner import run_rule
+
+run_rule(globals().get("snakemake"))
