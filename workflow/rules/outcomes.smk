@@ -20,6 +20,12 @@ rule outcomes:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings={k: config[k] for k in ("outcomes", "similarity_points", "mqi")},
         simulation_keys=simulation_keys(),
+    threads: 1
+    resources:
+        # all participants: max_rss 249 / 296 / 511 MB, 7 / 14 / 51 s at 5 / 20 / 100 participants
+        # (benchmarks/RESULTS.md, "Scaling"); sized for a few hundred
+        mem_mb=2000,
+        runtime=20,  # minutes
     log:
         "results/logs/outcomes.log",
     benchmark:

@@ -80,6 +80,12 @@ rule paper_figures:
     params:
         simulation_keys=simulation_keys(),
         formats=FIGURE_FORMATS,
+    threads: 1
+    resources:
+        # all participants: max_rss 319 / 353 / 542 MB, 27 / 30 / 45 s at 5 / 20 / 100 participants
+        # (benchmarks/RESULTS.md, "Scaling"; 208 s for 5 participants under load); sized for a few hundred
+        mem_mb=2000,
+        runtime=15,  # minutes
     log:
         "results/logs/paper_figures.log",
     benchmark:

@@ -25,6 +25,13 @@ rule preprocess:
         measurements=SCREENING_MEASUREMENTS,
         row=participant_row,
         root=config["raw_root"],
+    threads: 1
+    resources:
+        # one participant: max_rss 146-327 MB, 9-30 s (results/benchmarks/preprocess, 5 participants)
+        mem_mb=1000,
+        runtime=5,  # minutes
+    group:
+        "participants"
     log:
         "results/logs/preprocess/{participant}.log",
     benchmark:

@@ -12,6 +12,12 @@ rule select_cycles:
         # the config section the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["screening"],
         participants=PARTICIPANTS,
+    threads: 1
+    resources:
+        # all participants: max_rss 273 MB, 27 s for 5 participants (results/benchmarks/screening); grows
+        # with the cohort (66-85 s at 100 participants when it re-read the raw data), sized for a few hundred
+        mem_mb=1000,
+        runtime=30,  # minutes
     log:
         "results/logs/screening/select_cycles.log",
     benchmark:
@@ -50,6 +56,12 @@ rule screening:
         # the config section the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["screening"],
         participants=PARTICIPANTS,
+    threads: 1
+    resources:
+        # all participants: max_rss 305 MB, 59 s for 5 participants (results/benchmarks/screening); as
+        # select_cycles
+        mem_mb=1000,
+        runtime=30,  # minutes
     log:
         "results/logs/screening/screening.log",
     benchmark:

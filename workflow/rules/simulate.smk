@@ -27,6 +27,16 @@ for _family in JOB_FAMILIES:
             # the family's definition, not the whole scenarios file, decides when its jobs re-run
             definition=family_definition(_family),
             scenarios_file=config["scenarios"],
+        # the same for every family, so a family added in config/scenarios.yaml gets them too: one
+        # participant x family, max_rss 146-299 MB, 16-106 s (results/benchmarks/simulate; one job of an earlier
+        # study run reached 540 MB)
+        threads: 1
+        resources:
+            mem_mb=1600,
+            runtime=10,  # minutes
+        # on a cluster, batched into group jobs of up to `group-components` of them (profiles/slurm)
+        group:
+            "simulations"
         log:
             f"results/logs/simulate/{{participant}}_{_family}.log",
         benchmark:
