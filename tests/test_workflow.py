@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -20,7 +22,7 @@ def tiny_run(tiny_study):
 
 def test_preprocessing_outputs(tiny_run) -> None:
     out = tiny_run / "results" / "preprocessed" / "T01"
-    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json"):
+    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json", "screening_metrics.tsv"):
         assert (out / name).is_file(), name
     cycles = pd.read_csv(out / "cycles.tsv", sep="\t")
     assert len(cycles) == 3
@@ -32,7 +34,7 @@ def test_preprocessing_outputs(tiny_run) -> None:
 def test_provenance_manifest_is_the_last_output(tiny_run) -> None:
     manifest = json.loads((tiny_run / "results" / "provenance.json").read_text())
     made = {p: r["rule"] for p, r in manifest["outputs"].items()}
-    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json"):
+    for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json", "screening_metrics.tsv"):
         assert made[f"results/preprocessed/T01/{name}"] == "preprocess"
     assert "data/raw/T01/trial01.csv" in manifest["inputs"]
 
@@ -110,6 +112,68 @@ def _planned_jobs(proc: subprocess.CompletedProcess) -> dict[str, int]:
             break
         jobs[parts[0]] = int(parts[1])
     return jobs
+
+
+def _planned_job_details(proc: subprocess.CompletedProcess) -> list[dict]:
+    """The jobs of a `snakemake -n` run as printed: rule, group (or None), inputs, resources (no tmpdir)."""
+    jobs: list[dict] = []
+    group = None
+    for line in (proc.stdout + proc.stderr).splitlines():
+        if re.match(r"^\[.*\]", line):  # a job or group job starts (unindented)
+            found = re.search(r"Group job (\S+)", line)
+            group = found.group(1) if found else None
+        elif found := re.match(r"^(\s*)(?:local)?rule (\S+):$", line):
+            jobs.append(
+                {
+                    "rule": found.group(2),
+                    "group": group if found.group(1) else None,
+                    "input": [],
+                    "resources": {},
+                }
+            )
+        elif jobs and (found := re.match(r"^\s+input: (.*)$", line)):
+            jobs[-1]["input"] = found.group(1).split(", ")
+        elif jobs and (found := re.match(r"^\s+resources: (.*)$", line)):
+            pairs = (item.split("=", 1) for item in found.group(1).split(", "))
+            jobs[-1]["resources"] = {k: v for k, v in pairs if k != "tmpdir"}
+    return jobs
+
+
+def test_only_preprocess_reads_raw_data(repo, synth_config, tmp_path) -> None:
+    """Raw recordings enter the workflow through rule preprocess alone (it also measures the screening
+    metrics); the provenance rule declares them only to hash them into the manifest."""
+    workdir = make_tiny_study(repo, synth_config, tmp_path)
+    raw = sorted(str(p.relative_to(workdir)) for p in (workdir / "data" / "raw").rglob("*") if p.is_file())
+    proc = run_snakemake(repo, workdir, "-n", "--forceall")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = _planned_job_details(proc)
+    readers = {job["rule"] for job in jobs if any(Path(f).is_relative_to("data/raw") for f in job["input"])}
+    assert readers == {"preprocess", "provenance"}, readers
+    trials = {f for job in jobs if job["rule"] == "preprocess" for f in job["input"]}
+    assert "data/raw/T01/trial01.csv" in trials and "data/raw/T01/trial01.csv" in raw
+    screening = [job for job in jobs if job["rule"] in ("select_cycles", "screening")]
+    assert len(screening) == 2
+    for job in screening:
+        assert "results/preprocessed/T01/screening_metrics.tsv" in job["input"], job
+
+
+def test_a_new_family_gets_the_resources_and_group_of_the_others(repo, synth_config, tmp_path) -> None:
+    """Resources live in the rules (not in a profile listing rule names): a family added in
+    config/scenarios.yaml gets the same threads, memory, time and Slurm group as every other family."""
+    workdir = make_tiny_study(repo, synth_config, tmp_path)
+    scenarios = workdir / "config" / "scenarios.yaml"
+    marker = "\nfamilies:\n"
+    scenarios.write_text(scenarios.read_text().replace(marker, marker + NEW_FAMILY.lstrip("\n") + "\n", 1))
+    proc = run_snakemake(repo, workdir, "-n", "--forceall")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    simulate = {job["rule"]: job for job in _planned_job_details(proc) if job["rule"].startswith("simulate_")}
+    assert "simulate_spastic_tremor" in simulate and "simulate_baseline" in simulate, sorted(simulate)
+    declared = {rule: (job["group"], job["resources"]) for rule, job in simulate.items()}
+    assert len(set(map(str, declared.values()))) == 1, declared
+    group, resources = declared["simulate_spastic_tremor"]
+    assert group == "simulations" and {"mem_mb", "runtime"} <= set(resources), declared
+    profile = (repo / "profiles" / "default" / "config.yaml").read_text()
+    assert "set-resources" not in profile and "set-threads" not in profile
 
 
 def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path) -> None:
