@@ -114,6 +114,25 @@ def _planned_jobs(proc: subprocess.CompletedProcess) -> dict[str, int]:
     return jobs
 
 
+def test_every_rule_script_dispatches_to_a_step(repo) -> None:
+    """workflow/scripts/run.py serves every rule with a script; each has a step with the one convention."""
+    import inspect
+
+    from emgsim.pipeline.rules import step_for_rule
+
+    text = "\n".join(p.read_text() for p in sorted((repo / "workflow" / "rules").glob("*.smk")))
+    scripts = set(re.findall(r"script:\s*\n\s*\"([^\"]+)\"", text))
+    assert scripts == {"../scripts/run.py"}, scripts
+    names = [*re.findall(r"^rule (\w+):", text, flags=re.M), "simulate_baseline", "simulate_new_family"]
+    for name in names:
+        if name in ("all", "rulegraph"):  # no script: a target and a shell command
+            continue
+        params = inspect.signature(step_for_rule(name)).parameters
+        assert list(params) == ["inputs", "outputs", "params", "wildcards", "config"], name
+    with pytest.raises(LookupError):
+        step_for_rule("no_such_rule")
+
+
 def _planned_job_details(proc: subprocess.CompletedProcess) -> list[dict]:
     """The jobs of a `snakemake -n` run as printed: rule, group (or None), inputs, resources (no tmpdir)."""
     jobs: list[dict] = []

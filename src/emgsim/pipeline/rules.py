@@ -1,36 +1,42 @@
-"""Which step runs which rule: the dispatch of the one entry script ``workflow/scripts/run.py``."""
+"""Which step runs which rule: the dispatch of the one entry script ``workflow/scripts/run.py``.
+
+Steps are named as ``module:function`` and imported on lookup, so a job imports only its own stage (the
+cohort-wide screening jobs, for instance, never import the raw-data readers and their schema validation).
+"""
 
 from __future__ import annotations
 
-from emgsim.pipeline import notebooks, outcomes, paper, preprocess, provenance, screening, simulate
+from importlib import import_module
+
 from emgsim.pipeline.runner import RuleStep
 
-#: Rule name -> step (:class:`emgsim.pipeline.runner.RuleStep`).
-STEPS: dict[str, RuleStep] = {
-    "preprocess": preprocess.preprocess,
-    "select_cycles": screening.select_cycles,
-    "screening": screening.screening,
-    "outcomes": outcomes.outcomes,
-    "paper_tables": paper.paper_tables,
-    "paper_audit": paper.paper_audit,
-    "paper_comparison": paper.paper_comparison,
-    "paper_figures": paper.paper_figures,
-    "notebooks": notebooks.notebooks,
-    "provenance": provenance.provenance,
+#: Rule name -> its step (:class:`emgsim.pipeline.runner.RuleStep`) as ``module:function``.
+STEPS: dict[str, str] = {
+    "preprocess": "emgsim.pipeline.preprocess:preprocess",
+    "select_cycles": "emgsim.pipeline.screening:select_cycles",
+    "screening": "emgsim.pipeline.screening:screening",
+    "outcomes": "emgsim.pipeline.outcomes:outcomes",
+    "paper_tables": "emgsim.pipeline.paper:paper_tables",
+    "paper_audit": "emgsim.pipeline.paper:paper_audit",
+    "paper_comparison": "emgsim.pipeline.paper:paper_comparison",
+    "paper_figures": "emgsim.pipeline.paper:paper_figures",
+    "notebooks": "emgsim.pipeline.notebooks:notebooks",
+    "provenance": "emgsim.pipeline.provenance:provenance",
 }
 #: The rules ``simulate_<family>`` (one per job family of config/scenarios.yaml, workflow/rules/simulate.smk)
-#: all run :func:`emgsim.pipeline.simulate.simulate_family`.
+#: all run this step.
 FAMILY_RULE_PREFIX = "simulate_"
+FAMILY_STEP = "emgsim.pipeline.simulate:simulate_family"
 
 
 def step_for_rule(rule: str) -> RuleStep:
-    """The step of a rule (see :data:`STEPS` and :data:`FAMILY_RULE_PREFIX`).
+    """The step of a rule (see :data:`STEPS`, :data:`FAMILY_RULE_PREFIX`), its module imported now.
 
     Raises:
         LookupError: no step for this rule (a rule added to the workflow without its step: a bug).
     """
-    if rule in STEPS:
-        return STEPS[rule]
-    if rule.startswith(FAMILY_RULE_PREFIX):
-        return simulate.simulate_family
-    raise LookupError(f"no step for rule {rule!r} in emgsim.pipeline.rules")
+    target = STEPS.get(rule) or (FAMILY_STEP if rule.startswith(FAMILY_RULE_PREFIX) else None)
+    if target is None:
+        raise LookupError(f"no step for rule {rule!r} in emgsim.pipeline.rules")
+    module, _, name = target.partition(":")
+    return getattr(import_module(module), name)
