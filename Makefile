@@ -46,9 +46,12 @@ test-cluster: $(STAMP)
 benchmark-scaling: $(STAMP)
 	$(BIN)/python benchmarks/scaling.py --cores $(CORES)
 
+## Lint and format checks (CI runs them): snakemake --lint, snakefmt, ruff, mypy (lenient start, pyproject.toml).
 lint: $(STAMP)
 	scripts/lint_workflow.sh $(BIN)/snakemake
+	$(BIN)/snakefmt --check Snakefile workflow/
 	$(BIN)/ruff check src tests workflow benchmarks notebooks scripts
+	$(BIN)/mypy
 
 ## Regenerate environment.lock from pyproject.toml: the dependencies and the extras the project installs
 ## (notebooks, lab, slurm, test); needs network access to PyPI. uv keeps the versions already in

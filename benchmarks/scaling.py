@@ -3,12 +3,12 @@
     python benchmarks/scaling.py [--sizes 5 20 100] [--cores 2]      (or `make benchmark-scaling`)
 
 One synthetic cohort of ``max(sizes)`` participants is generated into a temporary folder with
-``emgsim.synth.cohort.write_cohort`` from a modified copy of ``config/synth.yaml``: participant ``i`` copies the sex,
-age and number of trials of the committed participant ``i mod 5`` (so every size has the same mix: 2.4 trials
-a participant on average), all in csv. Participant ``i`` draws from the seed stream ``(seed, i)``, so the
-cohort of size ``n`` is exactly the first ``n`` participants of the largest one and is read from the same
-files. For each size, a fresh working directory with that many rows of the sheet runs
-``snakemake --cores N`` (the workflow profile ``profiles/default`` applies), and we record:
+``emgsim.synth.cohort.write_cohort`` from a modified copy of ``config/synth.yaml``: participant ``i`` copies
+the sex, age and number of trials of the committed participant ``i mod 5`` (so every size has the same mix:
+2.4 trials a participant on average), all in csv. Participant ``i`` draws from the seed stream ``(seed, i)``,
+so the cohort of size ``n`` is exactly the first ``n`` participants of the largest one and is read from the
+same files. For each size, a fresh working directory with that many rows of the sheet runs ``snakemake --cores
+N`` (the workflow profile ``profiles/default`` applies), and we record:
 
 * wall time of the whole run and time per participant;
 * the number of jobs Snakemake ran (its "Job stats" total, ``rule all`` included);

@@ -703,7 +703,7 @@ def test_saving_the_same_figure_twice_gives_identical_bytes(tmp_path, number, su
     assert (data[:4] == b"\x89PNG") if suffix == ".png" else data.startswith(b"%PDF")
 
 
-# ---- with the configured scenarios (emgsim.study.scenarios, config/scenarios.yaml) ----------------------------
+# ---- with the configured scenarios (emgsim.study.scenarios, config/scenarios.yaml) -------------------------
 
 
 def test_activation_figures_of_the_configured_scenarios():

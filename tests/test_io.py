@@ -131,7 +131,8 @@ def test_csv_with_header_values_scale_and_absent_muscles(csv_trial):
 def test_tsv_with_header_and_sheet_channel_order_does_not_matter(tmp_path):
     data = table(seed=3)
     path = write_text(tmp_path / "t.tsv", data, delimiter="\t", header=HEADER)
-    rec = readers.read_trial(sheet_row(format="tsv", channels="BRA=EMG3;BIClong=EMG1"), path, max_gap_samples=0)
+    row = sheet_row(format="tsv", channels="BRA=EMG3;BIClong=EMG1")
+    rec = readers.read_trial(row, path, max_gap_samples=0)
     assert list(rec.emg_mv) == ["BIClong", "BRA"]  # model order, not sheet order
     assert rec.absent_muscles == ("TRIlong", "BRD")
     np.testing.assert_array_equal(rec.emg_mv["BRA"], data[:, 3])

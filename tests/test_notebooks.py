@@ -1,5 +1,5 @@
-"""Executed notebooks: reproducible headless execution (emgsim.report.notebooks), both notebooks on a tiny workflow
-run, and the MQI weight-sensitivity figure (emgsim.report.sensitivity_figures)."""
+"""Executed notebooks: reproducible headless execution (emgsim.report.notebooks), both notebooks on a tiny
+workflow run, and the MQI weight-sensitivity figure (emgsim.report.sensitivity_figures)."""
 
 from __future__ import annotations
 

@@ -335,7 +335,8 @@ def test_pipeline_glue_from_simulation_tables_to_claims() -> None:
 
 def test_claim_tolerances_from_config() -> None:
     tol = paper_claims.ClaimTolerances.from_mapping({"ratio_abs": 0.05})
-    assert tol.ratio_abs == 0.05 and tol.mqi_points == paper_claims.ClaimTolerances.from_mapping({}).mqi_points
+    defaults = paper_claims.ClaimTolerances.from_mapping({})
+    assert tol.ratio_abs == 0.05 and tol.mqi_points == defaults.mqi_points
     with pytest.raises(ValueError, match="unknown key"):
         paper_claims.ClaimTolerances.from_mapping({"ratio": 0.05})
     with pytest.raises(ValueError, match=">= 0"):

@@ -1,12 +1,13 @@
 """The study configuration: one schema holds every parameter's type, bounds, default and description.
 
-``emgsim/schemas/config.schema.yaml`` (package data) is the single home of each parameter's definition; ``config/config.yaml``
-states the study's values with their sources. :func:`validate_config` checks a config mapping against the
-schema and fills every default the config leaves out; :func:`config_block` returns one block of it, complete.
-Each stage's typed settings are built from its block by that stage's own ``from_config`` loader (e.g.
-:meth:`emgsim.emg.preprocess.FilterSpec.from_config`), so no default is written twice.
+``emgsim/schemas/config.schema.yaml`` (package data) is the single home of each parameter's definition;
+``config/config.yaml`` states the study's values with their sources. :func:`validate_config` checks a config
+mapping against the schema and fills every default the config leaves out; :func:`config_block` returns one
+block of it, complete. Each stage's typed settings are built from its block by that stage's own
+``from_config`` loader (e.g. :meth:`emgsim.emg.preprocess.FilterSpec.from_config`), so no default is written
+twice.
 
-Imports only :mod:`emgsim.errors`: every stage may read its settings through here.
+Imports only :mod:`emgsim.errors` and :mod:`emgsim.resources`: every stage may read its settings through here.
 
 Example:
     >>> config_block({}, "preprocess")["bandpass_low_hz"]
@@ -27,6 +28,7 @@ import yaml
 
 from emgsim.errors import ConfigError
 from emgsim.resources import schema_path
+
 
 @lru_cache(maxsize=8)
 def _schema(name: str) -> dict[str, Any]:
@@ -54,7 +56,9 @@ def _where(error: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "(top level)"
 
 
-def validate_config(config: Mapping[str, Any], *, source: str = "config", name: str = "config") -> dict[str, Any]:
+def validate_config(
+    config: Mapping[str, Any], *, source: str = "config", name: str = "config"
+) -> dict[str, Any]:
     """Validate ``config`` against the schema ``name`` and return a copy with every default filled in.
 
     Raises:
@@ -77,7 +81,8 @@ def config_block(config: Mapping[str, Any], block: str, *, source: str = "config
     node = _schema("config")["properties"][block]
     value = copy.deepcopy(config.get(block, node.get("default")))
     value = _fill_defaults(value, node)
-    errors = sorted(jsonschema.Draft202012Validator(node).iter_errors(value), key=lambda e: list(e.absolute_path))
+    validator = jsonschema.Draft202012Validator(node)
+    errors = sorted(validator.iter_errors(value), key=lambda e: list(e.absolute_path))
     if errors:
         first = errors[0]
         path = ".".join([block, *map(str, first.absolute_path)])

@@ -5,11 +5,11 @@ from snakemake.exceptions import WorkflowError
 
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
-from emgsim.pipeline.steps import participants_table
+from emgsim.study.screening import measurement_settings
+from emgsim.pipeline.preprocess import participants_table
 from emgsim.pipeline.runner import load_or_exit
 from emgsim.resources import reference_path
 import sys
-
 
 # load_participants validates the sheet against the bundled participants schema (plus semantic
 # checks: muscle names, unique ids, existing files) and reports the file, row and column of any problem.
@@ -17,6 +17,10 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+
+# The screening settings the preprocess jobs measure with (the thresholds are applied by rule screening).
+SCREENING_MEASUREMENTS = load_or_exit(measurement_settings, config["screening"])
 
 
 # The scenarios (paper §2.4): healthy baseline + families x levels, validated by load_scenarios.
@@ -27,7 +31,8 @@ JOB_FAMILIES = ["baseline", *SCENARIOS.families]
 
 def family_definition(family):
     """The operators of a family job's scenarios, as plain data: a rule parameter, so that editing one family
-    in config/scenarios.yaml re-runs that family's jobs only (Snakemake's params trigger)."""
+    in config/scenarios.yaml re-runs that family's jobs only (Snakemake's params trigger).
+    """
     return {
         name: [op.to_config() for op in SCENARIOS[name].operators]
         for name in family_scenarios(family)
@@ -60,7 +65,13 @@ def preprocessed_outputs():
     return expand(
         "results/preprocessed/{participant}/{name}",
         participant=PARTICIPANTS,
-        name=["activations.parquet", "cycles.tsv", "qc.png", "report.json"],
+        name=[
+            "activations.parquet",
+            "cycles.tsv",
+            "qc.png",
+            "report.json",
+            "screening_metrics.tsv",
+        ],
     )
 
 
@@ -82,23 +93,44 @@ def all_excitations():
 def all_opensim_files():
     """The OpenSim files of every participant x scenario: controls (.sto) and simulated states (.sto)."""
     keys = simulation_keys()
-    return [f"results/scenarios/{k}.sto" for k in keys] + [f"results/simulations/{k}_states.sto" for k in keys]
+    return [f"results/scenarios/{k}.sto" for k in keys] + [
+        f"results/simulations/{k}_states.sto" for k in keys
+    ]
 
 
 def final_outputs():
     """Every final output of the study except the provenance manifest (which hashes all of these)."""
     screening = expand(
         "results/screening/{name}",
-        name=["screening.tsv", "summary.tsv", "representative.txt", "selection.md", "heatmap.png",
-              "selected_cycles.tsv"],
+        name=[
+            "screening.tsv",
+            "summary.tsv",
+            "representative.txt",
+            "selection.md",
+            "heatmap.png",
+            "selected_cycles.tsv",
+        ],
     )
     outcomes = expand(
         "results/outcomes/{name}",
-        name=["outcomes.parquet", "outcomes.tsv", "mqi.tsv", "mqi_weight_sensitivity.tsv",
-              "mqi_ranking_stability.tsv"],
+        name=[
+            "outcomes.parquet",
+            "outcomes.tsv",
+            "mqi.tsv",
+            "mqi_weight_sensitivity.tsv",
+            "mqi_ranking_stability.tsv",
+        ],
     )
-    return (preprocessed_outputs() + screening + all_excitations() + all_simulations() + all_opensim_files()
-            + outcomes + paper_outputs() + notebook_outputs())
+    return (
+        preprocessed_outputs()
+        + screening
+        + all_excitations()
+        + all_simulations()
+        + all_opensim_files()
+        + outcomes
+        + paper_outputs()
+        + notebook_outputs()
+    )
 
 
 def all_outputs():
@@ -109,7 +141,9 @@ def all_outputs():
 def raw_inputs():
     """Every raw trial file of every participant in the sheet (paths relative to the working directory)."""
     root = Path(config["raw_root"])
-    return sorted({str(root / p) for trials in participants["trials"] for p in trials.split(";")})
+    return sorted(
+        {str(root / p) for trials in participants["trials"] for p in trials.split(";")}
+    )
 
 
 def static_rule_inputs():
@@ -117,17 +151,27 @@ def static_rule_inputs():
     found = {}
     for r in workflow.rules:
         for item in r.input:
-            if callable(item) or not isinstance(item, str) or "{" in item or not Path(item).is_file():
+            if (
+                callable(item)
+                or not isinstance(item, str)
+                or "{" in item
+                or not Path(item).is_file()
+            ):
                 continue
             if not any(o.match(item) for other in workflow.rules for o in other.output):
-                found.setdefault(relative_posix(item, root=Path.cwd()), f"input of rule {r.name}")
+                found.setdefault(
+                    relative_posix(item, root=Path.cwd()), f"input of rule {r.name}"
+                )
     return found
 
 
 def provenance_inputs(wildcards=None):
     """Study inputs the manifest hashes: path -> kind (config file, file named by a config key, raw data,
-    fixed input of a rule). Evaluated when the DAG is built, so rules included later are seen too."""
-    kinds = {relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles}
+    fixed input of a rule). Evaluated when the DAG is built, so rules included later are seen too.
+    """
+    kinds = {
+        relative_posix(f, root=Path.cwd()): "config file" for f in workflow.configfiles
+    }
     for path, kind in config_input_files(config, root=Path.cwd()).items():
         kinds.setdefault(path, kind)
     for path in raw_inputs():
@@ -149,26 +193,23 @@ def output_producers(wildcards):
         makers = [r for r in workflow.rules if any(o.match(path) for o in r.output)]
         if len(makers) != 1:
             names = ", ".join(sorted(r.name for r in makers)) or "none"
-            raise WorkflowError(f"{path}: expected exactly one rule to make it, found {names}")
+            raise WorkflowError(
+                f"{path}: expected exactly one rule to make it, found {names}"
+            )
         wc = makers[0].get_wildcards(path)
-        producers[path] = {"rule": makers[0].name, "wildcards": {k: str(v) for k, v in wc.items()}}
+        producers[path] = {
+            "rule": makers[0].name,
+            "wildcards": {k: str(v) for k, v in wc.items()},
+        }
     return producers
 
 
 # (screening stage)
-def screening_raw_trials(wildcards):
-    """Raw trial files of every participant: raw-signal criteria re-read the raw EMG."""
-    return [
-        str(Path(config["raw_root"]) / p)
-        for pid in PARTICIPANTS
-        for p in participants.loc[pid, "trials"].split(";")
-    ]
-
-
-# (screening stage)
 def screening_preprocessed(name):
-    """One preprocessed output of every participant (activations.parquet, cycles.tsv or report.json)."""
-    return expand("results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name)
+    """One preprocessed output of every participant (e.g. screening_metrics.tsv), in PARTICIPANTS order."""
+    return expand(
+        "results/preprocessed/{participant}/{name}", participant=PARTICIPANTS, name=name
+    )
 
 
 # (paper stage)
@@ -194,8 +235,14 @@ def paper_table_outputs():
     """The paper tables (csv, md, tex); the csv of each is shown in the Snakemake report with its caption."""
     out = []
     for table in TABLES:
-        out.append(report(f"results/tables/{table}.csv", caption=f"../report/{table}.rst",
-                          category="5. Paper tables", labels={"table": table}))
+        # (`report(` must not start a line in a .smk file: Snakemake would read it as the report: keyword)
+        shown = report(
+            f"results/tables/{table}.csv",
+            caption=f"../report/{table}.rst",
+            category="5. Paper tables",
+            labels={"table": table},
+        )
+        out.append(shown)
         out += [f"results/tables/{table}.md", f"results/tables/{table}.tex"]
     return out
 
@@ -204,9 +251,17 @@ def paper_figure_outputs():
     """The paper figures (png, pdf); the png of each is shown in the Snakemake report with its caption."""
     out = []
     for name in figure_names():
-        out.append(report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
-                          category="4. Paper figures", labels={"figure": name}))
-        out += [f"results/figures/{name}.{fmt}" for fmt in FIGURE_FORMATS if fmt != "png"]
+        # (`report(` must not start a line in a .smk file: Snakemake would read it as the report: keyword)
+        shown = report(
+            f"results/figures/{name}.png",
+            caption=f"../report/{name}.rst",
+            category="4. Paper figures",
+            labels={"figure": name},
+        )
+        out.append(shown)
+        out += [
+            f"results/figures/{name}.{fmt}" for fmt in FIGURE_FORMATS if fmt != "png"
+        ]
     return out
 
 
@@ -214,8 +269,14 @@ def paper_outputs():
     return (
         expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
         + ["results/tables/metadata.json"]
-        + expand("results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS)
-        + ["results/paper/audit.md", "results/paper/comparison.md", "results/paper/comparison.tsv"]
+        + expand(
+            "results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS
+        )
+        + [
+            "results/paper/audit.md",
+            "results/paper/comparison.md",
+            "results/paper/comparison.tsv",
+        ]
         + ["results/paper/rulegraph.dot"]
     )
 
@@ -240,7 +301,11 @@ def notebook_outputs():
 # (notebooks stage)
 def notebook_source(wildcards):
     """The source notebook in the repository (next to the Snakefile, so --directory runs find it)."""
-    return str(Path(workflow.main_snakefile).parent / "notebooks" / f"{wildcards.notebook}.ipynb")
+    return str(
+        Path(workflow.main_snakefile).parent
+        / "notebooks"
+        / f"{wildcards.notebook}.ipynb"
+    )
 
 
 # (notebooks stage)
@@ -248,11 +313,15 @@ def notebook_data(wildcards):
     """The result files a notebook reads (rerun when one changes)."""
     common = ["results/screening/representative.txt"] + all_simulations()
     if wildcards.notebook == "explore_results":
-        return common + all_excitations() + [
-            "results/screening/selected_cycles.tsv",
-            "results/outcomes/outcomes.parquet",
-            "results/outcomes/mqi.tsv",
-        ]
+        return (
+            common
+            + all_excitations()
+            + [
+                "results/screening/selected_cycles.tsv",
+                "results/outcomes/outcomes.parquet",
+                "results/outcomes/mqi.tsv",
+            ]
+        )
     return common + [
         "results/outcomes/mqi_weight_sensitivity.tsv",
         "results/outcomes/mqi_ranking_stability.tsv",
@@ -271,4 +340,3 @@ def family_outputs(family, kind):
         "states": "results/simulations/{{participant}}/{scenario}_states.sto",
     }[kind]
     return expand(pattern, scenario=family_scenarios(family))
-

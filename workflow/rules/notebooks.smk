@@ -8,13 +8,13 @@ rule notebooks:
         data=notebook_data,
     output:
         "results/notebooks/{notebook}.ipynb",
-    params:
-        timeout_s=NOTEBOOK_CELL_TIMEOUT_S,
-    wildcard_constraints:
-        notebook="|".join(NOTEBOOKS),
     log:
         "results/logs/notebooks/{notebook}.log",
     benchmark:
         "results/benchmarks/notebooks/{notebook}.tsv"
+    wildcard_constraints:
+        notebook="|".join(NOTEBOOKS),
+    params:
+        timeout_s=NOTEBOOK_CELL_TIMEOUT_S,
     script:
-        "../scripts/notebooks.py"
+        "../scripts/run.py"

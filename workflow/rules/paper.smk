@@ -27,19 +27,19 @@ rule paper_tables:
     log:
         "results/logs/paper_tables.log",
     script:
-        "../scripts/paper_tables.py"
+        "../scripts/run.py"
 
 
 rule paper_audit:
     output:
         "results/paper/audit.md",
+    log:
+        "results/logs/paper_audit.log",
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["mqi"]["sensitivity"],
-    log:
-        "results/logs/paper_audit.log",
     script:
-        "../scripts/paper_audit.py"
+        "../scripts/run.py"
 
 
 rule paper_comparison:
@@ -60,13 +60,13 @@ rule paper_comparison:
             category="6. Paper comparison",
             labels={"table": "claims"},
         ),
+    log:
+        "results/logs/paper_comparison.log",
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["claims"],
-    log:
-        "results/logs/paper_comparison.log",
     script:
-        "../scripts/paper_comparison.py"
+        "../scripts/run.py"
 
 
 rule paper_figures:
@@ -81,12 +81,18 @@ rule paper_figures:
         sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
     output:
         paper_figure_outputs(),
-    params:
-        simulation_keys=simulation_keys(),
-        formats=FIGURE_FORMATS,
     log:
         "results/logs/paper_figures.log",
     benchmark:
         "results/benchmarks/paper_figures.tsv"
+    threads: 1
+    resources:
+        # all participants: max_rss 319 / 353 / 542 MB, 27 / 30 / 45 s at 5 / 20 / 100 participants
+        # (benchmarks/RESULTS.md, "Scaling"; 208 s for 5 participants under load); sized for a few hundred
+        mem_mb=2000,
+        runtime=15,  # minutes
+    params:
+        simulation_keys=simulation_keys(),
+        formats=FIGURE_FORMATS,
     script:
-        "../scripts/paper_figures.py"
+        "../scripts/run.py"

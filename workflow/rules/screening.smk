@@ -1,42 +1,45 @@
-# Stage 2: dataset screening and the representative dataset (paper §3.1). One cheap job over everyone.
-# Input helpers live here (not in common.smk) because only this rule uses them.
+# Stage 2: dataset screening and the representative dataset (paper §3.1). Cheap jobs over everyone: they read
+# each participant's screening_metrics.tsv (measured by its preprocess job) and activations, never raw data.
 
 
 rule select_cycles:
     input:
-        trials=screening_raw_trials,
-        sheet=config["participants"],
+        metrics=screening_preprocessed("screening_metrics.tsv"),
         activations=screening_preprocessed("activations.parquet"),
-        cycles=screening_preprocessed("cycles.tsv"),
-        reports=screening_preprocessed("report.json"),
+        # the screening spec carries the model's joint range (elbow.range_deg)
+        model=config["model"],
     output:
         selected_cycles="results/screening/selected_cycles.tsv",
-    params:
-        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
-        settings={k: config[k] for k in ("io", "preprocess", "screening")},
-        participants=PARTICIPANTS,
-        root=config["raw_root"],
     log:
         "results/logs/screening/select_cycles.log",
     benchmark:
         "results/benchmarks/screening/select_cycles.tsv"
+    threads: 1
+    resources:
+        # all participants: max_rss 273 MB, 27 s for 5 participants (results/benchmarks/screening); grows
+        # with the cohort (66-85 s at 100 participants when it re-read the raw data), sized for a few hundred
+        mem_mb=1000,
+        runtime=30,  # minutes
+    params:
+        # the config section the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["screening"],
+        participants=PARTICIPANTS,
     script:
-        "../scripts/screening.py"
+        "../scripts/run.py"
 
 
 rule screening:
     input:
-        trials=screening_raw_trials,
-        sheet=config["participants"],
+        metrics=screening_preprocessed("screening_metrics.tsv"),
         activations=screening_preprocessed("activations.parquet"),
-        cycles=screening_preprocessed("cycles.tsv"),
-        reports=screening_preprocessed("report.json"),
         # the forward-dynamics criterion: the healthy baseline simulation of every participant's cycle
         simulations=expand(
             "results/simulations/{participant}/{scenario}.parquet",
             participant=PARTICIPANTS,
             scenario=SCENARIOS.baseline.name,
         ),
+        # the joint range the baseline is checked against is the model's (elbow.range_deg)
+        model=config["model"],
     output:
         table="results/screening/screening.tsv",
         summary="results/screening/summary.tsv",
@@ -53,14 +56,19 @@ rule screening:
             category="2. Screening",
             labels={"figure": "heat map"},
         ),
-    params:
-        # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
-        settings={k: config[k] for k in ("io", "preprocess", "screening")},
-        participants=PARTICIPANTS,
-        root=config["raw_root"],
     log:
         "results/logs/screening/screening.log",
     benchmark:
         "results/benchmarks/screening/screening.tsv"
+    threads: 1
+    resources:
+        # all participants: max_rss 305 MB, 59 s for 5 participants (results/benchmarks/screening); as
+        # select_cycles
+        mem_mb=1000,
+        runtime=30,  # minutes
+    params:
+        # the config section the step reads: a change re-runs the job (Snakemake params trigger)
+        settings=config["screening"],
+        participants=PARTICIPANTS,
     script:
-        "../scripts/screening.py"
+        "../scripts/run.py"

@@ -21,15 +21,25 @@ for _family in JOB_FAMILIES:
             controls=family_outputs(_family, "controls"),
             simulations=family_outputs(_family, "simulation"),
             states=family_outputs(_family, "states"),
+        log:
+            f"results/logs/simulate/{{participant}}_{_family}.log",
+        benchmark:
+            f"results/benchmarks/simulate/{{participant}}_{_family}.tsv"
+        # on a cluster, batched into group jobs of up to `group-components` of them (profiles/slurm)
+        group:
+            "simulations"
+        # the same for every family, so a family added in config/scenarios.yaml gets them too: one
+        # participant x family, max_rss 146-299 MB, 16-106 s (results/benchmarks/simulate; one job of an earlier
+        # study run reached 540 MB)
+        threads: 1
+        resources:
+            mem_mb=1600,
+            runtime=10,  # minutes
         params:
             family=_family,
             scenarios=family_scenarios(_family),
             # the family's definition, not the whole scenarios file, decides when its jobs re-run
             definition=family_definition(_family),
             scenarios_file=config["scenarios"],
-        log:
-            f"results/logs/simulate/{{participant}}_{_family}.log",
-        benchmark:
-            f"results/benchmarks/simulate/{{participant}}_{_family}.tsv"
         script:
-            "../scripts/simulate.py"
+            "../scripts/run.py"

@@ -1,4 +1,4 @@
-"""OpenSim 4.6 reference computations, run in their own process: ``python -m emgsim.biomech.opensim_reference``.
+"""OpenSim 4.6 reference computations in their own process: ``python -m emgsim.biomech.opensim_reference``.
 
 This is the ONLY module of emgsim that imports ``opensim``; it imports neither ``casadi`` nor any emgsim
 module that does (the ``opensim`` wheel bundles its own CasADi libraries, and both in one process fail

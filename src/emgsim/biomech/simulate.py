@@ -1,8 +1,9 @@
 """EMG-driven forward dynamics of the elbow model (paper §2.3, §2.6): excitations in, motion and moments out.
 
 No tracking, feedback or optimisation: prescribed excitations (linear between grid samples) drive
-activation dynamics, Hill muscles (``emgsim.biomech.muscle``) and the elbow's rigid-body dynamics, integrated with
-CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint moment.
+activation dynamics, Hill muscles (``emgsim.biomech.muscle``) and the elbow's rigid-body dynamics,
+integrated with CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint
+moment.
 
 Two engines compute the elbow acceleration:
 
@@ -41,7 +42,7 @@ class SimulationError(RuntimeError):
 
 @dataclass(frozen=True)
 class SimulationOptions:
-    """Integration options (``simulation`` block of ``config/model.yaml``, their one home: :meth:`from_model`).
+    """Integration options: the ``simulation`` block of ``config/model.yaml`` (:meth:`from_model`).
 
     Attributes:
         engine: ``"symbolic"`` or ``"callback"`` (see module docstring).

@@ -1,11 +1,12 @@
 """The paper's claims against our results (``results/paper/comparison.md``).
 
 Owns the decision rules (:data:`RULES`, name -> function of our results and a claim's arguments), the loader
-of the claims themselves, which are data (``emgsim/data/reference/claims.yaml``, checked by :func:`load_claims`
-against ``emgsim/schemas/claims.schema.yaml``, :data:`RULES` and Table 4), their tolerances
-(:class:`ClaimTolerances`, config section ``claims``), :func:`compare_claims` and :func:`comparison_markdown`.
-Published numbers are read through :mod:`emgsim.reference`, never typed here; it imports only that,
-``emgsim`` (muscle groups), ``emgsim.study.mqi`` (component names) and ``emgsim.report.render``.
+of the claims themselves, which are data (``emgsim/data/reference/claims.yaml``, checked by
+:func:`load_claims` against ``emgsim/schemas/claims.schema.yaml``, :data:`RULES` and Table 4), their
+tolerances (:class:`ClaimTolerances`, config section ``claims``), :func:`compare_claims` and
+:func:`comparison_markdown`. Published numbers are read through :mod:`emgsim.reference`, never typed here; it
+imports only that, ``emgsim`` (muscle groups), ``emgsim.study.mqi`` (component names) and
+``emgsim.report.render``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ import yaml
 
 from emgsim import EXTENSORS, FLEXORS
 from emgsim.config import config_block
-from emgsim.resources import reference_path, schema_path
 from emgsim.reference import (
     FAMILY_CONDITIONS,
     TABLE3_COLUMNS,
@@ -33,6 +33,7 @@ from emgsim.reference import (
     load_table4,
 )
 from emgsim.report.render import render_table
+from emgsim.resources import reference_path, schema_path
 from emgsim.study.mqi import COMPONENTS
 
 # ----------------------------------------------------------------------------------------------------------

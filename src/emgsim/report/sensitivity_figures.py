@@ -2,10 +2,10 @@
 
 :func:`mqi_range_figure` draws, for every family x scenario of one participant, the range of the MQI over the
 Dirichlet-sampled weights of ``results/outcomes/mqi_weight_sensitivity.tsv``
-(``emgsim.study.mqi.weight_sensitivity``) beside the MQI under the reference (equal) weights and, optionally, the
-paper's published value. It uses the style of :mod:`emgsim.report.figures` (family colours of the paper's Fig. 13,
-the same MQI axis label) and, like the figures there, builds a :class:`matplotlib.figure.Figure` without
-pyplot (nothing global, no file I/O).
+(``emgsim.study.mqi.weight_sensitivity``) beside the MQI under the reference (equal) weights and,
+optionally, the paper's published value. It uses the style of :mod:`emgsim.report.figures` (family colours
+of the paper's Fig. 13, the same MQI axis label) and, like the figures there, builds a
+:class:`matplotlib.figure.Figure` without pyplot (nothing global, no file I/O).
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ def _one_participant(sensitivity: object, participant_id: str | None) -> pd.Data
     missing = [c for c in SENSITIVITY_COLUMNS if c not in sensitivity.columns]
     if missing:
         raise FigureInputError(
-            f"sensitivity: missing column(s) {missing}; expected the table of emgsim.study.mqi.weight_sensitivity "
+            f"sensitivity: missing column(s) {missing}; expected the table of "
+            "emgsim.study.mqi.weight_sensitivity "
             "(results/outcomes/mqi_weight_sensitivity.tsv)"
         )
     table = sensitivity

@@ -11,10 +11,11 @@ and its numbers pin the two component formulas down (verified in ``emgsim.report
   least stable condition of each family scores exactly 0 and the healthy score depends on the family).
 
 The kinematic score is not defined by the paper and cannot be reproduced from its published numbers (see
-``emgsim.report.audit.kinematic_candidates``). Our default, ``rom_ratio``, is the same symmetric form applied to
-the elbow range of motion: ``1 - |ROM / ROM_healthy - 1|``. Reasons: ROM is the first outcome of §2.5 and the
-quantity of Fig. 3; the symmetric form matches the moment score, and it explains the paper's Table 4 pattern
-that co-activation and tremor *increase* flexion excursion (§3.2, §3.4.1) yet lower the kinematic score.
+``emgsim.report.audit.kinematic_candidates``). Our default, ``rom_ratio``, is the same symmetric form applied
+to the elbow range of motion: ``1 - |ROM / ROM_healthy - 1|``. Reasons: ROM is the first outcome of §2.5 and
+the quantity of Fig. 3; the symmetric form matches the moment score, and it explains the paper's Table 4
+pattern that co-activation and tremor *increase* flexion excursion (§3.2, §3.4.1) yet lower the kinematic
+score.
 
 Scores are not clipped: a peak moment more than twice the healthy one gives a negative moment score, which
 then shows up in the MQI rather than being hidden.

@@ -1,0 +1,42 @@
+"""Which step runs which rule: the dispatch of the one entry script ``workflow/scripts/run.py``.
+
+Steps are named as ``module:function`` and imported on lookup, so a job imports only its own stage (the
+cohort-wide screening jobs, for instance, never import the raw-data readers and their schema validation).
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+from emgsim.pipeline.runner import RuleStep
+
+#: Rule name -> its step (:class:`emgsim.pipeline.runner.RuleStep`) as ``module:function``.
+STEPS: dict[str, str] = {
+    "preprocess": "emgsim.pipeline.preprocess:preprocess",
+    "select_cycles": "emgsim.pipeline.screening:select_cycles",
+    "screening": "emgsim.pipeline.screening:screening",
+    "outcomes": "emgsim.pipeline.outcomes:outcomes",
+    "paper_tables": "emgsim.pipeline.paper:paper_tables",
+    "paper_audit": "emgsim.pipeline.paper:paper_audit",
+    "paper_comparison": "emgsim.pipeline.paper:paper_comparison",
+    "paper_figures": "emgsim.pipeline.paper:paper_figures",
+    "notebooks": "emgsim.pipeline.notebooks:notebooks",
+    "provenance": "emgsim.pipeline.provenance:provenance",
+}
+#: The rules ``simulate_<family>`` (one per job family of config/scenarios.yaml, workflow/rules/simulate.smk)
+#: all run this step.
+FAMILY_RULE_PREFIX = "simulate_"
+FAMILY_STEP = "emgsim.pipeline.simulate:simulate_family"
+
+
+def step_for_rule(rule: str) -> RuleStep:
+    """The step of a rule (see :data:`STEPS`, :data:`FAMILY_RULE_PREFIX`), its module imported now.
+
+    Raises:
+        LookupError: no step for this rule (a rule added to the workflow without its step: a bug).
+    """
+    target = STEPS.get(rule) or (FAMILY_STEP if rule.startswith(FAMILY_RULE_PREFIX) else None)
+    if target is None:
+        raise LookupError(f"no step for rule {rule!r} in emgsim.pipeline.rules")
+    module, _, name = target.partition(":")
+    return getattr(import_module(module), name)
