@@ -14,7 +14,8 @@ PACKAGE = Path(emgsim.__file__).resolve().parent
 
 
 def test_schemas_are_package_files() -> None:
-    assert resources.schema_names() == ["claims", "config", "model", "participants", "scenarios"]
+    expected = ["claims", "config", "excitation_mapping", "model", "participants", "scenarios"]
+    assert resources.schema_names() == expected
     for name in resources.schema_names():
         path = resources.schema_path(name)
         assert path.is_file() and path.resolve().is_relative_to(PACKAGE / "schemas")
