@@ -276,8 +276,8 @@ def audit_markdown(
     lines = ["# Audit of the paper's Tables 3-4", ""]
     lines.append(
         "Source: Cicėnas & Daunoravičienė, Medicina 2026, 62(3):530, doi:10.3390/medicina62030530 "
-        "(CC BY 4.0). All numbers below are recomputed from `data/reference/table3.csv` and `table4.csv` "
-        "by `emgsim.report.paper`."
+        "(CC BY 4.0). All numbers below are recomputed from `emgsim/data/reference/table3.csv` and "
+        "`table4.csv` by `emgsim.report.audit`."
     )
     lines.append("")
     for quantity, title, formula in (
