@@ -1,6 +1,7 @@
 """Command line of emgsim (none of these is part of the study run ``snakemake --cores 2``).
 
 - ``emgsim synth``: regenerate the synthetic cohort in ``data/raw/`` (seeded, byte-identical).
+- ``emgsim twin``: generate the digital-twin cohort (motion consistent with the model; seeded).
 - ``emgsim rulegraph``: canonical (deterministic) form of Snakemake's rule graph, used by the Fig. 1 rule.
 - ``emgsim validate``: envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
 - ``emgsim audit``: re-verify a run's results against its provenance manifest (``make audit``).
@@ -23,6 +24,24 @@ def _synth(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     sheet = write_cohort(cfg, out, repo_root=Path(args.repo_root))
     print(f"wrote {len(sheet)} synthetic participants to {out} (sheet: {out / 'participants.tsv'})")
+    return 0
+
+
+def _twin(args: argparse.Namespace) -> int:
+    import time
+
+    from emgsim.synth.twin import load_config, write_cohort
+
+    start = time.perf_counter()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    sheet, report = write_cohort(load_config(args.config), out, repo_root=Path(args.repo_root), log=print)
+    times = report["solve_time_s"]
+    print(
+        f"wrote {len(sheet)} digital-twin participants ({len(report)} cycles) to {out} in "
+        f"{time.perf_counter() - start:.0f} s; solve time per cycle {times.median():.1f} s median, "
+        f"{times.max():.1f} s max; replay RMS max {report['replay_rms_deg'].max():.2e} deg"
+    )
     return 0
 
 
@@ -89,6 +108,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="data/raw")
     p.add_argument("--repo-root", default=".", help="trial paths in the sheet are relative to this folder")
     p.set_defaults(func=_synth)
+    t = sub.add_parser("twin", help="generate the digital-twin cohort (motion consistent with the model)")
+    t.add_argument("--config", default="config/twin.yaml")
+    t.add_argument("--out", required=True)
+    t.add_argument("--repo-root", default=".", help="trial paths in the sheet are relative to this folder")
+    t.set_defaults(func=_twin)
     v = sub.add_parser("validate", help="envelope recovery against the synthetic cohort's hidden drive")
     v.add_argument("--config", default="config/config.yaml")
     v.add_argument("--truth-root", default="data/raw")

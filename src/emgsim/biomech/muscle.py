@@ -240,10 +240,19 @@ class MuscleOutputs:
     norm_fiber_velocity: Any
     tendon_force_n: Any
     norm_tendon_force_derivative: Any  # d(normalised tendon force)/dt (1/s); 0 for a rigid tendon
+    #: Fibre force balance ``a fl fv(v) + fpe + beta v - F/Fmax`` at a prescribed fibre velocity (implicit
+    #: form, :func:`compliant_muscle` with ``norm_fiber_velocity``); 0 when the velocity was solved for.
+    fiber_velocity_residual: Any = 0.0
 
 
 def compliant_muscle(
-    p: MuscleParameters, *, mt_length_m: Any, mt_velocity_m_s: Any, activation: Any, norm_tendon_force: Any
+    p: MuscleParameters,
+    *,
+    mt_length_m: Any,
+    mt_velocity_m_s: Any,
+    activation: Any,
+    norm_tendon_force: Any,
+    norm_fiber_velocity: Any = None,
 ) -> MuscleOutputs:
     """Explicit compliant-tendon contraction dynamics (OpenSim ``tendon_compliance_dynamics_mode=explicit``).
 
@@ -253,6 +262,10 @@ def compliant_muscle(
         mt_velocity_m_s: musculotendon lengthening velocity (m/s).
         activation: activation.
         norm_tendon_force: state, tendon force / max isometric force.
+        norm_fiber_velocity: ``None`` (default): the fibre velocity is solved from the force balance
+            (:func:`normalized_fiber_velocity`). Given (implicit form, for direct collocation): this velocity
+            is used and ``fiber_velocity_residual`` holds the force-balance residual, which a solver drives to
+            zero; at its root the outputs equal the explicit ones.
 
     Returns:
         :class:`MuscleOutputs` with the state derivative ``norm_tendon_force_derivative``.
@@ -264,19 +277,26 @@ def compliant_muscle(
     lm = fiber_length / p.optimal_fiber_length_m
     fpe = passive_force_length(lm, strain_at_one_norm_force=p.passive_fiber_strain_at_one_norm_force)
     fl = active_force_length(lm, width_scale=p.active_force_width_scale)
-    vm = normalized_fiber_velocity(
-        p,
-        activation_x_fl=activation * fl,
-        passive_multiplier=fpe,
-        norm_fiber_force=norm_tendon_force / cos_penn,
-    )
+    residual: Any = 0.0
+    if norm_fiber_velocity is None:
+        vm = normalized_fiber_velocity(
+            p,
+            activation_x_fl=activation * fl,
+            passive_multiplier=fpe,
+            norm_fiber_force=norm_tendon_force / cos_penn,
+        )
+    else:
+        vm = norm_fiber_velocity
+        residual = (
+            activation * fl * force_velocity(vm) + fpe + p.fiber_damping * vm - norm_tendon_force / cos_penn
+        )
     vmax_m_s = p.max_contraction_velocity_lopt_per_s * p.optimal_fiber_length_m
     fiber_velocity_along_tendon = vm * vmax_m_s / cos_penn
     norm_tendon_velocity = (mt_velocity_m_s - fiber_velocity_along_tendon) / p.tendon_slack_length_m
     dft = norm_tendon_velocity * tendon_force_length_derivative(
         norm_tendon_length, strain_at_one_norm_force=strain_t
     )
-    return MuscleOutputs(fiber_length, vm, p.max_isometric_force_n * norm_tendon_force, dft)
+    return MuscleOutputs(fiber_length, vm, p.max_isometric_force_n * norm_tendon_force, dft, residual)
 
 
 def rigid_muscle(

@@ -177,6 +177,103 @@ class _Built:
     callback: PinocchioAbaCallback | None
 
 
+@dataclass
+class _MuscleTerms:
+    moments: list
+    forces: list
+    fibers: list
+    activation_derivatives: list
+    tendon_force_derivatives: list
+    fiber_velocity_residuals: list
+
+
+def _muscle_terms(
+    model: ElbowModel,
+    *,
+    q: ca.SX,
+    qd: ca.SX,
+    act: ca.SX,
+    ftn: ca.SX,
+    exc: ca.SX,
+    compliant: bool,
+    norm_fiber_velocity: ca.SX | None = None,
+) -> _MuscleTerms:
+    """Per-muscle moments, forces, fibre lengths and state derivatives (explicit or velocity-implicit)."""
+    terms = _MuscleTerms([], [], [], [], [], [])
+    for i, name in enumerate(model.muscles):
+        p = model.parameters[name]
+        length = _surrogate_expr(model, name, q)
+        arm = -ca.jacobian(length, q)
+        velocity = -arm * qd
+        if compliant:
+            extra = {} if norm_fiber_velocity is None else {"norm_fiber_velocity": norm_fiber_velocity[i]}
+            out = mus.compliant_muscle(
+                p,
+                mt_length_m=length,
+                mt_velocity_m_s=velocity,
+                activation=act[i],
+                norm_tendon_force=ftn[i],
+                **extra,
+            )
+            terms.tendon_force_derivatives.append(out.norm_tendon_force_derivative)
+            terms.fiber_velocity_residuals.append(out.fiber_velocity_residual)
+        else:
+            out = mus.rigid_muscle(p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i])
+        terms.activation_derivatives.append(
+            mus.activation_derivative(
+                exc[i],
+                act[i],
+                tau_act_s=p.activation_time_constant_s,
+                tau_deact_s=p.deactivation_time_constant_s,
+                smoothing=p.activation_smoothing,
+            )
+        )
+        terms.forces.append(out.tendon_force_n)
+        terms.fibers.append(out.fiber_length_m)
+        terms.moments.append(out.tendon_force_n * arm)
+    return terms
+
+
+def _symbolic_acceleration(model: ElbowModel, *, q: ca.SX, tau: ca.SX) -> ca.SX:
+    """``qdd = (tau - g(q)) / I`` with the Pinocchio-derived terms (module docstring, engine "symbolic")."""
+    terms = dynamics_terms(model)
+    gravity = terms.gravity_const_nm + terms.gravity_cos_nm * ca.cos(q) + terms.gravity_sin_nm * ca.sin(q)
+    return (tau - gravity) / terms.inertia_kgm2
+
+
+def implicit_ode(model: ElbowModel) -> ca.Function:
+    """The compliant-tendon right-hand side of :func:`simulate` in implicit form, for direct collocation.
+
+    Same equations as the ``"symbolic"`` engine with ``tendon="compliant"``, except that the normalised fibre
+    velocities are inputs instead of being solved for by Newton's method inside the function: a collocation
+    solver adds them as algebraic variables and drives ``fiber_velocity_residual`` to zero (De Groote et al.
+    2016 use the same implicit treatment). At a zero residual ``xdot`` equals the explicit ``xdot``.
+
+    Returns:
+        ``elbow_implicit_ode: (x[2+2n], excitation[n], norm_fiber_velocity[n]) -> (xdot[2+2n],
+        fiber_velocity_residual[n])``, an SX function (no callbacks, exact second derivatives).
+    """
+    n = len(model.muscles)
+    q, qd = ca.SX.sym("q"), ca.SX.sym("qd")
+    act = ca.SX.sym("activation", n)
+    ftn = ca.SX.sym("norm_tendon_force", n)
+    exc = ca.SX.sym("excitation", n)
+    vel = ca.SX.sym("norm_fiber_velocity", n)
+    terms = _muscle_terms(
+        model, q=q, qd=qd, act=act, ftn=ftn, exc=exc, compliant=True, norm_fiber_velocity=vel
+    )
+    tau = ca.sum1(ca.vertcat(*terms.moments)) + passive_moment_nm(model, angle_rad=q, velocity_rad_s=qd)
+    qdd = _symbolic_acceleration(model, q=q, tau=tau)
+    rhs = ca.vertcat(qd, qdd, *terms.activation_derivatives, *terms.tendon_force_derivatives)
+    return ca.Function(
+        "elbow_implicit_ode",
+        [ca.vertcat(q, qd, act, ftn), exc, vel],
+        [rhs, ca.vertcat(*terms.fiber_velocity_residuals)],
+        ["x", "excitation", "norm_fiber_velocity"],
+        ["xdot", "fiber_velocity_residual"],
+    )
+
+
 def _build(model: ElbowModel, options: SimulationOptions) -> _Built:
     """Symbolic right-hand side and output functions of the model."""
     n = len(model.muscles)
@@ -186,39 +283,15 @@ def _build(model: ElbowModel, options: SimulationOptions) -> _Built:
     act = ca.SX.sym("activation", n)
     ftn = ca.SX.sym("norm_tendon_force", n) if compliant else ca.SX.sym("norm_tendon_force", 0)
     exc = ca.SX.sym("excitation", n)
-    moments, forces, fibers, dact, dft = [], [], [], [], []
-    for i, name in enumerate(model.muscles):
-        p = model.parameters[name]
-        length = _surrogate_expr(model, name, q)
-        arm = -ca.jacobian(length, q)
-        velocity = -arm * qd
-        if compliant:
-            out = mus.compliant_muscle(
-                p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i], norm_tendon_force=ftn[i]
-            )
-            dft.append(out.norm_tendon_force_derivative)
-        else:
-            out = mus.rigid_muscle(p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i])
-        dact.append(
-            mus.activation_derivative(
-                exc[i],
-                act[i],
-                tau_act_s=p.activation_time_constant_s,
-                tau_deact_s=p.deactivation_time_constant_s,
-                smoothing=p.activation_smoothing,
-            )
-        )
-        forces.append(out.tendon_force_n)
-        fibers.append(out.fiber_length_m)
-        moments.append(out.tendon_force_n * arm)
+    terms = _muscle_terms(model, q=q, qd=qd, act=act, ftn=ftn, exc=exc, compliant=compliant)
+    moments, forces, fibers = terms.moments, terms.forces, terms.fibers
+    dact, dft = terms.activation_derivatives, terms.tendon_force_derivatives
     muscle_moment = ca.sum1(ca.vertcat(*moments))
     passive = passive_moment_nm(model, angle_rad=q, velocity_rad_s=qd)
     tau = muscle_moment + passive
     callback = None
     if options.engine == "symbolic":
-        terms = dynamics_terms(model)
-        gravity = terms.gravity_const_nm + terms.gravity_cos_nm * ca.cos(q) + terms.gravity_sin_nm * ca.sin(q)
-        qdd = (tau - gravity) / terms.inertia_kgm2
+        qdd = _symbolic_acceleration(model, q=q, tau=tau)
     else:
         callback = PinocchioAbaCallback("pinocchio_aba", build_pinocchio_model(model))
         qm, qdm, taum = ca.MX.sym("q"), ca.MX.sym("qd"), ca.MX.sym("tau")
