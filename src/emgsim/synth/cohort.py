@@ -22,7 +22,7 @@ written apart, to ``<participant>/truth/``; the pipeline never reads it, only th
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -181,26 +181,56 @@ def synth_trial(
         rows.append((k + 1, t0, t0 + c["duration_s"], t0 + c["peak_phase"] * c["duration_s"]))
     drive = {m: np.clip(x, 0.0, 1.0) for m, x in drive.items()}
 
-    emg_cfg = cfg["emg"]
-    sources = {
-        m: base[f"{m}_gain_mv"]
-        * drive[m]
-        * _carrier(rng, n, sampling_rate_hz=fs, band_hz=tuple(emg_cfg["carrier_band_hz"]))
-        for m in MUSCLES
-    }
-    emg = {}
-    for m in spec.recorded:
-        x = sources[m].copy()
-        for target, source in CROSSTALK_PAIRS:
-            if target == m:
-                x += emg_cfg["crosstalk"] * sources[source]
-        x += _contamination(rng, time_s, reversals_s=[r[3] for r in rows] + [r[2] for r in rows], cfg=emg_cfg)
-        emg[m] = x
+    emg = recorded_emg(
+        rng,
+        time_s=time_s,
+        drive=drive,
+        gains_mv={m: base[f"{m}_gain_mv"] for m in MUSCLES},
+        recorded=spec.recorded,
+        reversals_s=[r[3] for r in rows] + [r[2] for r in rows],
+        cfg=cfg,
+    )
     goniometer = angle + cfg["goniometer"]["noise_deg"] * rng.standard_normal(n)
     cyc = pd.DataFrame(rows, columns=["cycle", "start_s", "end_s", "peak_s"])
     return SynthTrial(
         time_s=time_s, emg_mv=emg, angle_deg=goniometer, drive=drive, angle_clean_deg=angle, cycles=cyc
     )
+
+
+def recorded_emg(
+    rng: np.random.Generator,
+    *,
+    time_s: np.ndarray,
+    drive: Mapping[str, np.ndarray],
+    gains_mv: Mapping[str, float],
+    recorded: Sequence[str],
+    reversals_s: Sequence[float],
+    cfg: Mapping,
+) -> dict[str, np.ndarray]:
+    """The surface EMG (mV) of the recorded muscles from the neural drive of every muscle.
+
+    Each muscle's source is ``gain * drive * carrier`` (a unit-variance band-limited Gaussian interference
+    pattern); a recorded channel adds ``cfg['emg']['crosstalk']`` of its neighbours' sources
+    (:data:`CROSSTALK_PAIRS`) and the contamination (noise, offset, drift, mains, artefacts at the movement
+    reversals). Draws from ``rng`` in a fixed order: every carrier, then each recorded channel's
+    contamination.
+    """
+    emg_cfg = cfg["emg"]
+    fs = float(cfg["sampling_rate_hz"])
+    n = len(time_s)
+    band_hz = tuple(emg_cfg["carrier_band_hz"])
+    sources = {
+        m: gains_mv[m] * drive[m] * _carrier(rng, n, sampling_rate_hz=fs, band_hz=band_hz) for m in MUSCLES
+    }
+    emg = {}
+    for m in recorded:
+        x = sources[m].copy()
+        for target, source in CROSSTALK_PAIRS:
+            if target == m:
+                x += emg_cfg["crosstalk"] * sources[source]
+        x += _contamination(rng, time_s, reversals_s=list(reversals_s), cfg=emg_cfg)
+        emg[m] = x
+    return emg
 
 
 def _contamination(

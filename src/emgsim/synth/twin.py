@@ -68,14 +68,12 @@ from emgsim.biomech.tracking import (
 from emgsim.resources import schema_path
 from emgsim.study.excitation import ExcitationMapping, inverse_shape_nonlinearity
 from emgsim.synth.cohort import (
-    CROSSTALK_PAIRS,
     TRUTH_DECIMATION,
     ParticipantSynthSpec,
     SynthTrial,
-    _carrier,
-    _contamination,
     _dropouts,
     participant_specs,
+    recorded_emg,
     sheet_row,
     write_trial_file,
 )
@@ -431,24 +429,16 @@ def _emg_trial(
     cfg: Mapping[str, Any],
 ) -> SynthTrial:
     """Raw EMG and goniometer of one trial from the drive and the replayed angle (as :func:`synth_trial`)."""
-    fs = float(cfg["sampling_rate_hz"])
-    emg_cfg = cfg["emg"]
     n = raw_t.size
-    sources = {
-        m: twin.emg_gain_mv[m]
-        * drive[m]
-        * _carrier(rng, n, sampling_rate_hz=fs, band_hz=tuple(emg_cfg["carrier_band_hz"]))
-        for m in MUSCLES
-    }
-    reversals = cycles["peak_s"].tolist() + cycles["end_s"].tolist()
-    emg = {}
-    for m in spec.recorded:
-        x = sources[m].copy()
-        for target, source in CROSSTALK_PAIRS:
-            if target == m:
-                x += emg_cfg["crosstalk"] * sources[source]
-        x += _contamination(rng, raw_t, reversals_s=reversals, cfg=emg_cfg)
-        emg[m] = x
+    emg = recorded_emg(
+        rng,
+        time_s=raw_t,
+        drive=drive,
+        gains_mv=twin.emg_gain_mv,
+        recorded=spec.recorded,
+        reversals_s=cycles["peak_s"].tolist() + cycles["end_s"].tolist(),
+        cfg=cfg,
+    )
     goniometer = angle_clean_deg + cfg["goniometer"]["noise_deg"] * rng.standard_normal(n)
     cyc = cycles[["cycle", "start_s", "end_s", "peak_s"]].copy()
     return SynthTrial(
