@@ -111,7 +111,9 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("twin", help="generate the digital-twin cohort (motion consistent with the model)")
     t.add_argument("--config", default="config/twin.yaml")
     t.add_argument("--out", required=True)
-    t.add_argument("--repo-root", default=".", help="trial paths in the sheet are relative to this folder")
+    t.add_argument(
+        "--repo-root", default=".", help="the sheet's trial paths and the model path are relative to it"
+    )
     t.set_defaults(func=_twin)
     v = sub.add_parser("validate", help="envelope recovery against the synthetic cohort's hidden drive")
     v.add_argument("--config", default="config/config.yaml")
