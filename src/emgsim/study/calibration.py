@@ -998,6 +998,17 @@ def summarise(table: pd.DataFrame, *, role: str = "held_out") -> dict[str, float
 # ---------------------------------------------------------------------------------------------------------
 # Derived quantities (for comparison with a known truth)
 # ---------------------------------------------------------------------------------------------------------
+def _gained_delayed(
+    time_s: np.ndarray,
+    envelopes: Mapping[str, np.ndarray],
+    mapping: ExcitationMapping,
+    members: Sequence[str],
+) -> list[np.ndarray]:
+    """``g_m e_m(t - d)`` of every recorded member."""
+    d = mapping.delay_s
+    return [mapping.gain(m) * delayed(time_s, envelopes[m], d) for m in members if m in envelopes]
+
+
 def group_drive(
     time_s: np.ndarray,
     envelopes: Mapping[str, np.ndarray],
@@ -1006,9 +1017,8 @@ def group_drive(
 ) -> np.ndarray:
     """Net drive ``sum_{m in members} g_m e_m(t - d)`` (before the shape non-linearity)."""
     total = np.zeros_like(np.asarray(time_s, dtype=float))
-    for m in members:
-        if m in envelopes:
-            total = total + mapping.gain(m) * delayed(time_s, envelopes[m], mapping.delay_s)
+    for x in _gained_delayed(time_s, envelopes, mapping, members):
+        total = total + x
     return total
 
 
@@ -1020,8 +1030,6 @@ def group_excitation(
 ) -> np.ndarray:
     """Net excitation ``sum_{m in members} f_A(g_m e_m(t - d))`` (what the muscles receive)."""
     total = np.zeros_like(np.asarray(time_s, dtype=float))
-    for m in members:
-        if m in envelopes:
-            x = mapping.gain(m) * delayed(time_s, envelopes[m], mapping.delay_s)
-            total = total + shape_nonlinearity(x, mapping.shape_a)
+    for x in _gained_delayed(time_s, envelopes, mapping, members):
+        total = total + shape_nonlinearity(x, mapping.shape_a)
     return total

@@ -48,6 +48,7 @@ from emgsim.study.calibration import (
     moments_along_angle,
     simulation_envelopes,
 )
+from emgsim.study.screening import TABLE_COLUMNS
 
 #: Criterion name, family, unit and direction (screening style: ``direction: min`` passes at >= threshold).
 CRITERION = "moment_corr"
@@ -57,21 +58,8 @@ DIRECTION = "min"
 #: Default threshold (see the module docstring for its rationale).
 DEFAULT_MIN_MOMENT_CORRELATION = 0.5
 
-#: Columns of :func:`consistency_table` (the screening table's columns, plus ``cycle``).
-COLUMNS: tuple[str, ...] = (
-    "participant_id",
-    "trial",
-    "cycle",
-    "family",
-    "criterion",
-    "value",
-    "unit",
-    "threshold",
-    "direction",
-    "margin",
-    "status",
-    "note",
-)
+#: Columns of :func:`consistency_table`: the screening table's, with ``cycle`` in place of ``muscle``.
+COLUMNS: tuple[str, ...] = tuple("cycle" if c == "muscle" else c for c in TABLE_COLUMNS)
 
 
 @dataclass(frozen=True)
