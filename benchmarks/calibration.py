@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
@@ -204,7 +205,8 @@ def main(argv: list[str] | None = None) -> int:
         construct(args.directory, args.n)
         return 0
     model = load_model(REPO / "config" / "model.yaml")
-    spec = cal.CalibrationSpec(mode="calibrated")
+    study_config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
     truth = json.loads(args.truth.read_text()) if args.truth else None
     wanted = {p for p in args.participants.split(",") if p}
     paths = sorted(

@@ -62,6 +62,46 @@ mqi:                          # Movement Quality Index, paper §2.7
     seed: 0
     concentration: 1.0        # Dirichlet concentration; 1 = uniform on the weight simplex
 
+excitation_mapping:          # normalised EMG envelope -> muscle excitation (emgsim.study.calibration)
+  #   u_m(t) = f_A(g_G(m) * e_m(t - d)),  f_A(x) = (exp(A x) - 1) / (exp(A) - 1)
+  # (Lloyd & Besier 2003, J Biomech 36:765; CEINMS, Pizzolato et al. 2015, J Biomech 48:3929). Both modes are
+  # always simulated (results/<stage>/<mode>/...); `mode` is the active one: the forward-dynamics screening
+  # criterion is judged on its healthy baseline, and the notebooks show it.
+  # paper: the normalised envelope is the excitation (g = 1, A = 0, d = 0; paper §2.2-2.3: "No amplitude
+  #   scaling, gain optimization, or feedback-based adjustment was applied after normalization"). With the
+  #   published muscle strengths this offers ~60 N m of flexor moment where an unloaded flexion needs ~3 N m:
+  #   the healthy baseline is thrown to a range limit (docs/notes/calibration.md).
+  # calibrated: g, A, d fitted per participant to the recorded angle on calibration cycles and judged on
+  #   held-out cycles (needs a goniometer; participants without one run paper mode only). Our extension.
+  mode: calibrated
+  # Muscles sharing one gain. The three elbow flexors as one synergy (co-activated in elbow flexion; one joint
+  # angle cannot separate synergist gains), the triceps on its own; "per_muscle" = one gain each.
+  groups:
+    flexors: [BIClong, BRA, BRD]
+    extensors: [TRIlong]
+  bounds:
+    gain: [0.005, 1.0]     # g (-): <= 1 keeps u in [0, 1] on max-normalised EMG (Lloyd & Besier 2003);
+                           # 0.005 admits the few per cent of maximal drive an unloaded flexion needs
+    shape_a: [-3.0, 0.0]   # A (-): -3 < A < 0 (Lloyd & Besier 2003); 0 = linear limit
+    delay_s: [0.0, 0.1]    # d (s): electromechanical delay 10-100 ms (Lloyd & Besier 2003; Corcos 1992)
+  # Fit A too (CEINMS does). At the <10 % excitations of unloaded flexion f_A is nearly linear, so A is weakly
+  # identified and trades off with the gains (docs/notes/calibration.md).
+  fit_shape: true
+  calibration_cycles:
+    trial: null            # null = the participant's first trial (our choice)
+    n_cycles: 3            # its first 3 cycles calibrate; every other cycle is held out (issue 13)
+  # Muscles without EMG: "zero" (paper §2.3: passive only) or "synergist:<muscle>" (share a recorded
+  # envelope, e.g. BRA: "synergist:BIClong"); one rule for all, or a mapping muscle -> rule.
+  unrecorded_muscles: zero
+  fit:
+    initial_shape_a: -0.5     # A the forward fit starts from (kept when fit_shape is false); our choice
+    delay_grid_step_s: 0.005  # inverse-fit delay grid (s) = the 5 ms simulation grid (preprocess.resample_dt_s)
+    angle_lowpass_hz: 6.0     # angle low-pass before differentiation (Hz) = segmentation.angle_lowpass_hz
+    rtol: 1.0e-5              # integrator tolerances during the fit: 1e-3 deg from the study's 1e-8
+    atol: 1.0e-5              # on a 2.4 s cycle (measured); held-out cycles run at model.yaml's tolerances
+    max_nfev: 15              # cap on the optimizer's own residual evaluations (scipy least_squares max_nfev;
+                              # each = 1 simulation per calibration cycle). Measured: converges in 5-8 iterations
+
 claims:                       # decision rules of results/paper/comparison.md (emgsim.report.claims.ClaimTolerances)
   ratio_abs: 0.10             # |our ratio to healthy - paper's ratio| for a quantitative "yes"
   mqi_points: 5.0             # MQI values within this many points count as reproduced
@@ -78,10 +118,10 @@ screening:                    # dataset screening and choice of the representati
   representative: null        # participant id forced as the representative (override); null = automatic
   # No dataset passes: false = stop with an error naming the failing criteria; true = continue with the
   # dataset closest to the cohort median, flagged in representative.txt, selection.md and the paper outputs.
-  # true here because with the paper's normalisation (envelopes scaled to their maximum, §2.2) and the
-  # published muscle strengths, every synthetic participant's healthy simulation is pinned at a range limit
-  # (forward_dynamics criterion); the study is still run, and the flag says so (README "Results").
-  allow_flagged: true
+  # false: the forward-dynamics criterion is judged on the active excitation mode's baseline (calibrated by
+  # default), which stays off the range limits on dynamically consistent data (issue 13). In paper mode every
+  # healthy simulation is pinned at a limit (docs/notes/calibration.md), so `mode: paper` needs true here.
+  allow_flagged: false
   rest_guard_s: 0.3           # rest = samples farther than this from every cycle (s): bursts precede onset
   baseline:                   # "stable baseline activity after detrending", §3.1
     baseline_lowpass_hz: 1.0  # slow baseline = zero-lag low-pass of the linearly detrended raw EMG (Hz)

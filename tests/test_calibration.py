@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jsonschema
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -19,7 +20,6 @@ import yaml
 
 from emgsim.biomech.model import dynamics_terms, load_model, passive_moment_nm
 from emgsim.biomech.simulate import SimulationOptions, Simulator
-from emgsim.resources import schema_path
 from emgsim.study import calibration as cal
 from emgsim.study.excitation import PAPER_MAPPING, ExcitationMapping, apply_mapping, shape_nonlinearity
 from emgsim.synth.consistent import make_consistent_data, make_independent_data
@@ -28,6 +28,11 @@ REPO = Path(__file__).resolve().parents[1]
 FLEXORS = ("BIClong", "BRA", "BRD")
 TRUE_SHAPE_A = -1.0
 TRUE_DELAY_S = 0.040
+
+
+def make_spec(**changes) -> cal.CalibrationSpec:
+    """The schema's default spec (src/emgsim/schemas/config.schema.yaml) with ``changes``."""
+    return dataclasses.replace(cal.spec_from_config({}, muscles=(*FLEXORS, "TRIlong")), **changes)
 
 
 @pytest.fixture(scope="module")
@@ -57,14 +62,14 @@ def cycles(model, data):
 
 def _held_out_quality(model, cycles, mapping, calibration_keys):
     held = [c for c in cycles if c.key not in set(calibration_keys)]
-    evals = cal.evaluate_cycles(model, held, mapping, spec=cal.CalibrationSpec(mode="calibrated"))
+    evals = cal.evaluate_cycles(model, held, mapping, spec=make_spec(mode="calibrated"))
     return cal.evaluation_table(evals)
 
 
 def _mean_ratio(cycles, keys, data, fitted, members, quantity):
     """Held-out mean of a recovered group quantity / the truth's (on the clean envelopes)."""
     fun = cal.group_drive if quantity == "drive" else cal.group_excitation
-    spec = cal.CalibrationSpec(mode="calibrated")
+    spec = make_spec(mode="calibrated")
     got, want = 0.0, 0.0
     for c in cycles:
         if c.key in keys:
@@ -77,7 +82,7 @@ def _mean_ratio(cycles, keys, data, fitted, members, quantity):
 
 @pytest.fixture(scope="module")
 def calibrated(model, cycles):
-    return cal.calibrate(model, cycles, spec=cal.CalibrationSpec(mode="calibrated"), label="constructed")
+    return cal.calibrate(model, cycles, spec=make_spec(mode="calibrated"), label="constructed")
 
 
 def test_constructed_truth_is_consistent(model, data):
@@ -113,7 +118,7 @@ def test_calibration_recovers_held_out_angle_and_excitation(model, data, cycles,
 
 def test_calibration_with_known_shape_recovers_net_drive(model, data, cycles):
     """With A fixed at its true value the gains themselves are identifiable: net flexor drive within 5 %."""
-    spec = cal.CalibrationSpec(mode="calibrated", fit_shape=False, initial_shape_a=TRUE_SHAPE_A)
+    spec = make_spec(mode="calibrated", fit_shape=False, initial_shape_a=TRUE_SHAPE_A)
     res = cal.calibrate(model, cycles, spec=spec, label="constructed, A known")
     keys = set(res.calibration_cycles)
     assert _mean_ratio(cycles, keys, data, res.mapping, FLEXORS, "drive") == pytest.approx(1.0, abs=0.05)
@@ -126,7 +131,7 @@ def test_calibration_with_known_shape_recovers_net_drive(model, data, cycles):
 
 def test_inverse_moment_fit_is_a_usable_start(model, data, cycles):
     """The linear fit alone gets the delay within 20 ms and the flexors' peak excitation within a factor 2."""
-    spec = cal.CalibrationSpec(mode="calibrated")
+    spec = make_spec(mode="calibrated")
     calib, _ = cal.split_cycles(cycles, spec)
     fit = cal.inverse_moment_fit(model, calib, spec=spec)
     assert fit.fitted_groups == ("flexors", "extensors")
@@ -166,7 +171,7 @@ def test_required_moment_matches_the_engine(model):
 
 
 def test_paper_mapping_is_byte_identical(cycles):
-    spec = cal.CalibrationSpec()
+    spec = make_spec()
     env = cal.simulation_envelopes(cycles[0], spec=spec)
     unit = cal.mapping_from_parameters(
         {"flexors": 1.0, "extensors": 1.0}, spec=spec, shape_a=0.0, delay_s=0.0
@@ -185,7 +190,7 @@ def test_independent_envelopes_and_angle_cannot_be_calibrated(model):
     """Negative control (like the committed cohort): no mapping makes independent EMG explain the angle."""
     act = make_independent_data(muscles=model.muscles, seed=1)
     cycles = cal.cycles_from_activations(act, muscles=model.muscles)
-    spec = cal.CalibrationSpec(mode="calibrated", max_nfev=15)
+    spec = make_spec(mode="calibrated", max_nfev=15)
     res = cal.calibrate(model, cycles, spec=spec, label="independent")
     table = _held_out_quality(model, cycles, res.mapping, res.calibration_cycles)
     assert (table["r"].fillna(-1.0) < 0.5).all()
@@ -198,53 +203,56 @@ def test_no_angle_is_a_clear_error(model, data):
     assert all(c.angle_deg is None for c in cycles)
     with pytest.raises(cal.NoAngleError, match=r"P09/activations.parquet.*no recorded elbow angle.*'paper'"):
         cal.calibrate(
-            model, cycles, spec=cal.CalibrationSpec(mode="calibrated"), label="P09/activations.parquet"
+            model, cycles, spec=make_spec(mode="calibrated"), label="P09/activations.parquet"
         )
 
 
 def test_unrecorded_muscle_rules(cycles):
     c = cycles[0]
-    zero = cal.simulation_envelopes(c, spec=cal.CalibrationSpec(), absent_muscles=("BRA",))
+    zero = cal.simulation_envelopes(c, spec=make_spec(), absent_muscles=("BRA",))
     assert "BRA" not in zero  # zero excitation: left to the simulator's default (paper §2.3)
     syn = cal.simulation_envelopes(
-        c, spec=cal.CalibrationSpec(unrecorded={"BRA": "synergist:BIClong"}), absent_muscles=("BRA",)
+        c, spec=make_spec(unrecorded={"BRA": "synergist:BIClong"}), absent_muscles=("BRA",)
     )
     assert np.array_equal(syn["BRA"], syn["BIClong"])
     with pytest.raises(cal.CalibrationError, match="synergist 'BRA' is not recorded"):
         cal.simulation_envelopes(
-            c, spec=cal.CalibrationSpec(unrecorded={"BRD": "synergist:BRA"}), absent_muscles=("BRA", "BRD")
+            c, spec=make_spec(unrecorded={"BRD": "synergist:BRA"}), absent_muscles=("BRA", "BRD")
         )
 
 
 def test_config_block_schema_and_spec(model):
-    example = yaml.safe_load((REPO / "config" / "excitation_mapping.example.yaml").read_text())
-    schema = yaml.safe_load(schema_path("excitation_mapping").read_text())
-    jsonschema.Draft202012Validator(schema).validate(example["excitation_mapping"])
-    spec = cal.spec_from_config(example["excitation_mapping"], muscles=model.muscles)
-    assert spec.mode == "paper"
-    assert spec.groups == cal.DEFAULT_GROUPS
+    shipped = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["excitation_mapping"]
+    spec = cal.spec_from_config(shipped, muscles=model.muscles)
+    assert spec.mode == "calibrated"
+    assert spec.groups == (("flexors", ("BIClong", "BRA", "BRD")), ("extensors", ("TRIlong",)))
+    # the issue's bounds: g in [0.005, 1], A in [-3, 0), d in [0, 0.1] s; 3 calibration cycles of the first trial
     assert spec.gain_bounds == (0.005, 1.0) and spec.shape_bounds == (-3.0, 0.0)
     assert spec.delay_bounds_s == (0.0, 0.1) and spec.calibration_n_cycles == 3
     assert spec.calibration_trial is None
+    # the shipped block only restates the schema's defaults (one home per parameter)
+    assert cal.spec_from_config({"mode": "calibrated"}, muscles=model.muscles) == spec
     per = cal.spec_from_config({"mode": "calibrated", "groups": "per_muscle"}, muscles=model.muscles)
     assert per.groups == tuple((m, (m,)) for m in model.muscles)
-    bad = dict(example["excitation_mapping"], mode="fitted")
-    assert list(jsonschema.Draft202012Validator(schema).iter_errors(bad))
     with pytest.raises(cal.ConfigError, match=r"excitation_mapping.mode.*'fitted'"):
-        cal.spec_from_config(bad, muscles=model.muscles)
+        cal.spec_from_config(dict(shipped, mode="fitted"), muscles=model.muscles)
     with pytest.raises(cal.ConfigError, match=r"excitation_mapping.bounds.gain"):
         cal.spec_from_config({"bounds": {"gain": [0.0, 1.0]}}, muscles=model.muscles)
+    with pytest.raises(cal.ConfigError, match=r"excitation_mapping.bounds.delay_s: expected lower < upper"):
+        cal.spec_from_config({"bounds": {"delay_s": [0.1, 0.0]}}, muscles=model.muscles)
     with pytest.raises(cal.ConfigError, match=r"missing \['TRIlong'\]"):
         cal.spec_from_config({"groups": {"flexors": list(FLEXORS)}}, muscles=model.muscles)
+    with pytest.raises(cal.ConfigError, match=r"excitation_mapping: Additional properties"):
+        cal.spec_from_config({"gains": 1.0}, muscles=model.muscles)
 
 
 def test_split_cycles_errors(cycles):
     with pytest.raises(cal.CalibrationError, match="trial 'trial09' not in the data"):
-        cal.split_cycles(cycles, cal.CalibrationSpec(calibration_trial="trial09"))
+        cal.split_cycles(cycles, make_spec(calibration_trial="trial09"))
     with pytest.raises(cal.CalibrationError, match="has 3 cycle"):
-        cal.split_cycles(cycles, cal.CalibrationSpec(calibration_n_cycles=4))
+        cal.split_cycles(cycles, make_spec(calibration_n_cycles=4))
     calib, held = cal.split_cycles(
-        cycles, cal.CalibrationSpec(calibration_trial="trial02", calibration_n_cycles=2)
+        cycles, make_spec(calibration_trial="trial02", calibration_n_cycles=2)
     )
     assert [c.key for c in calib] == [("trial02", 1), ("trial02", 2)]
     assert len(held) == 4

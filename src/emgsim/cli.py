@@ -16,11 +16,23 @@ from pathlib import Path
 import yaml
 
 
+def _output_inside_root(out: Path, repo_root: Path) -> None:
+    """Exit with a clear message unless ``out`` lies inside ``repo_root`` (the participants sheet's trial
+    paths are written relative to it), before any (long) generation starts."""
+    if not out.resolve().is_relative_to(repo_root.resolve()):
+        raise SystemExit(
+            f"emgsim: --out {out} is not inside --repo-root {repo_root}: the participants sheet's trial paths "
+            "are written relative to the repository root; pass an --out inside it, or --repo-root a folder "
+            "that contains it"
+        )
+
+
 def _synth(args: argparse.Namespace) -> int:
     from emgsim.synth.cohort import write_cohort
 
     cfg = yaml.safe_load(Path(args.config).read_text())
     out = Path(args.out)
+    _output_inside_root(out, Path(args.repo_root))
     out.mkdir(parents=True, exist_ok=True)
     sheet = write_cohort(cfg, out, repo_root=Path(args.repo_root))
     print(f"wrote {len(sheet)} synthetic participants to {out} (sheet: {out / 'participants.tsv'})")
@@ -34,6 +46,7 @@ def _twin(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     out = Path(args.out)
+    _output_inside_root(out, Path(args.repo_root))
     out.mkdir(parents=True, exist_ok=True)
     sheet, report = write_cohort(load_config(args.config), out, repo_root=Path(args.repo_root), log=print)
     times = report["solve_time_s"]

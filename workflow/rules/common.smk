@@ -19,6 +19,32 @@ participants = load_or_exit(
 PARTICIPANTS = list(participants["participant_id"])
 
 
+# Excitation modes (config excitation_mapping, emgsim.study.calibration): every participant x scenario is
+# simulated in both; a participant without a goniometer cannot be calibrated and runs in paper mode only.
+MODES = ["paper", "calibrated"]
+ACTIVE_MODE = config.get("excitation_mapping", {}).get("mode", "calibrated")
+CALIBRATED = [
+    p for p in PARTICIPANTS if str(participants.loc[p, "angle_channel"] or "").strip()
+]
+for _p in PARTICIPANTS:
+    if _p not in CALIBRATED:
+        print(
+            f"emgsim: participant {_p} has no angle channel (participants sheet): the excitation mapping "
+            "cannot be calibrated, so it runs in paper mode only",
+            file=sys.stderr,
+        )
+
+
+def mode_participants(mode):
+    """The participants simulated in ``mode`` (calibrated: those with a recorded angle)."""
+    return list(PARTICIPANTS) if mode == "paper" else list(CALIBRATED)
+
+
+def active_mode_of(participant):
+    """The mode whose healthy baseline screens ``participant``: the active mode, or paper without an angle."""
+    return ACTIVE_MODE if participant in mode_participants(ACTIVE_MODE) else "paper"
+
+
 # The screening settings the preprocess jobs measure with (the thresholds are applied by rule screening).
 SCREENING_MEASUREMENTS = load_or_exit(measurement_settings, config["screening"])
 
@@ -48,6 +74,7 @@ def family_scenarios(family):
 
 wildcard_constraints:
     participant="|".join(PARTICIPANTS),
+    mode="|".join(MODES),
 
 
 def participant_row(wildcards):
@@ -75,27 +102,46 @@ def preprocessed_outputs():
     )
 
 
-def simulation_keys():
-    """'participant/scenario' of every simulation, in a fixed order (participants, then scenarios)."""
-    return [f"{p}/{s}" for p in PARTICIPANTS for s in SCENARIOS.names]
+def simulation_keys(mode):
+    """'participant/scenario' of every simulation of ``mode``, in a fixed order (participants, then
+    scenarios)."""
+    return [f"{p}/{s}" for p in mode_participants(mode) for s in SCENARIOS.names]
 
 
-def all_simulations():
-    """Simulation tables of every participant x scenario, in the order of simulation_keys()."""
-    return [f"results/simulations/{key}.parquet" for key in simulation_keys()]
+def all_simulations(mode):
+    """Simulation tables of every participant x scenario of ``mode``, in the order of simulation_keys()."""
+    return [f"results/simulations/{mode}/{key}.parquet" for key in simulation_keys(mode)]
 
 
-def all_excitations():
-    """Scenario excitation tables of every participant x scenario, in the order of simulation_keys()."""
-    return [f"results/scenarios/{key}.parquet" for key in simulation_keys()]
+def all_excitations(mode):
+    """Scenario excitation tables of every participant x scenario of ``mode`` (simulation_keys() order)."""
+    return [f"results/scenarios/{mode}/{key}.parquet" for key in simulation_keys(mode)]
 
 
 def all_opensim_files():
-    """The OpenSim files of every participant x scenario: controls (.sto) and simulated states (.sto)."""
-    keys = simulation_keys()
-    return [f"results/scenarios/{k}.sto" for k in keys] + [
-        f"results/simulations/{k}_states.sto" for k in keys
-    ]
+    """The OpenSim files of every mode x participant x scenario: controls (.sto), simulated states (.sto)."""
+    out = []
+    for mode in MODES:
+        keys = simulation_keys(mode)
+        out += [f"results/scenarios/{mode}/{k}.sto" for k in keys]
+        out += [f"results/simulations/{mode}/{k}_states.sto" for k in keys]
+    return out
+
+
+def calibration_outputs():
+    """The calibration of every participant with a recorded angle (rule calibrate)."""
+    return expand(
+        "results/calibration/{participant}/{name}",
+        participant=CALIBRATED,
+        name=["parameters.tsv", "held_out.tsv", "report.json", "held_out.png"],
+    )
+
+
+def mode_inputs(wildcards):
+    """Extra inputs of a simulation job: the participant's calibration in calibrated mode."""
+    if wildcards.mode == "calibrated":
+        return {"calibration": f"results/calibration/{wildcards.participant}/parameters.tsv"}
+    return {}
 
 
 def final_outputs():
@@ -112,7 +158,8 @@ def final_outputs():
         ],
     )
     outcomes = expand(
-        "results/outcomes/{name}",
+        "results/outcomes/{mode}/{name}",
+        mode=MODES,
         name=[
             "outcomes.parquet",
             "outcomes.tsv",
@@ -124,8 +171,8 @@ def final_outputs():
     return (
         preprocessed_outputs()
         + screening
-        + all_excitations()
-        + all_simulations()
+        + calibration_outputs()
+        + [f for mode in MODES for f in all_excitations(mode) + all_simulations(mode)]
         + all_opensim_files()
         + outcomes
         + paper_outputs()
@@ -232,45 +279,62 @@ def figure_names():
 
 # (paper stage)
 def paper_table_outputs():
-    """The paper tables (csv, md, tex); the csv of each is shown in the Snakemake report with its caption."""
+    """The paper tables of one mode (csv, md, tex; the mode stays a wildcard); the csv of each is shown in
+    the Snakemake report with its caption."""
     out = []
     for table in TABLES:
         # (`report(` must not start a line in a .smk file: Snakemake would read it as the report: keyword)
         shown = report(
-            f"results/tables/{table}.csv",
+            f"results/tables/{{mode}}/{table}.csv",
             caption=f"../report/{table}.rst",
             category="5. Paper tables",
-            labels={"table": table},
+            subcategory="{mode} mode",
+            labels={"table": table, "mode": "{mode}"},
         )
         out.append(shown)
-        out += [f"results/tables/{table}.md", f"results/tables/{table}.tex"]
+        out += [
+            f"results/tables/{{mode}}/{table}.md",
+            f"results/tables/{{mode}}/{table}.tex",
+        ]
     return out
 
 
 def paper_figure_outputs():
-    """The paper figures (png, pdf); the png of each is shown in the Snakemake report with its caption."""
+    """The paper figures of one mode (png, pdf; the mode stays a wildcard); the png of each is shown in the
+    Snakemake report with its caption."""
     out = []
     for name in figure_names():
         # (`report(` must not start a line in a .smk file: Snakemake would read it as the report: keyword)
         shown = report(
-            f"results/figures/{name}.png",
+            f"results/figures/{{mode}}/{name}.png",
             caption=f"../report/{name}.rst",
             category="4. Paper figures",
-            labels={"figure": name},
+            subcategory="{mode} mode",
+            labels={"figure": name, "mode": "{mode}"},
         )
         out.append(shown)
         out += [
-            f"results/figures/{name}.{fmt}" for fmt in FIGURE_FORMATS if fmt != "png"
+            f"results/figures/{{mode}}/{name}.{fmt}"
+            for fmt in FIGURE_FORMATS
+            if fmt != "png"
         ]
     return out
 
 
 def paper_outputs():
     return (
-        expand("results/tables/{table}.{fmt}", table=TABLES, fmt=["csv", "md", "tex"])
-        + ["results/tables/metadata.json"]
+        expand(
+            "results/tables/{mode}/{table}.{fmt}",
+            mode=MODES,
+            table=TABLES,
+            fmt=["csv", "md", "tex"],
+        )
+        + expand("results/tables/{mode}/metadata.json", mode=MODES)
         + expand(
-            "results/figures/{name}.{fmt}", name=figure_names(), fmt=FIGURE_FORMATS
+            "results/figures/{mode}/{name}.{fmt}",
+            mode=MODES,
+            name=figure_names(),
+            fmt=FIGURE_FORMATS,
         )
         + [
             "results/paper/audit.md",
@@ -311,20 +375,21 @@ def notebook_source(wildcards):
 # (notebooks stage)
 def notebook_data(wildcards):
     """The result files a notebook reads (rerun when one changes)."""
-    common = ["results/screening/representative.txt"] + all_simulations()
+    mode = ACTIVE_MODE
+    common = ["results/screening/representative.txt"] + all_simulations(mode)
     if wildcards.notebook == "explore_results":
         return (
             common
-            + all_excitations()
+            + all_excitations(mode)
             + [
                 "results/screening/selected_cycles.tsv",
-                "results/outcomes/outcomes.parquet",
-                "results/outcomes/mqi.tsv",
+                f"results/outcomes/{mode}/outcomes.parquet",
+                f"results/outcomes/{mode}/mqi.tsv",
             ]
         )
     return common + [
-        "results/outcomes/mqi_weight_sensitivity.tsv",
-        "results/outcomes/mqi_ranking_stability.tsv",
+        f"results/outcomes/{mode}/mqi_weight_sensitivity.tsv",
+        f"results/outcomes/{mode}/mqi_ranking_stability.tsv",
         str(reference_path("table3.csv")),
         str(reference_path("table4.csv")),
     ]
@@ -334,9 +399,9 @@ def notebook_data(wildcards):
 def family_outputs(family, kind):
     """Output patterns of one family's job (participant stays a wildcard)."""
     pattern = {
-        "excitations": "results/scenarios/{{participant}}/{scenario}.parquet",
-        "controls": "results/scenarios/{{participant}}/{scenario}.sto",
-        "simulation": "results/simulations/{{participant}}/{scenario}.parquet",
-        "states": "results/simulations/{{participant}}/{scenario}_states.sto",
+        "excitations": "results/scenarios/{{mode}}/{{participant}}/{scenario}.parquet",
+        "controls": "results/scenarios/{{mode}}/{{participant}}/{scenario}.sto",
+        "simulation": "results/simulations/{{mode}}/{{participant}}/{scenario}.parquet",
+        "states": "results/simulations/{{mode}}/{{participant}}/{scenario}_states.sto",
     }[kind]
     return expand(pattern, scenario=family_scenarios(family))

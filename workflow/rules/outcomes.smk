@@ -1,25 +1,27 @@
-# Stage 5: outcome measures, MQI and weight sensitivity over every participant x scenario (paper §2.5-2.8).
+# Stage 5: outcome measures, MQI and weight sensitivity over every participant x scenario (paper §2.5-2.8),
+# one job per excitation mode.
 
 
 rule outcomes:
     input:
-        simulations=all_simulations(),
+        simulations=lambda wc: all_simulations(wc.mode),
         scenarios=config["scenarios"],
     output:
-        outcomes="results/outcomes/outcomes.parquet",
-        outcomes_tsv="results/outcomes/outcomes.tsv",
+        outcomes="results/outcomes/{mode}/outcomes.parquet",
+        outcomes_tsv="results/outcomes/{mode}/outcomes.tsv",
         scores=report(
-            "results/outcomes/mqi.tsv",
+            "results/outcomes/{mode}/mqi.tsv",
             caption="../report/mqi_scores.rst",
             category="3. Outcomes and MQI",
-            labels={"table": "MQI"},
+            subcategory="{mode} mode",
+            labels={"table": "MQI", "mode": "{mode}"},
         ),
-        sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
-        ranking="results/outcomes/mqi_ranking_stability.tsv",
+        sensitivity="results/outcomes/{mode}/mqi_weight_sensitivity.tsv",
+        ranking="results/outcomes/{mode}/mqi_ranking_stability.tsv",
     log:
-        "results/logs/outcomes.log",
+        "results/logs/outcomes/{mode}.log",
     benchmark:
-        "results/benchmarks/outcomes.tsv"
+        "results/benchmarks/outcomes/{mode}.tsv"
     threads: 1
     resources:
         # all participants: max_rss 249 / 296 / 511 MB, 7 / 14 / 51 s at 5 / 20 / 100 participants
@@ -29,6 +31,6 @@ rule outcomes:
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings={k: config[k] for k in ("outcomes", "similarity_points", "mqi")},
-        simulation_keys=simulation_keys(),
+        simulation_keys=lambda wc: simulation_keys(wc.mode),
     script:
         "../scripts/run.py"

@@ -16,16 +16,16 @@ rule rulegraph:
 
 rule paper_tables:
     input:
-        outcomes="results/outcomes/outcomes.parquet",
-        scores="results/outcomes/mqi.tsv",
+        outcomes="results/outcomes/{mode}/outcomes.parquet",
+        scores="results/outcomes/{mode}/mqi.tsv",
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
     output:
         paper_table_outputs(),
         # the representative dataset, its screening flag, config hash and code version
-        "results/tables/metadata.json",
+        "results/tables/{mode}/metadata.json",
     log:
-        "results/logs/paper_tables.log",
+        "results/logs/paper_tables/{mode}.log",
     script:
         "../scripts/run.py"
 
@@ -44,8 +44,9 @@ rule paper_audit:
 
 rule paper_comparison:
     input:
-        outcomes="results/outcomes/outcomes.parquet",
-        scores="results/outcomes/mqi.tsv",
+        # the claims are judged in both modes, side by side (paper mode first)
+        outcomes=expand("results/outcomes/{mode}/outcomes.parquet", mode=MODES),
+        scores=expand("results/outcomes/{mode}/mqi.tsv", mode=MODES),
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
         # the claims and the published numbers they are compared with (a change re-runs the job)
@@ -65,6 +66,7 @@ rule paper_comparison:
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["claims"],
+        modes=MODES,
     script:
         "../scripts/run.py"
 
@@ -74,17 +76,17 @@ rule paper_figures:
         rulegraph="results/paper/rulegraph.dot",
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
-        simulations=all_simulations(),
-        excitations=all_excitations(),
-        outcomes="results/outcomes/outcomes.parquet",
-        scores="results/outcomes/mqi.tsv",
-        sensitivity="results/outcomes/mqi_weight_sensitivity.tsv",
+        simulations=lambda wc: all_simulations(wc.mode),
+        excitations=lambda wc: all_excitations(wc.mode),
+        outcomes="results/outcomes/{mode}/outcomes.parquet",
+        scores="results/outcomes/{mode}/mqi.tsv",
+        sensitivity="results/outcomes/{mode}/mqi_weight_sensitivity.tsv",
     output:
         paper_figure_outputs(),
     log:
-        "results/logs/paper_figures.log",
+        "results/logs/paper_figures/{mode}.log",
     benchmark:
-        "results/benchmarks/paper_figures.tsv"
+        "results/benchmarks/paper_figures/{mode}.tsv"
     threads: 1
     resources:
         # all participants: max_rss 319 / 353 / 542 MB, 27 / 30 / 45 s at 5 / 20 / 100 participants
@@ -92,7 +94,7 @@ rule paper_figures:
         mem_mb=2000,
         runtime=15,  # minutes
     params:
-        simulation_keys=simulation_keys(),
+        simulation_keys=lambda wc: simulation_keys(wc.mode),
         formats=FIGURE_FORMATS,
     script:
         "../scripts/run.py"

@@ -32,12 +32,12 @@ rule screening:
     input:
         metrics=screening_preprocessed("screening_metrics.tsv"),
         activations=screening_preprocessed("activations.parquet"),
-        # the forward-dynamics criterion: the healthy baseline simulation of every participant's cycle
-        simulations=expand(
-            "results/simulations/{participant}/{scenario}.parquet",
-            participant=PARTICIPANTS,
-            scenario=SCENARIOS.baseline.name,
-        ),
+        # the forward-dynamics criterion: the healthy baseline simulation of every participant's cycle, in
+        # the active excitation mode (paper mode for a participant without a recorded angle)
+        simulations=[
+            f"results/simulations/{active_mode_of(p)}/{p}/{SCENARIOS.baseline.name}.parquet"
+            for p in PARTICIPANTS
+        ],
         # the joint range the baseline is checked against is the model's (elbow.range_deg)
         model=config["model"],
     output:
@@ -70,5 +70,7 @@ rule screening:
         # the config section the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["screening"],
         participants=PARTICIPANTS,
+        # the excitation mode of each participant's baseline (the active mode; paper without an angle)
+        baseline_modes=[active_mode_of(p) for p in PARTICIPANTS],
     script:
         "../scripts/run.py"

@@ -1,6 +1,6 @@
 # Stage 3-4: virtual-impairment scenarios (paper §2.4) and EMG-driven forward dynamics (§2.3, §2.6).
 #
-# One job per participant and scenario family: it applies the family's operators to the participant's
+# One job per excitation mode x participant x scenario family: it applies the family's operators to the participant's
 # selected cycle, writes each scenario's control file, and simulates it. Grouping by family keeps Python
 # start-up from dominating the run, and adding a family (or a level to a family) in config/scenarios.yaml
 # creates (or re-runs) only that family's jobs: the family's operators are a rule parameter, and the scenarios
@@ -13,6 +13,8 @@ for _family in JOB_FAMILIES:
         name:
             f"simulate_{_family}"
         input:
+            # calibrated mode: the participant's fitted mapping (rule calibrate)
+            unpack(mode_inputs),
             activations="results/preprocessed/{participant}/activations.parquet",
             selected="results/screening/selected_cycles.tsv",
             model=config["model"],
@@ -22,9 +24,9 @@ for _family in JOB_FAMILIES:
             simulations=family_outputs(_family, "simulation"),
             states=family_outputs(_family, "states"),
         log:
-            f"results/logs/simulate/{{participant}}_{_family}.log",
+            f"results/logs/simulate/{{mode}}/{{participant}}_{_family}.log",
         benchmark:
-            f"results/benchmarks/simulate/{{participant}}_{_family}.tsv"
+            f"results/benchmarks/simulate/{{mode}}/{{participant}}_{_family}.tsv"
         # on a cluster, batched into group jobs of up to `group-components` of them (profiles/slurm)
         group:
             "simulations"
@@ -41,5 +43,7 @@ for _family in JOB_FAMILIES:
             # the family's definition, not the whole scenarios file, decides when its jobs re-run
             definition=family_definition(_family),
             scenarios_file=config["scenarios"],
+            # the mapping's settings (unrecorded muscles) enter the calibrated excitations
+            excitation_mapping=config["excitation_mapping"],
         script:
             "../scripts/run.py"

@@ -21,4 +21,5 @@ def notebooks(
         executed,
         results_dir=executed.parents[1],  # results/notebooks/<name>.ipynb -> results/
         timeout_s=float(params.timeout_s),
+        mode=str(params.mode),
     )

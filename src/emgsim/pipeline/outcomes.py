@@ -34,12 +34,14 @@ def outcomes_step(
     scores_tsv: Path,
     sensitivity_tsv: Path,
     ranking_tsv: Path,
+    mode: str = "paper",
 ) -> None:
     """Outcome measures of every participant x scenario, MQI components and MQI, weight sensitivity.
 
     ``simulations`` maps (participant, scenario) to its simulation parquet. Writes the tidy outcomes table
     (parquet + TSV), the MQI scores per participant x family x scenario (with the configured weights as
     ``mqi`` and the Table 4-implied weights as ``mqi_table4``), and the Dirichlet weight-sensitivity summary.
+    ``mode``: the excitation mode of the simulations (recorded in the metadata).
     """
     from emgsim import reference
     from emgsim.datafiles import read_parquet
@@ -85,14 +87,22 @@ def outcomes_step(
         scores, n_samples=int(s["n_samples"]), seed=int(s["seed"]), concentration=float(s["concentration"])
     )
     meta = provenance_metadata(
-        config, participants=sorted({p for p, _ in simulations}), scenarios=list(scenarios.names)
+        config,
+        excitation_mode=mode,
+        participants=sorted({p for p, _ in simulations}),
+        scenarios=list(scenarios.names),
     )
     write_parquet(outcomes, outcomes_parquet, metadata=meta)
     write_tsv(outcomes, outcomes_tsv)
     write_tsv(scores, scores_tsv)
     write_tsv(sensitivity, sensitivity_tsv)
     write_tsv(mq.ranking_stability(sensitivity), ranking_tsv)
-    log.info("outcomes of %d simulations, %d participants", len(runs), len({p for p, _ in simulations}))
+    log.info(
+        "%s mode: outcomes of %d simulations, %d participants",
+        mode,
+        len(runs),
+        len({p for p, _ in simulations}),
+    )
 
 
 def outcomes(
@@ -108,4 +118,5 @@ def outcomes(
         scores_tsv=Path(outputs.scores),
         sensitivity_tsv=Path(outputs.sensitivity),
         ranking_tsv=Path(outputs.ranking),
+        mode=wildcards.mode,
     )

@@ -11,15 +11,20 @@ import pandas as pd
 
 from emgsim import MUSCLES
 from emgsim.datafiles import write_json, write_text, write_tsv
+from emgsim.errors import ConfigError
 from emgsim.pipeline.common import config_value, provenance_metadata, scenario_map, tremor_of
 from emgsim.pipeline.outcomes import simulation_paths
 from emgsim.pipeline.runner import Named
 
 
-def dataset_metadata(config: Mapping[str, Any], representative: Mapping[str, Any]) -> dict[str, Any]:
-    """Sidecar metadata of the paper outputs: the representative dataset and its screening flag (§3.1)."""
+def dataset_metadata(
+    config: Mapping[str, Any], representative: Mapping[str, Any], *, mode: str
+) -> dict[str, Any]:
+    """Sidecar metadata of the paper outputs: the excitation mode, the representative dataset and its
+    screening flag (§3.1)."""
     return provenance_metadata(
         config,
+        excitation_mode=mode,
         participant_id=representative["participant_id"],
         trial=representative["trial"],
         cycle=int(representative["cycle"]),
@@ -36,11 +41,13 @@ def paper_tables_step(
     representative: Path,
     scenarios_file: Path,
     out_dir: Path,
+    mode: str,
 ) -> list[Path]:
-    """The paper's Tables 1–4 (and cohort mean ± SD versions) beside its published values (§3).
+    """The paper's Tables 1–4 (and cohort mean ± SD versions) of one excitation mode beside the published
+    values (§3).
 
-    Also writes ``metadata.json`` beside them: the representative dataset, its screening flag (when no
-    dataset passed every criterion), the config hash and the code version.
+    Also writes ``metadata.json`` beside them: the excitation mode, the representative dataset, its
+    screening flag (when no dataset passed every criterion), the config hash and the code version.
     """
     from emgsim import reference
     from emgsim.datafiles import read_parquet
@@ -52,7 +59,7 @@ def paper_tables_step(
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
-    write_json(dataset_metadata(config, rep_info), out_dir / "metadata.json")
+    write_json(dataset_metadata(config, rep_info, mode=mode), out_dir / "metadata.json")
     frames = table_report.build_tables(
         outcomes,
         scores,
@@ -62,7 +69,9 @@ def paper_tables_step(
         literature=reference.load_literature_tables(),
         scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
-    return table_report.write_table_files(frames, out_dir)
+    return table_report.write_table_files(
+        frames, out_dir, note=f"Excitation mode: {mode} (config excitation_mapping; results/tables/{mode}/)."
+    )
 
 
 def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
@@ -83,15 +92,16 @@ def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
 def paper_comparison_step(
     *,
     config: Mapping[str, Any],
-    outcomes_parquet: Path,
-    scores_tsv: Path,
+    outcomes_parquet: Mapping[str, Path],
+    scores_tsv: Mapping[str, Path],
     representative: Path,
     scenarios_file: Path,
     out_md: Path,
     out_tsv: Path,
     claims_file: Path | None = None,
 ) -> None:
-    """``results/paper/comparison.md``: every claim of the paper's Results beside our value.
+    """``results/paper/comparison.md``: every claim of the paper's Results beside our value in each
+    excitation mode (``outcomes_parquet`` and ``scores_tsv`` map mode -> that mode's outcomes and MQI).
 
     ``claims_file``: the claims (default ``emgsim/data/reference/claims.yaml``; read by
     :func:`emgsim.report.claims.load_claims`).
@@ -101,23 +111,33 @@ def paper_comparison_step(
     from emgsim.study.scenarios import load_scenarios
     from emgsim.study.screening import read_representative
 
-    outcomes, _ = read_parquet(outcomes_parquet)
-    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
     tolerances = config_value(
         paper_claims.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
     )
-    claims = paper_claims.compare_claims(
-        outcomes,
-        scores,
-        participant_id=rep,
-        tolerances=tolerances,
-        scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
-        claims=paper_claims.load_claims(claims_file),
-    )
-    write_tsv(claims, out_tsv)
-    text = paper_claims.comparison_markdown(claims, participant_id=rep)
+    smap = scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES))
+    claims_list = paper_claims.load_claims(claims_file)
+    by_mode = {}
+    for mode, path in outcomes_parquet.items():
+        outcomes, _ = read_parquet(path)
+        scores = pd.read_csv(scores_tsv[mode], sep="\t", dtype={"participant_id": str})
+        if rep not in set(outcomes["participant_id"]):
+            raise ConfigError(
+                f"{path}: the representative participant {rep} has no {mode}-mode results (no recorded "
+                "angle, so it cannot be calibrated); choose another with screening.representative"
+            )
+        by_mode[mode] = paper_claims.compare_claims(
+            outcomes,
+            scores,
+            participant_id=rep,
+            tolerances=tolerances,
+            scenario_map=smap,
+            claims=claims_list,
+        )
+    table = paper_claims.claims_side_by_side(by_mode)
+    write_tsv(table, out_tsv)
+    text = paper_claims.comparison_markdown_modes(table, modes=list(by_mode), participant_id=rep)
     if rep_info["flagged"]:
         text += (
             f"\n**Flagged dataset.** No participant passed every screening criterion; {rep} was used with "
@@ -139,8 +159,10 @@ def paper_figures_step(
     sensitivity_tsv: Path,
     out_dir: Path,
     formats: tuple[str, ...],
+    mode: str,
 ) -> None:
-    """The paper's Figures 1–13 for the representative participant, plus cohort mean ± SD variants.
+    """The paper's Figures 1–13 of one excitation mode for the representative participant, plus cohort
+    mean ± SD variants; every figure is labelled with the mode in its lower right corner.
 
     ``simulations`` and ``excitations`` map (participant, scenario) to every simulation and excitation table
     (the representative is only known once screening has run, so the rule takes all of them). Writes
@@ -224,6 +246,7 @@ def paper_figures_step(
         title=f"MQI under Dirichlet-sampled weights (5-95 % range), participant {rep}",
     )
     for name, fig in built.items():
+        fig.text(0.995, 0.005, f"excitation mode: {mode}", ha="right", va="bottom", fontsize=7, color="0.35")
         for fmt in formats:
             fg.save_figure(fig, out_dir / f"{name}.{fmt}", close=fmt == formats[-1])
 
@@ -239,6 +262,7 @@ def paper_tables(
         representative=Path(inputs.representative),
         scenarios_file=Path(inputs.scenarios),
         out_dir=Path(outputs[0]).parent,
+        mode=wildcards.mode,
     )
 
 
@@ -255,8 +279,8 @@ def paper_comparison(
     """Rule ``paper_comparison``: :func:`paper_comparison_step`."""
     paper_comparison_step(
         config=config,
-        outcomes_parquet=Path(inputs.outcomes),
-        scores_tsv=Path(inputs.scores),
+        outcomes_parquet=dict(zip(params.modes, map(Path, inputs.outcomes), strict=True)),
+        scores_tsv=dict(zip(params.modes, map(Path, inputs.scores), strict=True)),
         representative=Path(inputs.representative),
         scenarios_file=Path(inputs.scenarios),
         out_md=Path(outputs.md),
@@ -281,4 +305,5 @@ def paper_figures(
         sensitivity_tsv=Path(inputs.sensitivity),
         out_dir=Path(outputs[0]).parent,
         formats=tuple(params.formats),
+        mode=wildcards.mode,
     )

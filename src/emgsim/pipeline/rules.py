@@ -15,6 +15,7 @@ STEPS: dict[str, str] = {
     "preprocess": "emgsim.pipeline.preprocess:preprocess",
     "select_cycles": "emgsim.pipeline.screening:select_cycles",
     "screening": "emgsim.pipeline.screening:screening",
+    "calibrate": "emgsim.pipeline.calibrate:calibrate",
     "outcomes": "emgsim.pipeline.outcomes:outcomes",
     "paper_tables": "emgsim.pipeline.paper:paper_tables",
     "paper_audit": "emgsim.pipeline.paper:paper_audit",

@@ -42,8 +42,13 @@ def _screen_cohort(
     *,
     spec: sc.ScreeningSpec,
     simulations: Mapping[str, Path] | None,
+    baseline_modes: Mapping[str, str] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """``screening.tsv`` of every participant (sorted), and each one's typical cycle (selected_cycles.tsv)."""
+    """``screening.tsv`` of every participant (sorted), and each one's typical cycle (selected_cycles.tsv).
+
+    ``baseline_modes``: participant -> excitation mode of its baseline simulation, named in the notes of the
+    forward-dynamics criteria.
+    """
     parts, cycle_rows = [], []
     for pid in sorted(preprocessed):
         paths = preprocessed[pid]
@@ -57,6 +62,12 @@ def _screen_cohort(
             simulation=simulation,
             simulation_error=error,
         )
+        if baseline_modes and pid in baseline_modes:
+            fd = screened["family"] == "forward_dynamics"
+            screened.loc[fd, "note"] = [
+                f"{baseline_modes[pid]}-mode baseline" + (f"; {n}" if n else "")
+                for n in screened.loc[fd, "note"].fillna("").astype(str)
+            ]
         parts.append(screened)
         activations, _ = read_parquet(paths["activations"])
         row = sc.typical_cycle(
@@ -81,6 +92,7 @@ def screening_step(
     heatmap: Path | None = None,
     selected_cycles: Path | None = None,
     simulations: Mapping[str, Path] | None = None,
+    baseline_modes: Mapping[str, str] | None = None,
 ) -> sc.Selection | None:
     """Screen every participant (paper §3.1) and choose the representative dataset; write the outputs.
 
@@ -98,6 +110,8 @@ def screening_step(
         simulations: per participant the healthy baseline simulation table (parquet), for the
             forward-dynamics criterion; ``None``: the criterion is reported ``not_evaluated``. A participant
             missing from the mapping, or whose file is missing or unreadable, fails the integrator check.
+        baseline_modes: participant -> the excitation mode of its baseline simulation (the active mode;
+            paper mode for a participant without a recorded angle), named in the criterion's notes.
 
     Returns:
         The :class:`emgsim.study.screening.Selection`, or ``None`` without ``representative``.
@@ -112,7 +126,9 @@ def screening_step(
 
     scfg = config_block(config, "screening")
     spec = sc.spec_from_config(scfg, joint_range_deg=load_model(Path(config["model"])).range_deg)
-    long, cyc_table = _screen_cohort(preprocessed, spec=spec, simulations=simulations)
+    long, cyc_table = _screen_cohort(
+        preprocessed, spec=spec, simulations=simulations, baseline_modes=baseline_modes
+    )
     metrics = sc.participant_metrics(long)
     distances, used, dropped = sc.distances_to_median(metrics)
     summ = sc.participant_summary(long)
@@ -178,5 +194,6 @@ def screening(
         config=config,
         preprocessed=_preprocessed(pids, inputs),
         simulations={pid: Path(p) for pid, p in zip(pids, inputs.simulations, strict=True)},
+        baseline_modes=dict(zip(pids, params.baseline_modes, strict=True)),
         **{name: Path(getattr(outputs, name)) for name in SCREENING_OUTPUTS},
     )

@@ -48,11 +48,66 @@ def selected_cycle(
     return cycle.reset_index(drop=True), row
 
 
+def mapped_excitations(
+    excitations: pd.DataFrame,
+    *,
+    mode: str,
+    calibration: Path | None,
+    config: Mapping[str, Any],
+    absent_muscles: tuple[str, ...],
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """The scenario's envelopes (after its operators) mapped to excitations by the mode's mapping.
+
+    ``paper``: the envelope is the excitation (the table is returned unchanged). ``calibrated``: the mapping
+    of ``calibration`` (``results/calibration/{participant}/parameters.tsv``), u = f_A(g e(t - d)) on every
+    recorded muscle; an unrecorded muscle by ``excitation_mapping.unrecorded_muscles`` (``zero``: passive
+    only, as in paper mode; ``synergist:<m>``: ``m``'s envelope through the same mapping). Returns the table
+    and the mapping as metadata.
+    """
+    if mode == "paper":
+        return excitations, {"mode": "paper", "gains": {}, "shape_a": 0.0, "delay_s": 0.0}
+    if mode != "calibrated" or calibration is None:
+        raise ConfigError(f"excitation mode {mode!r}: expected 'paper', or 'calibrated' with a calibration")
+    from emgsim.pipeline.calibrate import read_mapping
+    from emgsim.study import calibration as cal
+    from emgsim.study.excitation import apply_mapping
+
+    mapping = read_mapping(calibration)
+    spec = cal.spec_from_config(config.get("excitation_mapping"), muscles=MUSCLES, source="config.yaml")
+    time_s = excitations["time_s"].to_numpy()
+    cycle = cal.Cycle(
+        trial="scenario",
+        cycle=0,
+        time_s=time_s,
+        envelopes={m: excitations[m].to_numpy() for m in MUSCLES},
+        angle_deg=None,
+    )
+    envelopes = cal.simulation_envelopes(cycle, spec=spec, absent_muscles=absent_muscles)
+    try:
+        mapped = apply_mapping(time_s, envelopes, mapping)
+    except ValueError as err:
+        raise ConfigError(f"{calibration}: {err}") from err
+    out = excitations.copy()
+    for m in MUSCLES:
+        out[m] = mapped.get(m, 0.0 * time_s)
+    meta = {
+        "mode": "calibrated",
+        "gains": {m: mapping.gain(m) for m in MUSCLES},
+        "shape_a": mapping.shape_a,
+        "delay_s": mapping.delay_s,
+        "unrecorded_muscles": {m: spec.unrecorded_rule(m) for m in absent_muscles},
+        "calibration": str(calibration),
+    }
+    return out, meta
+
+
 def simulate_family_step(
     *,
     participant: str,
     family: str,
     config: Mapping[str, Any],
+    mode: str = "paper",
+    calibration: Path | None = None,
     activations: Path,
     selected_cycles: Path,
     scenarios_file: Path,
@@ -64,6 +119,8 @@ def simulate_family_step(
     For each scenario: apply its operators to the selected cycle's activations, write the excitations
     (parquet and OpenSim controls ``.sto``), simulate the elbow's forward dynamics from them, and write the
     simulation (parquet and OpenSim states ``.sto``). ``outputs`` maps scenario name to the four paths.
+    ``mode`` is the excitation mapping (:func:`mapped_excitations`), applied after the scenario operators
+    so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
     from emgsim.biomech.model import load_model
     from emgsim.biomech.simulate import SimulationOptions, simulate, states_table
@@ -79,14 +136,18 @@ def simulate_family_step(
     absent = tuple(act_meta.get("absent_muscles", ()))
     for name, paths in outputs.items():
         scenario = scenarios[name]
-        excitations, scen_meta = apply_scenario(
+        envelopes, scen_meta = apply_scenario(
             cycle[["time_s", "phase_pct", *MUSCLES]], scenario, muscles=MUSCLES, absent_muscles=absent
+        )
+        excitations, mapping_meta = mapped_excitations(
+            envelopes, mode=mode, calibration=calibration, config=config, absent_muscles=absent
         )
         meta = provenance_metadata(
             config,
             participant_id=participant,
             scenario=name,
             family=family,
+            excitation_mapping=mapping_meta,
             trial=selection["trial"],
             cycle=int(selection["cycle"]),
             scenario_metadata=scen_meta,
@@ -95,10 +156,10 @@ def simulate_family_step(
         write_sto(
             paths["controls"],
             excitations[["time_s", *MUSCLES]],
-            name=f"{participant}_{name}_controls",
+            name=f"{participant}_{name}_{mode}_controls",
             in_degrees=False,
         )
-        options = SimulationOptions.from_model(model, label=f"{participant} {name} ({activations})")
+        options = SimulationOptions.from_model(model, label=f"{participant} {name} {mode} ({activations})")
         sim = simulate(
             model,
             time_s=excitations["time_s"].to_numpy(),
@@ -108,7 +169,10 @@ def simulate_family_step(
         )
         write_parquet(sim, paths["simulation"], metadata=meta)
         write_sto(
-            paths["states"], states_table(sim, model), name=f"{participant}_{name}_states", in_degrees=True
+            paths["states"],
+            states_table(sim, model),
+            name=f"{participant}_{name}_{mode}_states",
+            in_degrees=True,
         )
 
 
@@ -124,6 +188,8 @@ def simulate_family(
         participant=wildcards.participant,
         family=params.family,
         config=config,
+        mode=wildcards.mode,
+        calibration=Path(inputs.calibration) if getattr(inputs, "calibration", None) else None,
         activations=Path(inputs.activations),
         selected_cycles=Path(inputs.selected),
         scenarios_file=Path(params.scenarios_file),

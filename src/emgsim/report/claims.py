@@ -1058,6 +1058,57 @@ def compare_claims(
     return pd.DataFrame(rows)
 
 
+def claims_side_by_side(by_mode: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
+    """One row per claim with the paper's value and, per excitation mode (in the given order), our value and
+    verdict: ``claim_id, section, kind, claim, paper_value, {mode}_value, {mode}_reproduced ..., rule``.
+
+    Raises:
+        ValueError: no mode, or the modes' tables do not hold the same claims in the same order.
+    """
+    if not by_mode:
+        raise ValueError("claims_side_by_side: no mode given")
+    modes = list(by_mode)
+    first = by_mode[modes[0]].reset_index(drop=True)
+    out = first[["claim_id", "section", "kind", "claim", "paper_value"]].copy()
+    for mode in modes:
+        table = by_mode[mode].reset_index(drop=True)
+        if list(table["claim_id"]) != list(first["claim_id"]):
+            raise ValueError(f"claims_side_by_side: mode {mode!r} holds other claims than {modes[0]!r}")
+        out[f"{mode}_value"] = table["our_value"]
+        out[f"{mode}_reproduced"] = table["reproduced"]
+    out["rule"] = first["rule"]
+    return out
+
+
+def _verdict_summary(verdicts: pd.Series) -> str:
+    counts = verdicts.value_counts()
+    order = ("yes", "partial", "no", "not evaluated")
+    return ", ".join(f"{counts.get(k, 0)} {k}" for k in order)
+
+
+def comparison_markdown_modes(table: pd.DataFrame, *, modes: Sequence[str], participant_id: str) -> str:
+    """``results/paper/comparison.md``: per claim the paper's value and our value and verdict in every
+    excitation mode side by side (:func:`claims_side_by_side`), with the verdict counts of each mode."""
+    lines = [
+        "# The paper's claims against our results, in both excitation modes",
+        "",
+        f"Participant {participant_id}; {len(table)} claims. Decision rules are in the `rule` column "
+        "(thresholds from config `claims`); the model is never tuned per scenario.",
+        "",
+    ]
+    for mode in modes:
+        lines.append(f"- **{mode} mode**: {_verdict_summary(table[f'{mode}_reproduced'])}.")
+    lines += [
+        "",
+        "Modes (config `excitation_mapping`): *paper* drives each muscle with its normalised envelope "
+        "(paper §2.2-2.3); *calibrated* maps the envelope through the participant's fitted gain, shape factor "
+        "and electromechanical delay (results/calibration/).",
+        "",
+        render_table(table, "md"),
+    ]
+    return "\n".join(lines)
+
+
 def comparison_markdown(claims: pd.DataFrame, *, participant_id: str) -> str:
     """``results/paper/comparison.md``: the claims table with a summary count of verdicts."""
     counts = claims["reproduced"].value_counts()

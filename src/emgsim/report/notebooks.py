@@ -5,7 +5,8 @@ so that two executions on the same results give byte-identical files:
 
 * the kernel is the running interpreter (``sys.executable``) through a kernel spec written into a temporary
   folder, so neither a user-installed ``python3`` kernel nor a missing one changes what runs;
-* the kernel gets the results folder in ``EMGSIM_RESULTS_DIR`` (the notebooks' parameter cell reads it),
+* the kernel gets the results folder in ``EMGSIM_RESULTS_DIR`` and the excitation mode to show in
+  ``EMGSIM_MODE`` (the notebooks' parameter cell reads both),
   ``PYTHONHASHSEED=0``, an empty temporary ``IPYTHONDIR`` (no user startup files) and the folder this
   ``emgsim`` package was imported from in front of ``PYTHONPATH`` (the kernel imports the same code);
 * nbclient's execution timestamps are not recorded (and any left in the source are removed), the kernel spec
@@ -15,7 +16,7 @@ so that two executions on the same results give byte-identical files:
   ``Software`` PNG text chunk (the notebooks' setup cell), which makes the images byte-identical.
 
 The loaders (:func:`simulation_index`, :func:`family_runs`) read what the workflow wrote under
-``results/simulations`` and ``results/scenarios`` so that the notebooks stay short.
+``results/simulations/{mode}`` and ``results/scenarios/{mode}`` so that the notebooks stay short.
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ __all__ = [
 
 #: Environment variable holding the results folder the notebooks read (their parameter cell).
 RESULTS_ENV = "EMGSIM_RESULTS_DIR"
+#: Environment variable of the excitation mode the notebooks show (``paper`` or ``calibrated``).
+MODE_ENV = "EMGSIM_MODE"
 #: Kernel spec recorded in every executed notebook (fixed: it must not depend on the machine).
 KERNELSPEC: dict[str, str] = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
 #: MIME type of a widget view output and key of the widget state in the notebook metadata (nbformat).
@@ -133,13 +136,15 @@ def _notebook_text(nb: Mapping[str, Any]) -> str:
     return text if text.endswith("\n") else text + "\n"
 
 
-def _kernel_env(results_dir: Path, ipython_dir: Path) -> dict[str, str]:
-    """The kernel's environment: ours plus the results folder, a fixed hash seed and an empty IPython dir."""
+def _kernel_env(results_dir: Path, ipython_dir: Path, mode: str) -> dict[str, str]:
+    """The kernel's environment: ours plus the results folder, the excitation mode, a fixed hash seed and an
+    empty IPython dir."""
     package_root = str(Path(emgsim.__file__).resolve().parents[1])
     env = dict(os.environ)
     path = env.get("PYTHONPATH", "")
     env["PYTHONPATH"] = package_root + (os.pathsep + path if path else "")
     env[RESULTS_ENV] = str(results_dir)
+    env[MODE_ENV] = mode
     env["PYTHONHASHSEED"] = "0"
     env["IPYTHONDIR"] = str(ipython_dir)
     env.pop("MPLBACKEND", None)  # the notebooks select the inline backend themselves
@@ -161,6 +166,7 @@ def execute_notebook(
     *,
     results_dir: Path | str,
     timeout_s: float,
+    mode: str = "calibrated",
     cwd: Path | str | None = None,
 ) -> Path:
     """Execute a notebook headless on a results folder and write the reproducible executed copy.
@@ -171,6 +177,7 @@ def execute_notebook(
             atomically, parent folders created.
         results_dir: the results folder the notebook reads (passed as ``EMGSIM_RESULTS_DIR``); must exist.
         timeout_s: longest run time of one cell (s, > 0).
+        mode: the excitation mode the notebook shows (passed as ``EMGSIM_MODE``).
         cwd: working directory of the kernel; default the folder of ``src``.
 
     The kernel's own stderr (start-up warnings, a crash) goes to ``sys.stderr`` when that is a file (the
@@ -227,7 +234,7 @@ def execute_notebook(
             client.execute(
                 cleanup_kc=True,
                 cwd=str(work_dir),
-                env=_kernel_env(results_dir, Path(tmp) / "ipython"),
+                env=_kernel_env(results_dir, Path(tmp) / "ipython", mode),
                 stderr=_file_stream(sys.stderr),
             )
         except CellTimeoutError as exc:
@@ -248,23 +255,24 @@ def execute_notebook(
 # loaders for the notebooks
 
 
-def simulation_index(results_dir: Path | str) -> pd.DataFrame:
-    """Every simulation the workflow wrote, from the metadata of ``results/simulations/{p}/{s}.parquet``.
+def simulation_index(results_dir: Path | str, *, mode: str) -> pd.DataFrame:
+    """Every simulation of one excitation mode, from the metadata of ``results/simulations/{mode}/{p}/{s}.parquet``.
 
     Args:
         results_dir: the results folder.
+        mode: the excitation mode (``paper`` or ``calibrated``).
 
     Returns:
         One row per simulation, sorted by participant and scenario: ``participant_id, scenario, family,
         level_label, paper_condition`` (the paper's condition id, Table 4; the scenario name when none is
         recorded), ``simulation, excitation`` (the two file paths; ``excitation`` is
-        ``results/scenarios/{p}/{s}.parquet``).
+        ``results/scenarios/{mode}/{p}/{s}.parquet``).
 
     Raises:
         NotebookError: no simulation found, or a file whose metadata lacks ``participant_id``, ``scenario`` or
             ``family`` or does not match its path.
     """
-    root = Path(results_dir) / "simulations"
+    root = Path(results_dir) / "simulations" / mode
     files = sorted(root.glob("*/*.parquet"))
     if not files:
         raise NotebookError(f"{root}: no simulation tables (run the workflow first)")
@@ -287,7 +295,7 @@ def simulation_index(results_dir: Path | str) -> pd.DataFrame:
                 "level_label": scenario_meta.get("level_label", meta["scenario"]),
                 "paper_condition": scenario_meta.get("paper_condition") or meta["scenario"],
                 "simulation": path,
-                "excitation": Path(results_dir) / "scenarios" / path.parent.name / path.name,
+                "excitation": Path(results_dir) / "scenarios" / mode / path.parent.name / path.name,
             }
         )
     return pd.DataFrame(rows)
@@ -332,6 +340,7 @@ def family_runs(
     participant_id: str,
     family: str,
     order: Sequence[str],
+    mode: str,
     baseline: str = "healthy",
 ) -> FamilyRuns:
     """Read the simulation and excitation tables of one participant x family.
@@ -342,6 +351,7 @@ def family_runs(
         family: the impairment family (``config/scenarios.yaml``).
         order: the family's scenarios in figure order (e.g. from ``results/outcomes/mqi.tsv``, which lists the
             healthy baseline and the levels of each family in config order).
+        mode: the excitation mode (``paper`` or ``calibrated``).
         baseline: name of the healthy baseline (simulated once, shared by every family).
 
     Returns:
@@ -353,12 +363,12 @@ def family_runs(
     """
     if not order:
         raise NotebookError(f"family_runs: no scenarios given for family {family!r}")
-    index = simulation_index(results_dir)
+    index = simulation_index(results_dir, mode=mode)
     runs = index[index["participant_id"] == participant_id].set_index("scenario")
     missing = [s for s in order if s not in runs.index]
     if missing:
         raise NotebookError(
-            f"{Path(results_dir) / 'simulations' / participant_id}: no simulation of {missing} "
+            f"{Path(results_dir) / 'simulations' / mode / participant_id}: no simulation of {missing} "
             f"(family {family!r})"
         )
     sims: dict[str, pd.DataFrame] = {}

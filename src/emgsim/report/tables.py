@@ -186,13 +186,17 @@ def build_tables(
     return frames
 
 
-def write_table_files(frames: Mapping[str, pd.DataFrame], out_dir: Path, *, decimals: int = 3) -> list[Path]:
+def write_table_files(
+    frames: Mapping[str, pd.DataFrame], out_dir: Path, *, decimals: int = 3, note: str | None = None
+) -> list[Path]:
     """Write each table as ``<name>.csv``, ``<name>.md`` and ``<name>.tex`` (UTF-8, ``\\n`` line ends).
 
     Args:
         frames: name -> table (e.g. from :func:`build_tables`).
         out_dir: output folder (created if missing).
         decimals: decimals of float cells.
+        note: a line written above the table in the ``.md`` (as a paragraph) and ``.tex`` (as a comment)
+            files, e.g. the excitation mode that made it; the ``.csv`` stays the bare table.
 
     Returns:
         The written paths, in order.
@@ -203,6 +207,11 @@ def write_table_files(frames: Mapping[str, pd.DataFrame], out_dir: Path, *, deci
     for name, frame in frames.items():
         for fmt in ("csv", "md", "tex"):
             path = out_dir / f"{name}.{fmt}"
-            path.write_text(render_table(frame, fmt, decimals=decimals), encoding="utf-8", newline="\n")
+            text = render_table(frame, fmt, decimals=decimals)
+            if note and fmt == "md":
+                text = f"{note}\n\n{text}"
+            elif note and fmt == "tex":
+                text = f"% {note}\n{text}"
+            path.write_text(text, encoding="utf-8", newline="\n")
             written.append(path)
     return written

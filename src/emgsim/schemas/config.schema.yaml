@@ -116,6 +116,86 @@ properties:
       similar_mqi_points: {type: number, minimum: 0, default: 5.0, description: two MQIs similar within this many points}
       input_ratio_abs: {type: number, minimum: 0, default: 0.02, description: scenario input ratios must follow the scenario definition within this}
       end_deviation_fraction: {type: number, minimum: 0, default: 0.25, description: minimal deviation at movement start/end, share of the largest}
+  excitation_mapping:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >
+      how normalised EMG envelopes become muscle excitations (emgsim.study.calibration): u_m(t) = f_A(g_G(m)
+      e_m(t - d)). Both modes are always simulated; `mode` is the active one (screening, representative,
+      notebooks).
+    properties:
+      mode:
+        enum: [paper, calibrated]
+        default: calibrated
+        description: active mode; paper = envelope is the excitation (paper §2.2-2.3), calibrated = fitted mapping
+      groups:
+        description: muscles sharing one gain (group -> muscles); per_muscle = one gain each
+        default: {flexors: [BIClong, BRA, BRD], extensors: [TRIlong]}
+        oneOf:
+          - const: per_muscle
+          - type: object
+            minProperties: 1
+            additionalProperties:
+              type: array
+              items: {type: string}
+              minItems: 1
+              uniqueItems: true
+      bounds:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          gain:
+            type: array
+            items: {type: number, exclusiveMinimum: 0, maximum: 1}
+            minItems: 2
+            maxItems: 2
+            default: [0.005, 1.0]
+            description: "[lower, upper] gain g (-)"
+          shape_a:
+            type: array
+            items: {type: number, minimum: -3, maximum: 0}
+            minItems: 2
+            maxItems: 2
+            default: [-3.0, 0.0]
+            description: "[lower, upper] shape factor A (-); 0 = linear limit"
+          delay_s:
+            type: array
+            items: {type: number, minimum: 0, maximum: 1}
+            minItems: 2
+            maxItems: 2
+            default: [0.0, 0.1]
+            description: "[lower, upper] electromechanical delay d (s)"
+      fit_shape: {type: boolean, default: true, description: fit A (true) or keep fit.initial_shape_a}
+      calibration_cycles:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          trial:
+            type: [string, "null"]
+            default: null
+            description: trial whose first cycles calibrate; null = the participant's first trial
+          n_cycles: {type: integer, minimum: 1, default: 3, description: that many first cycles calibrate; every other cycle is held out}
+      unrecorded_muscles:
+        description: rule for muscles without EMG, for all or per muscle (zero = paper §2.3; synergist:<muscle>)
+        default: zero
+        oneOf:
+          - {type: string, pattern: "^(zero|synergist:[A-Za-z0-9_]+)$"}
+          - type: object
+            additionalProperties: {type: string, pattern: "^(zero|synergist:[A-Za-z0-9_]+)$"}
+      fit:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          initial_shape_a: {type: number, minimum: -3, maximum: 0, default: -0.5, description: A the forward fit starts from}
+          delay_grid_step_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.005, description: inverse-fit delay grid step (s)}
+          angle_lowpass_hz: {type: number, exclusiveMinimum: 0, default: 6.0, description: angle low-pass before differentiation (Hz)}
+          rtol: {type: number, exclusiveMinimum: 0, default: 1.0e-5, description: integrator rtol during the fit}
+          atol: {type: number, exclusiveMinimum: 0, default: 1.0e-5, description: integrator atol during the fit}
+          max_nfev: {type: integer, minimum: 1, default: 15, description: cap on the forward fit's residual evaluations}
   screening:
     type: object
     default: {}

@@ -60,6 +60,7 @@ from emgsim.biomech.model import (
 )
 from emgsim.biomech.simulate import SimulationError, SimulationOptions, Simulator
 from emgsim.emg.preprocess import low_pass
+from emgsim.config import config_block
 from emgsim.errors import ConfigError, EmgsimError
 from emgsim.study.excitation import (
     ExcitationMapping,
@@ -71,18 +72,8 @@ from emgsim.study.excitation import (
 
 Mode = Literal["paper", "calibrated"]
 
-#: Default muscle groups sharing one gain: the three elbow flexors (one synergy) and the triceps.
-DEFAULT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("flexors", ("BIClong", "BRA", "BRD")),
-    ("extensors", ("TRIlong",)),
-)
-#: Gain bounds (-): Lloyd & Besier 2003 / CEINMS allow gains up to 1 on max-normalised EMG; the lower bound
-#: 0.005 admits the ~5 % of maximal drive an unloaded flexion needs with the published strengths.
-GAIN_BOUNDS: tuple[float, float] = (0.005, 1.0)
-#: Shape factor bounds (-), Lloyd & Besier 2003: -3 < A < 0; A = 0 is the linear limit f_0(x) = x.
-SHAPE_BOUNDS: tuple[float, float] = (-3.0, 0.0)
-#: Electromechanical delay bounds (s): 10-100 ms in Lloyd & Besier 2003 / Corcos et al. 1992; 0 admitted.
-DELAY_BOUNDS_S: tuple[float, float] = (0.0, 0.1)
+#: The domain of the shape factor A (-), Lloyd & Besier 2003: -3 < A < 0; A = 0 is the linear limit.
+SHAPE_DOMAIN: tuple[float, float] = (-3.0, 0.0)
 #: Unit of the delay inside the fit's parameter vector (s): 10 ms, so that all parameters are O(1).
 DELAY_UNIT_S = 0.01
 #: Penalty angle error (deg) per sample of a cycle whose forward simulation fails (leaves the model's range).
@@ -102,10 +93,11 @@ class NoAngleError(CalibrationError):
 # ---------------------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class CalibrationSpec:
-    """The ``excitation_mapping`` block of ``config/config.yaml`` (config/excitation_mapping.example.yaml).
+    """The ``excitation_mapping`` block of ``config/config.yaml``; built by :func:`spec_from_config`, whose
+    defaults, bounds and descriptions live in ``src/emgsim/schemas/config.schema.yaml`` (one home).
 
     Attributes:
-        mode: ``"paper"`` (envelope = excitation, paper §2.2-2.3) or ``"calibrated"``.
+        mode: the active mode, ``"paper"`` (envelope = excitation, paper §2.2-2.3) or ``"calibrated"``.
         groups: ordered ``(group name, muscles)`` pairs; every model muscle in exactly one group.
         gain_bounds: (lower, upper) gain g (-).
         shape_bounds: (lower, upper) shape factor A (-); A = 0 is the linear limit.
@@ -122,78 +114,44 @@ class CalibrationSpec:
         fit_rtol, fit_atol: integrator tolerances of the forward fit.
         max_nfev: cap on the forward fit's residual evaluations, not counting the finite-difference ones
             (``scipy.optimize.least_squares`` ``max_nfev``; each = one simulation per calibration cycle).
-        min_moment_correlation: threshold of the dynamic-consistency criterion
-            (:mod:`emgsim.study.consistency`).
     """
 
-    mode: Mode = "paper"
-    groups: tuple[tuple[str, tuple[str, ...]], ...] = DEFAULT_GROUPS
-    gain_bounds: tuple[float, float] = GAIN_BOUNDS
-    shape_bounds: tuple[float, float] = SHAPE_BOUNDS
-    delay_bounds_s: tuple[float, float] = DELAY_BOUNDS_S
-    fit_shape: bool = True
-    initial_shape_a: float = -0.5
-    calibration_trial: str | None = None
-    calibration_n_cycles: int = 3
-    unrecorded: Mapping[str, str] = field(default_factory=dict)
-    delay_grid_step_s: float = 0.005
-    angle_lowpass_hz: float = 6.0
-    fit_rtol: float = 1e-5
-    fit_atol: float = 1e-5
-    max_nfev: int = 15
-    min_moment_correlation: float = 0.5
+    mode: Mode
+    groups: tuple[tuple[str, tuple[str, ...]], ...]
+    gain_bounds: tuple[float, float]
+    shape_bounds: tuple[float, float]
+    delay_bounds_s: tuple[float, float]
+    fit_shape: bool
+    initial_shape_a: float
+    calibration_trial: str | None
+    calibration_n_cycles: int
+    unrecorded: Mapping[str, str]
+    delay_grid_step_s: float
+    angle_lowpass_hz: float
+    fit_rtol: float
+    fit_atol: float
+    max_nfev: int
 
     def __post_init__(self) -> None:
         where = "excitation_mapping"
-        if self.mode not in ("paper", "calibrated"):
-            raise ConfigError(f"{where}.mode: expected 'paper' or 'calibrated', got {self.mode!r}")
-        for name, (lo, hi), (alo, ahi) in (
-            ("bounds.gain", self.gain_bounds, (0.0, 1.0)),
-            ("bounds.shape_a", self.shape_bounds, SHAPE_BOUNDS),
-            ("bounds.delay_s", self.delay_bounds_s, (0.0, 1.0)),
+        for name, (lo, hi) in (
+            ("bounds.gain", self.gain_bounds),
+            ("bounds.shape_a", self.shape_bounds),
+            ("bounds.delay_s", self.delay_bounds_s),
         ):
-            if not (alo <= lo < hi <= ahi) or (name == "bounds.gain" and lo <= 0.0):
-                raise ConfigError(
-                    f"{where}.{name}: expected lower < upper within [{alo}, {ahi}]"
-                    f"{' and lower > 0' if name == 'bounds.gain' else ''}, got [{lo}, {hi}]"
-                )
+            if not lo < hi:
+                raise ConfigError(f"{where}.{name}: expected lower < upper, got [{lo}, {hi}]")
         if not (self.shape_bounds[0] <= self.initial_shape_a <= self.shape_bounds[1]):
             raise ConfigError(
                 f"{where}.fit.initial_shape_a: {self.initial_shape_a} is outside bounds.shape_a "
                 f"{list(self.shape_bounds)}"
             )
-        if self.calibration_n_cycles < 1:
-            raise ConfigError(
-                f"{where}.calibration_cycles.n_cycles: expected >= 1, got {self.calibration_n_cycles}"
-            )
         seen: dict[str, str] = {}
         for group, members in self.groups:
-            if not members:
-                raise ConfigError(f"{where}.groups.{group}: a group needs at least one muscle")
             for m in members:
                 if m in seen:
                     raise ConfigError(f"{where}.groups: muscle {m!r} is in both {seen[m]!r} and {group!r}")
                 seen[m] = group
-        for m, rule in self.unrecorded.items():
-            if rule != "zero" and not (isinstance(rule, str) and rule.startswith("synergist:")):
-                raise ConfigError(
-                    f"{where}.unrecorded_muscles.{m}: expected 'zero' or 'synergist:<muscle>', got {rule!r}"
-                )
-        for name, value in (
-            ("fit.delay_grid_step_s", self.delay_grid_step_s),
-            ("fit.angle_lowpass_hz", self.angle_lowpass_hz),
-            ("fit.rtol", self.fit_rtol),
-            ("fit.atol", self.fit_atol),
-        ):
-            if not (value > 0 and math.isfinite(value)):
-                raise ConfigError(f"{where}.{name}: expected a finite value > 0, got {value}")
-        if self.max_nfev < 1:
-            raise ConfigError(f"{where}.fit.max_nfev: expected >= 1, got {self.max_nfev}")
-        if not (-1.0 <= self.min_moment_correlation <= 1.0):
-            raise ConfigError(
-                f"{where}.consistency.min_moment_correlation: expected a value in [-1, 1], got "
-                f"{self.min_moment_correlation}"
-            )
 
     def group_of(self, muscle: str) -> str:
         """The group ``muscle`` belongs to."""
@@ -219,78 +177,46 @@ class CalibrationSpec:
                     f"excitation_mapping.unrecorded_muscles.{m}: unknown synergist {rule.split(':', 1)[1]!r}"
                 )
 
+    def unrecorded_rule(self, muscle: str) -> str:
+        """What drives ``muscle`` when it has no EMG: ``"zero"`` or ``"synergist:<muscle>"``."""
+        return self.unrecorded.get(muscle, "zero")
 
-def spec_from_config(block: Mapping[str, Any] | None, *, muscles: Sequence[str]) -> CalibrationSpec:
-    """The :class:`CalibrationSpec` of the ``excitation_mapping`` config block (``None``: paper mode).
+
+def spec_from_config(
+    block: Mapping[str, Any] | None, *, muscles: Sequence[str], source: str = "config"
+) -> CalibrationSpec:
+    """The :class:`CalibrationSpec` of an ``excitation_mapping`` block (``None`` or partial: the schema's
+    defaults fill the rest; ``src/emgsim/schemas/config.schema.yaml``).
 
     Raises:
-        ConfigError: an unknown key or invalid value (names the key and the value).
+        ConfigError: an unknown key or invalid value (names ``source``, the key and the value).
     """
-    if block is None:
-        return CalibrationSpec()
-    known = {
-        "mode",
-        "groups",
-        "bounds",
-        "fit_shape",
-        "calibration_cycles",
-        "unrecorded_muscles",
-        "fit",
-        "consistency",
-    }
-    unknown = sorted(set(block) - known)
-    if unknown:
-        raise ConfigError(f"excitation_mapping: unknown key(s) {unknown}; expected some of {sorted(known)}")
-    kwargs: dict[str, Any] = {}
-    if "mode" in block:
-        kwargs["mode"] = block["mode"]
-    groups = block.get("groups", None)
+    cfg = config_block({"excitation_mapping": dict(block or {})}, "excitation_mapping", source=source)
+    groups = cfg["groups"]
     if groups == "per_muscle":
-        kwargs["groups"] = tuple((m, (m,)) for m in muscles)
-    elif isinstance(groups, Mapping):
-        kwargs["groups"] = tuple((str(g), tuple(str(m) for m in ms)) for g, ms in groups.items())
-    elif groups is not None:
-        raise ConfigError(
-            f"excitation_mapping.groups: expected 'per_muscle' or a mapping group -> muscles, got {groups!r}"
-        )
-    bounds = block.get("bounds", {}) or {}
-    for key, attr in (("gain", "gain_bounds"), ("shape_a", "shape_bounds"), ("delay_s", "delay_bounds_s")):
-        if key in bounds:
-            v = bounds[key]
-            if not (isinstance(v, list | tuple) and len(v) == 2):
-                raise ConfigError(f"excitation_mapping.bounds.{key}: expected [lower, upper], got {v!r}")
-            kwargs[attr] = (float(v[0]), float(v[1]))
-    if "fit_shape" in block:
-        kwargs["fit_shape"] = bool(block["fit_shape"])
-    cyc = block.get("calibration_cycles", {}) or {}
-    if "trial" in cyc:
-        kwargs["calibration_trial"] = None if cyc["trial"] is None else str(cyc["trial"])
-    if "n_cycles" in cyc:
-        kwargs["calibration_n_cycles"] = int(cyc["n_cycles"])
-    unrec = block.get("unrecorded_muscles", "zero")
-    if isinstance(unrec, str):
-        kwargs["unrecorded"] = {m: unrec for m in muscles}
-    elif isinstance(unrec, Mapping):
-        kwargs["unrecorded"] = {str(m): str(r) for m, r in unrec.items()}
+        group_pairs = tuple((m, (m,)) for m in muscles)
     else:
-        raise ConfigError(
-            f"excitation_mapping.unrecorded_muscles: expected a rule or a mapping, got {unrec!r}"
-        )
-    fit = block.get("fit", {}) or {}
-    for key, attr, conv in (
-        ("initial_shape_a", "initial_shape_a", float),
-        ("delay_grid_step_s", "delay_grid_step_s", float),
-        ("angle_lowpass_hz", "angle_lowpass_hz", float),
-        ("rtol", "fit_rtol", float),
-        ("atol", "fit_atol", float),
-        ("max_nfev", "max_nfev", int),
-    ):
-        if key in fit:
-            kwargs[attr] = conv(fit[key])
-    cons = block.get("consistency", {}) or {}
-    if "min_moment_correlation" in cons:
-        kwargs["min_moment_correlation"] = float(cons["min_moment_correlation"])
-    spec = CalibrationSpec(**kwargs)
+        group_pairs = tuple((str(g), tuple(str(m) for m in ms)) for g, ms in groups.items())
+    unrec = cfg["unrecorded_muscles"]
+    unrecorded = {m: unrec for m in muscles} if isinstance(unrec, str) else {str(m): str(r) for m, r in unrec.items()}
+    bounds, fit, cyc = cfg["bounds"], cfg["fit"], cfg["calibration_cycles"]
+    spec = CalibrationSpec(
+        mode=cfg["mode"],
+        groups=group_pairs,
+        gain_bounds=(float(bounds["gain"][0]), float(bounds["gain"][1])),
+        shape_bounds=(float(bounds["shape_a"][0]), float(bounds["shape_a"][1])),
+        delay_bounds_s=(float(bounds["delay_s"][0]), float(bounds["delay_s"][1])),
+        fit_shape=bool(cfg["fit_shape"]),
+        initial_shape_a=float(fit["initial_shape_a"]),
+        calibration_trial=None if cyc["trial"] is None else str(cyc["trial"]),
+        calibration_n_cycles=int(cyc["n_cycles"]),
+        unrecorded=unrecorded,
+        delay_grid_step_s=float(fit["delay_grid_step_s"]),
+        angle_lowpass_hz=float(fit["angle_lowpass_hz"]),
+        fit_rtol=float(fit["rtol"]),
+        fit_atol=float(fit["atol"]),
+        max_nfev=int(fit["max_nfev"]),
+    )
     spec.check_muscles(muscles)
     return spec
 
@@ -401,7 +327,7 @@ def simulation_envelopes(
     for m in cycle.envelopes:
         if m not in absent:
             continue
-        rule = spec.unrecorded.get(m, "zero")
+        rule = spec.unrecorded_rule(m)
         if rule == "zero":
             continue
         source = rule.split(":", 1)[1]

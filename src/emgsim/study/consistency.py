@@ -43,6 +43,7 @@ from emgsim.biomech.model import ElbowModel
 from emgsim.study.calibration import (
     ActivationModel,
     CalibrationSpec,
+    spec_from_config,
     Cycle,
     NoAngleError,
     moments_along_angle,
@@ -94,7 +95,7 @@ def cycle_moments(
     Raises:
         NoAngleError: a cycle has no recorded angle (the criterion is then not applicable).
     """
-    spec = spec or CalibrationSpec()
+    spec = spec or spec_from_config({}, muscles=model.muscles)
     out = []
     activation: ActivationModel | None = None
     for c in cycles:
