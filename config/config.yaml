@@ -71,6 +71,13 @@ claims:                       # decision rules of results/paper/comparison.md (e
   similar_mqi_points: 5.0     # two MQIs "similar"
   input_ratio_abs: 0.02       # excitation (scenario input) ratios must follow the scenario definition
   end_deviation_fraction: 0.25  # "minimal" deviation at movement start/end, as a share of the largest
+audit:                        # checks of the paper's own numbers in results/paper/audit.md (emgsim.report.audit)
+  # Peak net moment vs peak flexion (Tables 3-4, §3.1.2): at a peak of flexion the net moment cannot exceed the
+  # gravity moment of the forearm + hand (our model: Arm26, 1.53 kg, COM 0.18 m from the elbow). The paper's
+  # moment is called inconsistent above this factor x our gravity moment. Our choice, not from the paper: the
+  # paper's scaled model is not published, and 2 allows a forearm + hand twice as heavy as Arm26's at the same
+  # COM distance (de Leva 1996, J Biomech 29:1223: forearm + hand = 2.23 % of body mass in males, so ~140 kg).
+  gravity_bound_factor: 2.0   # (-)
 screening:                    # dataset screening and choice of the representative dataset, paper §3.1
   # The paper names the criteria but not their thresholds; every threshold below is our choice, set with a
   # clear margin to the clean synthetic cohort (docs/notes/screening.md lists the measured ranges) and so that

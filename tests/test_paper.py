@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from emgsim import reference
+from emgsim.biomech.model import ElbowModel, load_model
 from emgsim.report import audit as paper_audit
 from emgsim.report import claims as paper_claims
 from emgsim.report import render
@@ -158,6 +159,90 @@ def test_audit_markdown_reports_the_findings(t3: pd.DataFrame, t4: pd.DataFrame)
     assert "no single cycle duration satisfies both" in text
     assert "the largest is the kinematic component" in text  # contradicts §3.5.4
     assert text == paper_audit.audit_markdown(t4, t3)
+
+
+@pytest.fixture(scope="module")
+def elbow() -> ElbowModel:
+    return load_model(ROOT / "config" / "model.yaml")
+
+
+def test_peak_flexion_gravity_moment_is_m_g_l_sin_q(
+    t3: pd.DataFrame, t4: pd.DataFrame, elbow: ElbowModel
+) -> None:
+    """Independent expectation from the model's parameters: the forearm + hand (mass m, COM at distance l
+    from the elbow along the forearm, hanging along gravity at 0 deg) held at angle q needs m g l sin q. The
+    elbow axis is tilted 3.5 deg from the horizontal ground z axis, so the exact value is ~0.2 % smaller."""
+    check = paper_audit.peak_flexion_moment_check(t3, t4, elbow, gravity_bound_factor=2.0)
+    m = elbow.forearm.mass_kg
+    l_com = float(np.linalg.norm(elbow.forearm.com_m))
+    g = float(np.linalg.norm(elbow.gravity_m_s2))
+    q = np.deg2rad(t3.set_index("condition").loc["healthy", "peak_flexion_deg"])
+    assert check.gravity_moment_nm == pytest.approx(m * g * l_com * np.sin(q), rel=2e-3)
+    assert check.max_gravity_moment_nm == pytest.approx(m * g * l_com, rel=2e-3)
+    # unloaded forearm + hand of the Arm26 model near 85 deg: ~2.7 N m
+    assert 2.6 < check.gravity_moment_nm < 2.8
+    # the implied acceleration and angle change follow from the model's inertia and the published times
+    moment = t4.set_index(["family", "condition"]).loc[("weakness", "healthy"), "peak_elbow_moment_nm"]
+    qdd = (moment - check.gravity_moment_nm) / check.inertia_kgm2
+    assert check.implied_acceleration_rad_s2 == pytest.approx(qdd, rel=1e-12)
+    dt = paper_audit.PAPER_TIME_TO_PEAK_MOMENT_S - t3.set_index("condition").loc["healthy", "time_to_peak_s"]
+    assert check.dt_s == pytest.approx(dt, abs=1e-12)
+    assert check.angle_change_deg == pytest.approx(np.rad2deg(0.5 * qdd * dt**2), rel=1e-12)
+
+
+def test_peak_flexion_check_flags_the_papers_numbers(
+    t3: pd.DataFrame, t4: pd.DataFrame, elbow: ElbowModel
+) -> None:
+    check = paper_audit.peak_flexion_moment_check(t3, t4, elbow, gravity_bound_factor=2.0)
+    assert check.peak_moment_nm == 74.41 and check.peak_flexion_deg == 85.18  # Tables 4 and 3, as printed
+    assert not check.consistent
+    assert check.ratio_to_gravity > 20
+    assert check.implied_acceleration_rad_s2 > 900  # rad/s^2
+    assert 10 < check.angle_change_deg < 15  # deg over the 0.021 s between the two peaks
+    text = paper_audit.audit_markdown(t4, t3, sensitivity_samples=50, peak_flexion=check)
+    assert "## Peak net moment at peak flexion (rigid-body bound)" in text
+    assert "**Verdict: inconsistent.**" in text
+    assert "| peak flexion, healthy (deg) | 85.1800 | Table 3, Healthy, 'Peak Flexion, °' |" in text
+    # a tolerance ten times looser still flags it
+    assert not paper_audit.peak_flexion_moment_check(t3, t4, elbow, gravity_bound_factor=20.0).consistent
+    with pytest.raises(ValueError, match="gravity_bound_factor"):
+        paper_audit.peak_flexion_moment_check(t3, t4, elbow, gravity_bound_factor=0.5)
+
+
+def test_peak_flexion_check_passes_a_moment_below_the_gravity_bound(
+    t4: pd.DataFrame, elbow: ElbowModel
+) -> None:
+    """A made-up Table 3 (peak 60 deg at 1.0 s) and a healthy moment of 2.0 N m, below m g l sin 60 deg."""
+    made_up3 = pd.DataFrame({"condition": ["healthy"], "peak_flexion_deg": [60.0], "time_to_peak_s": [1.0]})
+    made_up4 = t4.copy()
+    made_up4.loc[made_up4["condition"] == "healthy", "peak_elbow_moment_nm"] = 2.0
+    check = paper_audit.peak_flexion_moment_check(made_up3, made_up4, elbow, gravity_bound_factor=2.0)
+    assert check.gravity_moment_nm > 2.0 and check.consistent
+    assert check.implied_acceleration_rad_s2 < 0  # the forearm would be turning back: a peak
+    text = "\n".join(paper_audit._peak_flexion_moment_lines(check))
+    assert "**Verdict: consistent.**" in text and "minimum of flexion" not in text
+    # between the gravity moment and the tolerated bound: consistent only within the tolerance
+    made_up4.loc[made_up4["condition"] == "healthy", "peak_elbow_moment_nm"] = 1.5 * check.gravity_moment_nm
+    assert paper_audit.peak_flexion_moment_check(
+        made_up3, made_up4, elbow, gravity_bound_factor=2.0
+    ).consistent
+    assert not paper_audit.peak_flexion_moment_check(
+        made_up3, made_up4, elbow, gravity_bound_factor=1.0
+    ).consistent
+
+
+def test_paper_audit_step_uses_the_model_and_the_audit_config(tmp_path: Path, study_config: dict) -> None:
+    from emgsim.config import config_block, validate_config
+    from emgsim.pipeline.paper import paper_audit_step
+
+    assert config_block({}, "audit")["gravity_bound_factor"] == 2.0  # schema default
+    config = validate_config(study_config, source="config/config.yaml")
+    config["mqi"]["sensitivity"]["n_samples"] = 50
+    out = tmp_path / "audit.md"
+    paper_audit_step(config=config, model_file=ROOT / "config" / "model.yaml", out=out)
+    text = out.read_text(encoding="utf-8")
+    factor = config["audit"]["gravity_bound_factor"]
+    assert f"beyond the tolerated {factor:g} ×" in text and "**Verdict: inconsistent.**" in text
 
 
 # ---- claims -----------------------------------------------------------------------------------------------

@@ -31,6 +31,9 @@ rule paper_tables:
 
 
 rule paper_audit:
+    input:
+        # our elbow model: the gravity moment and inertia of the peak-flexion check
+        model=config["model"],
     output:
         "results/paper/audit.md",
     log:
@@ -38,6 +41,7 @@ rule paper_audit:
     params:
         # the config sections the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["mqi"]["sensitivity"],
+        audit=config["audit"],
     script:
         "../scripts/run.py"
 

@@ -65,17 +65,28 @@ def paper_tables_step(
     return table_report.write_table_files(frames, out_dir)
 
 
-def paper_audit_step(*, config: Mapping[str, Any], out: Path) -> None:
-    """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7)."""
+def paper_audit_step(*, config: Mapping[str, Any], model_file: Path, out: Path) -> None:
+    """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7), and its healthy
+    peak moment against the rigid-body bound of our elbow model (``model_file``) at its peak flexion."""
     from emgsim import reference
+    from emgsim.biomech.model import load_model
+    from emgsim.config import config_block
     from emgsim.report import audit as audit_report
 
     s = config["mqi"]["sensitivity"]
+    table3, table4 = reference.load_table3(), reference.load_table4()
+    peak_flexion = audit_report.peak_flexion_moment_check(
+        table3,
+        table4,
+        load_model(model_file),
+        gravity_bound_factor=float(config_block(config, "audit")["gravity_bound_factor"]),
+    )
     text = audit_report.audit_markdown(
-        reference.load_table4(),
-        reference.load_table3(),
+        table4,
+        table3,
         sensitivity_samples=int(s["n_samples"]),
         sensitivity_seed=int(s["seed"]),
+        peak_flexion=peak_flexion,
     )
     write_text(text, out)
 
@@ -246,7 +257,7 @@ def paper_audit(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
     """Rule ``paper_audit``: :func:`paper_audit_step`."""
-    paper_audit_step(config=config, out=Path(outputs[0]))
+    paper_audit_step(config=config, model_file=Path(inputs.model), out=Path(outputs[0]))
 
 
 def paper_comparison(

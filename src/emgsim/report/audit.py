@@ -2,13 +2,17 @@
 
 :func:`audit_table4` recomputes the moment and stability scores and the MQI of Table 4 from the paper's own
 peak moments and oscillation indices, with an interval analysis of the printed rounding;
-:func:`audit_markdown` writes the audit text. Reads published values through :mod:`emgsim.reference` and the
-MQI formulas from :mod:`emgsim.study.mqi`.
+:func:`peak_flexion_moment_check` confronts the paper's healthy peak net moment with the rigid-body bound at
+its peak flexion, using our elbow model (:mod:`emgsim.biomech.model`); :func:`audit_markdown` writes the
+audit text. Reads published values through :mod:`emgsim.reference` and the MQI formulas from
+:mod:`emgsim.study.mqi`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -24,6 +28,9 @@ from emgsim.study.mqi import (
     resolve_weights,
     weight_sensitivity,
 )
+
+if TYPE_CHECKING:  # the model module pulls in Pinocchio and CasADi: imported where it is used
+    from emgsim.biomech.model import ElbowModel
 
 # ----------------------------------------------------------------------------------------------------------
 # audit of the paper's Table 4
@@ -114,6 +121,227 @@ def audit_table4(table4: pd.DataFrame) -> pd.DataFrame:
                     }
                 )
     return pd.DataFrame(rows)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# rigid-body check of the healthy peak moment against the healthy peak flexion
+
+#: Time to the healthy peak net elbow flexion moment (s). Printed only in the text, so typed here with its
+#: quote (Tables 3-4 do not give it): §3.1.2, "the time to peak net elbow flexion moment progressively shifted
+#: earlier in the movement cycle, from 1.34 s in the healthy condition to 0.85 s at −60% weakness".
+PAPER_TIME_TO_PEAK_MOMENT_S = 1.34
+#: Half a unit of the last printed digit: Table 3's times (3 decimals) and the text's 1.34 s (2 decimals).
+_TABLE3_TIME_HALF_STEP_S = 0.0005
+_TEXT_TIME_HALF_STEP_S = 0.005
+
+
+@dataclass(frozen=True)
+class PeakFlexionMomentCheck:
+    """The paper's healthy peak net moment against the rigid-body bound at its healthy peak flexion.
+
+    At a peak of flexion the angular velocity is zero and the angular acceleration is <= 0, so the elbow's
+    equation of motion ``I qdd = M_net - M_g(q)`` (``M_net``: muscles + passive joint) gives
+    ``M_net <= M_g(q_peak)``.
+
+    Attributes:
+        peak_flexion_deg: the paper's healthy peak flexion (Table 3, row healthy, ``peak_flexion_deg``).
+        time_to_peak_flexion_s: its time (Table 3, row healthy, ``time_to_peak_s``).
+        peak_moment_nm: the paper's healthy peak net moment (Table 4, weakness family, row healthy,
+            ``peak_elbow_moment_nm``).
+        time_to_peak_moment_s: its time (the text, §3.1.2; :data:`PAPER_TIME_TO_PEAK_MOMENT_S`).
+        gravity_moment_nm: our model's gravity moment at ``peak_flexion_deg`` (the net moment that holds the
+            forearm still there), i.e. the upper bound of the net moment at a peak of flexion.
+        max_gravity_moment_nm: the largest gravity moment of our model at any elbow angle.
+        inertia_kgm2: our model's forearm + hand moment of inertia about the elbow axis.
+        gravity_bound_factor: the tolerance: the paper's moment is inconsistent above this factor times
+            ``gravity_moment_nm`` (config ``audit.gravity_bound_factor``).
+        implied_acceleration_rad_s2: ``(peak_moment_nm - gravity_moment_nm) / inertia_kgm2``, the angular
+            acceleration the paper's moment would give at the peak angle.
+        dt_s: ``time_to_peak_moment_s - time_to_peak_flexion_s``.
+        dt_range_s: the range of that difference the printed rounding of both times allows.
+        angle_change_deg: ``0.5 * implied_acceleration * dt_s**2`` (from zero velocity at the peak), the
+            flexion gained ``dt_s`` before and after the peak if that acceleration acted there.
+        angle_change_range_deg: the same over ``dt_range_s``.
+    """
+
+    peak_flexion_deg: float
+    time_to_peak_flexion_s: float
+    peak_moment_nm: float
+    time_to_peak_moment_s: float
+    gravity_moment_nm: float
+    max_gravity_moment_nm: float
+    inertia_kgm2: float
+    gravity_bound_factor: float
+    implied_acceleration_rad_s2: float
+    dt_s: float
+    dt_range_s: tuple[float, float]
+    angle_change_deg: float
+    angle_change_range_deg: tuple[float, float]
+
+    @property
+    def bound_nm(self) -> float:
+        """The largest net moment counted as consistent: ``gravity_bound_factor * gravity_moment_nm``."""
+        return self.gravity_bound_factor * self.gravity_moment_nm
+
+    @property
+    def ratio_to_gravity(self) -> float:
+        """``peak_moment_nm / gravity_moment_nm``."""
+        return self.peak_moment_nm / self.gravity_moment_nm
+
+    @property
+    def consistent(self) -> bool:
+        """The paper's peak moment is within the tolerated gravity bound (``<= bound_nm``)."""
+        return self.peak_moment_nm <= self.bound_nm
+
+
+def peak_flexion_moment_check(
+    table3: pd.DataFrame,
+    table4: pd.DataFrame,
+    model: ElbowModel,
+    *,
+    gravity_bound_factor: float,
+    time_to_peak_moment_s: float = PAPER_TIME_TO_PEAK_MOMENT_S,
+) -> PeakFlexionMomentCheck:
+    """Is the paper's healthy peak net moment possible at (or 0.02 s from) its healthy peak flexion?
+
+    The gravity moment and the inertia come from the model's own equation-of-motion terms
+    (:func:`emgsim.biomech.model.dynamics_terms`: Pinocchio CRBA and RNEA), the ones the simulations use.
+
+    Args:
+        table3: the paper's Table 3 (:func:`emgsim.reference.load_table3`); its ``healthy`` row is read.
+        table4: the paper's Table 4 (:func:`emgsim.reference.load_table4`); the weakness family's
+            ``healthy`` row is read (Table 3 is the weakness table; every family prints the same 74.41).
+        model: our elbow model (:func:`emgsim.biomech.model.load_model`).
+        gravity_bound_factor: tolerance, >= 1: the paper's moment is consistent up to this factor times the
+            gravity moment (config ``audit.gravity_bound_factor``).
+        time_to_peak_moment_s: the time of the healthy peak moment (default: the paper's text, §3.1.2).
+
+    Returns:
+        The :class:`PeakFlexionMomentCheck`.
+
+    Raises:
+        ReferenceDataError: a table lacks its healthy row.
+        ValueError: ``gravity_bound_factor`` is not a finite number >= 1.
+    """
+    from emgsim.biomech.model import dynamics_terms
+
+    if not (np.isfinite(gravity_bound_factor) and gravity_bound_factor >= 1.0):
+        raise ValueError(f"gravity_bound_factor must be a finite number >= 1, got {gravity_bound_factor!r}")
+    t3 = table3[table3["condition"] == "healthy"]
+    t4 = table4[(table4["family"] == "weakness") & (table4["condition"] == "healthy")]
+    if len(t3) != 1 or len(t4) != 1:
+        raise ReferenceDataError(
+            f"peak_flexion_moment_check: expected one healthy row in Table 3 and one weakness/healthy row "
+            f"in Table 4, found {len(t3)} and {len(t4)}"
+        )
+    peak_deg = float(t3["peak_flexion_deg"].iloc[0])
+    t_flex = float(t3["time_to_peak_s"].iloc[0])
+    moment = float(t4["peak_elbow_moment_nm"].iloc[0])
+    terms = dynamics_terms(model)
+    q = np.deg2rad(peak_deg)
+    gravity = terms.gravity_const_nm + terms.gravity_cos_nm * np.cos(q) + terms.gravity_sin_nm * np.sin(q)
+    max_gravity = abs(terms.gravity_const_nm) + float(np.hypot(terms.gravity_cos_nm, terms.gravity_sin_nm))
+    qdd = (moment - float(gravity)) / terms.inertia_kgm2
+    dt = time_to_peak_moment_s - t_flex
+    half = _TABLE3_TIME_HALF_STEP_S + _TEXT_TIME_HALF_STEP_S
+    dt_range = (max(abs(dt) - half, 0.0), abs(dt) + half)
+
+    def gained_deg(step_s: float) -> float:
+        return float(np.rad2deg(0.5 * qdd * step_s**2))
+
+    return PeakFlexionMomentCheck(
+        peak_flexion_deg=peak_deg,
+        time_to_peak_flexion_s=t_flex,
+        peak_moment_nm=moment,
+        time_to_peak_moment_s=float(time_to_peak_moment_s),
+        gravity_moment_nm=float(gravity),
+        max_gravity_moment_nm=max_gravity,
+        inertia_kgm2=float(terms.inertia_kgm2),
+        gravity_bound_factor=float(gravity_bound_factor),
+        implied_acceleration_rad_s2=float(qdd),
+        dt_s=float(dt),
+        dt_range_s=dt_range,
+        angle_change_deg=gained_deg(dt),
+        angle_change_range_deg=(gained_deg(dt_range[0]), gained_deg(dt_range[1])),
+    )
+
+
+def _peak_flexion_moment_lines(check: PeakFlexionMomentCheck) -> list[str]:
+    """The audit section of :func:`peak_flexion_moment_check` (every number from ``check``)."""
+    c = check
+    lines = ["## Peak net moment at peak flexion (rigid-body bound)", ""]
+    lines.append(
+        "The paper's net elbow moment is that of all muscles plus the passive joint (§2.6), and the task "
+        "is unloaded (§2.2: 'without external loading'). At a peak of flexion the angular velocity is zero "
+        "and the angular acceleration is ≤ 0, so the equation of motion I·q̈ = M_net − M_g(q) bounds the "
+        "net moment there by the gravity moment: M_net ≤ M_g(q_peak). M_g and I are our model's "
+        "(`config/model.yaml`, `emgsim.biomech.model.dynamics_terms`: Pinocchio RNEA and CRBA, the terms "
+        "the simulations integrate)."
+    )
+    lines.append("")
+    rows = pd.DataFrame(
+        [
+            ("peak flexion, healthy (deg)", c.peak_flexion_deg, "Table 3, Healthy, 'Peak Flexion, °'"),
+            ("time to peak flexion (s)", c.time_to_peak_flexion_s, "Table 3, Healthy, 'Time to Peak, s'"),
+            (
+                "peak net moment, healthy (N m)",
+                c.peak_moment_nm,
+                "Table 4, Weakness/Healthy, 'Peak Elbow Moment, Nm' (§3.1.2: 74.4 Nm)",
+            ),
+            ("time to peak net moment (s)", c.time_to_peak_moment_s, "§3.1.2 text only ('1.34 s')"),
+            ("gravity moment at the peak flexion (N m)", c.gravity_moment_nm, "our model"),
+            ("largest gravity moment at any angle (N m)", c.max_gravity_moment_nm, "our model"),
+            ("inertia about the elbow axis (kg m²)", c.inertia_kgm2, "our model"),
+            (
+                "tolerated bound: factor × gravity moment (N m)",
+                c.bound_nm,
+                "config audit.gravity_bound_factor",
+            ),
+            ("paper's moment / gravity moment (-)", c.ratio_to_gravity, "computed"),
+            ("implied acceleration (M − M_g)/I (rad/s²)", c.implied_acceleration_rad_s2, "computed"),
+            ("time between the two peaks (s)", c.dt_s, "computed"),
+            ("½·q̈·Δt² over that time (deg)", c.angle_change_deg, "computed"),
+        ],
+        columns=["quantity", "value", "source"],
+    )
+    lines.append(render_table(rows, "md", decimals=4))
+    verdict = "inconsistent" if not c.consistent else "consistent"
+    tolerated = f"the tolerated {c.gravity_bound_factor:g} × ({c.bound_nm:.2f} N m)"
+    lines.append(
+        f"**Verdict: {verdict}.** The paper's healthy peak net moment, {c.peak_moment_nm:.2f} N m, is "
+        f"{c.ratio_to_gravity:.1f} times the gravity moment of the unloaded forearm + hand at the paper's "
+        f"peak flexion of {c.peak_flexion_deg:.2f}° ({c.gravity_moment_nm:.3f} N m in our model, the most "
+        "the net moment can be at a peak of flexion), "
+        + (
+            f"beyond {tolerated}: a moment that large cannot act at a peak of flexion."
+            if not c.consistent
+            else f"within {tolerated}."
+        )
+    )
+    lines.append("")
+    lo_dt, hi_dt = c.dt_range_s
+    lo_deg, hi_deg = c.angle_change_range_deg
+    rising = c.implied_acceleration_rad_s2 > 0
+    lines.append(
+        f"The paper puts its peak moment {c.dt_s:.3f} s after its peak flexion ({lo_dt:.4f}–{hi_dt:.4f} s "
+        "within the printed rounding of both times). Acting at the peak angle, that moment would "
+        f"accelerate the forearm at q̈ = ({c.peak_moment_nm:.2f} − {c.gravity_moment_nm:.3f}) / "
+        f"{c.inertia_kgm2:.4f} = {c.implied_acceleration_rad_s2:.0f} rad/s² (I: our forearm + hand about "
+        f"the elbow axis); from zero velocity the angle would be ½·q̈·Δt² = {abs(c.angle_change_deg):.1f}° "
+        f"({abs(lo_deg):.1f}–{abs(hi_deg):.1f}°) "
+        + ("larger" if rising else "smaller")
+        + f" {c.dt_s:.3f} s before and after it, "
+        + ("so that instant would be a minimum of flexion, not its peak." if rising else "as at a peak.")
+        + (
+            f" The two published peaks are therefore {c.dt_s:.3f} s apart only if the net moment climbs "
+            f"from at most {c.gravity_moment_nm:.2f} N m to {c.peak_moment_nm:.2f} N m within that time "
+            "(an illustration of scale; the bound itself holds at the peak-flexion instant)."
+            if not c.consistent
+            else ""
+        )
+    )
+    lines.append("")
+    return lines
 
 
 #: Candidate kinematic-score formulas that can be evaluated from Table 3 (weakness rows only).
@@ -256,6 +484,7 @@ def audit_markdown(
     *,
     sensitivity_samples: int = 2000,
     sensitivity_seed: int = 0,
+    peak_flexion: PeakFlexionMomentCheck | None = None,
 ) -> str:
     """The audit text body (Markdown) of the paper's Tables 3-4 against its formulas and text.
 
@@ -264,9 +493,12 @@ def audit_markdown(
         table3: the paper's Table 3.
         sensitivity_samples: Dirichlet weight samples for the ranking stability of the published scores.
         sensitivity_seed: seed of those samples.
+        peak_flexion: the rigid-body check of :func:`peak_flexion_moment_check` (it needs our model); its
+            section is written before the further observations when given.
 
     Returns:
-        Markdown text; every number in it is computed here from the two tables.
+        Markdown text; every number in it is computed here from the two tables (and, for the rigid-body
+        check, our elbow model).
     """
     audit = audit_table4(table4)
     fit = fit_table4_weights(table4, constrained=True)
@@ -359,6 +591,8 @@ def audit_markdown(
     lines.append(f"{len(text) - len(bad)} of {len(text)} quoted numbers agree to their printed digits.")
     lines.append("")
     lines.append(render_table(text, "md", decimals=2))
+    if peak_flexion is not None:
+        lines += _peak_flexion_moment_lines(peak_flexion)
     lines.append("## Further observations")
     lines.append("")
     lines += ["- " + note for note in _observations(table3, table4, fit.weights)]

@@ -116,6 +116,13 @@ properties:
       similar_mqi_points: {type: number, minimum: 0, default: 5.0, description: two MQIs similar within this many points}
       input_ratio_abs: {type: number, minimum: 0, default: 0.02, description: scenario input ratios must follow the scenario definition within this}
       end_deviation_fraction: {type: number, minimum: 0, default: 0.25, description: minimal deviation at movement start/end, share of the largest}
+  audit:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: checks of the paper's own numbers in results/paper/audit.md (emgsim.report.audit)
+    properties:
+      gravity_bound_factor: {type: number, minimum: 1, maximum: 100, default: 2.0, description: "the paper's healthy peak net moment is inconsistent with its peak flexion above this factor x our model's gravity moment at that angle (-)"}
   screening:
     type: object
     default: {}
