@@ -196,6 +196,13 @@ properties:
           rtol: {type: number, exclusiveMinimum: 0, default: 1.0e-5, description: integrator rtol during the fit}
           atol: {type: number, exclusiveMinimum: 0, default: 1.0e-5, description: integrator atol during the fit}
           max_nfev: {type: integer, minimum: 1, default: 15, description: cap on the forward fit's residual evaluations}
+  audit:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: checks of the paper's own numbers in results/paper/audit.md (emgsim.report.audit)
+    properties:
+      gravity_bound_factor: {type: number, minimum: 1, maximum: 100, default: 2.0, description: "the paper's healthy peak net moment is inconsistent with its peak flexion above this factor x our model's gravity moment at that angle (-)"}
   screening:
     type: object
     default: {}
