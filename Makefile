@@ -63,9 +63,13 @@ lock:
 	  --python-platform x86_64-manylinux_2_28 --generate-hashes -o environment.lock
 	rm -rf .uv-tool
 
-## Regenerate the committed synthetic cohort in data/raw/ (not part of `reproduce`).
+## Regenerate the committed synthetic cohort (the digital twin) in data/raw/ (not part of `reproduce`; ~25 min
+## on 2 cores: one direct-collocation solve per cycle). The negative-control generator stays available as
+## `emgsim synth --config config/synth.yaml --out DIR` (dynamically inconsistent data, used by the tests).
 cohort: $(STAMP)
-	$(BIN)/emgsim synth --config config/synth.yaml --out data/raw
+	rm -rf data/raw/P0[1-5]
+	$(BIN)/emgsim twin --config config/twin.yaml --out data/raw
+	cp data/raw/participants.tsv config/participants.tsv
 
 ## Envelope recovery of the preprocessing against the synthetic cohort's hidden drive.
 validate: $(STAMP)

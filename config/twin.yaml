@@ -22,7 +22,11 @@ movement:                     # the physiological target angle of each cycle (mi
   cycle_duration_range_s: [2.3, 3.2]   # every cycle's duration is clipped to this range (s); our choice, around
                               # the 2.5-3 s cycles of the brief (the variability below alone reached 2.15 s)
   peak_angle_deg: 85.0        # peak flexion (deg); paper Table 3: healthy peak flexion 85.2 deg
-  rest_angle_deg: 8.0         # resting elbow angle, arm hanging (deg) (synth.yaml start_deg)
+  rest_angle_deg: 16.0        # resting elbow angle, arm hanging (deg). Our choice, near the model's passive
+                              # equilibrium (24 deg with every muscle at the 0.01 tonic level): holding the
+                              # 8 deg of synth.yaml needs a tonic triceps at ~30 % of its peak task drive, an
+                              # unphysiological rest that fails the SNR screening criterion (measured: triceps
+                              # SNR -1 dB); at 16 deg the triceps rests at ~8 % (0.026 excitation)
   peak_phase: 0.5             # phase of peak flexion (fraction of the cycle) (synth.yaml)
   pause_s: [0.25, 0.6]        # pause between cycles at rest (s), uniform range (synth.yaml: 0.2-0.6; 0.25 leaves room
                               # for the solve margins below)
@@ -50,7 +54,9 @@ excitation_floor:
   # Triceps braking burst (our choice, the shape of synth.yaml's triceps burst): the triceps excitation is kept
   # at least min + amplitude * raised cosine of full width `width_phase` centred at `centre_offset_phase` from
   # peak flexion. Without it a minimum-effort solution never uses the triceps (gravity lowers the forearm).
-  triceps_burst_amplitude: 0.10   # peak above min; well above the triceps rest level (~0.045), so the burst shows
+  triceps_burst_amplitude: 0.20   # peak above min (our choice): the burst stands well above the triceps rest
+                                  # level (~0.026); measured triceps SNR 9.7 dB (0.10: 3.7 dB, below the 6 dB
+                                  # screening threshold)
   triceps_burst_centre_offset_phase: -0.02
   triceps_burst_width_phase: 0.30
 true_mapping:

@@ -1,4 +1,4 @@
-"""Shared fixtures: repository paths and the committed synthetic cohort."""
+"""Shared fixtures: repository paths, the study configs and the tiny study (one digital-twin participant)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from emgsim.synth.cohort import write_cohort
+from emgsim.synth import twin
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -31,17 +31,30 @@ def synth_config() -> dict:
     return yaml.safe_load((REPO / "config" / "synth.yaml").read_text())
 
 
-def make_tiny_study(repo: Path, synth_config: dict, where: Path) -> Path:
-    """A working directory with a one-participant, one-trial synthetic study and its config."""
-    tiny = dict(synth_config)
-    tiny["participants"] = [{"id": "T01", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}]
-    tiny["cycles_per_trial"] = [3, 3]
-    raw = where / "data" / "raw"
+@pytest.fixture(scope="session")
+def tiny_raw(tmp_path_factory) -> Path:
+    """A one-participant, one-trial digital-twin recording (``emgsim.synth.twin``, the generator of the
+    committed cohort: the angle is what the model makes of the hidden excitations), generated once per session
+    into ``<root>/data/raw`` with its sheet; 4 cycles, so 2 calibrate and 2 are held out (make_tiny_study)."""
+    root = tmp_path_factory.mktemp("tiny_raw")
+    cfg = twin.load_config(REPO / "config" / "twin.yaml")
+    cfg["participants"] = [{"id": "T01", "sex": "F", "age_years": 22, "n_trials": 1, "format": "csv"}]
+    cfg["cycles_per_trial"] = [4, 4]
+    cfg["model"] = str(REPO / cfg["model"])
+    raw = root / "data" / "raw"
     raw.mkdir(parents=True)
-    write_cohort(tiny, raw, repo_root=where)
-    (where / "config").mkdir()
-    shutil.copy(raw / "participants.tsv", where / "config" / "participants.tsv")
+    twin.write_cohort(cfg, raw, repo_root=root)
+    return root
+
+
+def make_tiny_study(repo: Path, tiny_raw: Path, where: Path) -> Path:
+    """A working directory with the tiny study (``tiny_raw``'s recording) and its config: the shipped config
+    with 2 calibration cycles (of the trial's 4)."""
+    shutil.copytree(tiny_raw / "data", where / "data")
+    (where / "config").mkdir(parents=True)
+    shutil.copy(where / "data" / "raw" / "participants.tsv", where / "config" / "participants.tsv")
     config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    config["excitation_mapping"]["calibration_cycles"]["n_cycles"] = 2
     for key in ("scenarios", "model"):  # config files other than the sheet: copies, so a test may edit them
         shutil.copy(repo / config[key], where / config[key])
     (where / "config" / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
@@ -64,10 +77,10 @@ def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.Completed
 
 
 @pytest.fixture(scope="session")
-def tiny_study(repo, synth_config, tmp_path_factory) -> Path:
+def tiny_study(repo, tiny_raw, tmp_path_factory) -> Path:
     """The tiny study run once through the whole workflow, shared by the end-to-end tests (read-only:
     a test that modifies files works on a copy)."""
-    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("tiny"))
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path_factory.mktemp("tiny"))
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("PYTHONHASHSEED", "1")
         proc = run_snakemake(repo, workdir)

@@ -35,11 +35,11 @@ def _hashes(workdir: Path) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def two_runs(repo, synth_config, tiny_study, tmp_path_factory) -> tuple[Path, Path]:
+def two_runs(repo, tiny_raw, tiny_study, tmp_path_factory) -> tuple[Path, Path]:
     """The shared tiny run (PYTHONHASHSEED=1) and a second clean run elsewhere with PYTHONHASHSEED=2."""
     from conftest import make_tiny_study, run_snakemake
 
-    workdir = make_tiny_study(repo, synth_config, tmp_path_factory.mktemp("determinism2"))
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path_factory.mktemp("determinism2"))
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("PYTHONHASHSEED", "2")
         proc = run_snakemake(repo, workdir)

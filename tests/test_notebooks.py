@@ -226,18 +226,22 @@ def test_execute_notebook_rejects_bad_arguments(tmp_path) -> None:
 
 def test_simulation_index_checks_the_files(tmp_path) -> None:
     with pytest.raises(NotebookError, match="no simulation tables"):
-        simulation_index(tmp_path)
+        simulation_index(tmp_path, mode="paper")
     table = pd.DataFrame({"time_s": [0.0, 0.1], "angle_deg": [1.0, 2.0]})
     meta = {"participant_id": "P01", "scenario": "healthy", "family": "baseline"}
-    write_parquet(table, tmp_path / "simulations" / "P01" / "healthy.parquet", metadata=meta)
-    index = simulation_index(tmp_path)
+    write_parquet(table, tmp_path / "simulations" / "paper" / "P01" / "healthy.parquet", metadata=meta)
+    with pytest.raises(NotebookError, match="no simulation tables"):
+        simulation_index(tmp_path, mode="calibrated")  # one mode's folder is not the other's
+    index = simulation_index(tmp_path, mode="paper")
     columns = ["participant_id", "scenario", "family", "level_label", "paper_condition"]
     assert index[columns].values.tolist() == [["P01", "healthy", "baseline", "healthy", "healthy"]]
     with pytest.raises(NotebookError, match=r"P01: no simulation of \['weakness_20'\] \(family 'weakness'\)"):
-        family_runs(tmp_path, participant_id="P01", family="weakness", order=["healthy", "weakness_20"])
-    write_parquet(table, tmp_path / "simulations" / "P01" / "weakness_20.parquet", metadata=meta)
+        family_runs(
+            tmp_path, participant_id="P01", family="weakness", order=["healthy", "weakness_20"], mode="paper"
+        )
+    write_parquet(table, tmp_path / "simulations" / "paper" / "P01" / "weakness_20.parquet", metadata=meta)
     with pytest.raises(NotebookError, match="weakness_20.parquet: metadata says .* scenario 'healthy'"):
-        simulation_index(tmp_path)
+        simulation_index(tmp_path, mode="paper")
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -170,9 +170,9 @@ def test_installed_package_does_not_need_the_checkout(venv_python: Path, tmp_pat
 
 
 def test_tiny_study_runs_with_the_installed_wheel(
-    venv_python: Path, wheel_source: Path, repo: Path, synth_config: dict, tmp_path: Path
+    venv_python: Path, wheel_source: Path, repo: Path, tiny_raw: Path, tmp_path: Path
 ) -> None:
-    study = make_tiny_study(repo, synth_config, tmp_path / "study")
+    study = make_tiny_study(repo, tiny_raw, tmp_path / "study")
     assert not study.resolve().is_relative_to(repo.resolve())
     for name in WORKFLOW_FILES:
         if (repo / name).is_dir():
@@ -185,7 +185,13 @@ def test_tiny_study_runs_with_the_installed_wheel(
         env=_clean_env(PYTHONHASHSEED="1"),
         timeout=1800,
     )
-    made = ("outcomes/outcomes.parquet", "outcomes/mqi.tsv", "paper/audit.md", "notebooks/paper_audit.ipynb")
+    made = (
+        "calibration/T01/parameters.tsv",
+        "outcomes/calibrated/outcomes.parquet",
+        "outcomes/paper/mqi.tsv",
+        "paper/audit.md",
+        "notebooks/paper_audit.ipynb",
+    )
     for name in made:
         assert (study / "results" / name).is_file(), name
     manifest = json.loads((study / "results" / "provenance.json").read_text())

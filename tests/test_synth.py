@@ -16,18 +16,22 @@ def _digest(path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def test_regenerating_the_cohort_gives_byte_identical_files(repo, synth_config, tmp_path) -> None:
-    out = tmp_path / "data" / "raw"
-    out.mkdir(parents=True)
-    write_cohort(synth_config, out, repo_root=tmp_path)
+def test_negative_control_generator_is_deterministic_and_writes_the_formats_of_the_cohort(
+    repo, synth_config, tmp_path
+) -> None:
+    """The independent-draw generator (emgsim.synth.cohort; the negative control, no longer the study's
+    data) regenerates byte for byte, and writes the same participants and raw files as the committed cohort
+    (the digital twin, emgsim.synth.twin)."""
+    digests = []
+    for run in ("a", "b"):
+        out = tmp_path / run / "data" / "raw"
+        out.mkdir(parents=True)
+        write_cohort(synth_config, out, repo_root=tmp_path / run)
+        digests.append({p.relative_to(out): _digest(p) for p in sorted(out.rglob("*")) if p.is_file()})
+    assert digests[0] == digests[1]
     committed = repo / "data" / "raw"
-    generated = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
-    expected = sorted(
-        p.relative_to(committed) for p in committed.rglob("*") if p.is_file() and p.name != "README.md"
-    )
-    assert generated == expected
-    for rel in generated:
-        assert _digest(out / rel) == _digest(committed / rel), rel
+    raw_files = sorted(p.relative_to(committed) for p in committed.glob("P*/trial*"))
+    assert raw_files == sorted(p for p in digests[0] if p.parent.name != "truth" and p.name.startswith("trial"))
 
 
 def test_cohort_matches_the_paper_description(repo) -> None:
@@ -51,17 +55,19 @@ def test_cohort_stays_small(repo) -> None:
 
 
 def test_hidden_drive_is_physiologically_shaped(repo) -> None:
-    """Flexors burst during flexion, triceps around peak flexion (braking), low tonic level at rest."""
-    truth = pd.read_csv(repo / "data" / "raw" / "P01" / "truth" / "trial01.csv")
+    """Committed (twin) cohort: the triceps bursts around peak flexion (braking), the flexors are active
+    during flexion well above their rest level, and every muscle's tonic rest drive is low."""
+    truth = pd.read_csv(repo / "data" / "raw" / "P01" / "truth" / "trial01.csv.gz")
     cycles = pd.read_csv(repo / "data" / "raw" / "P01" / "truth" / "cycles.tsv", sep="\t")
-    c = cycles[cycles["trial"] == "trial01"].iloc[0]
-    inside = truth[(truth["time_s"] >= c["start_s"]) & (truth["time_s"] <= c["end_s"])]
-    phase = (inside["time_s"] - c["start_s"]) / (c["end_s"] - c["start_s"])
-    assert 0.0 <= phase.iloc[int(np.argmax(inside["drive_BIClong"]))] < 0.35
-    assert 0.3 < phase.iloc[int(np.argmax(inside["drive_TRIlong"]))] < 0.7
     rest = truth[truth["time_s"] < 1.0]
     for m in MUSCLES:
-        assert rest[f"drive_{m}"].max() < 0.06
+        assert rest[f"drive_{m}"].max() < 0.15, m  # tonic: < 15 % of maximal drive
+    for c in cycles[cycles["trial"] == "trial01"].itertuples():
+        inside = truth[(truth["time_s"] >= c.start_s) & (truth["time_s"] <= c.end_s)]
+        phase = ((inside["time_s"] - c.start_s) / (c.end_s - c.start_s)).to_numpy()
+        assert 0.3 < phase[int(np.argmax(inside["drive_TRIlong"]))] < 0.7
+        flexion = inside[phase < (c.peak_s - c.start_s) / (c.end_s - c.start_s)]
+        assert flexion["drive_BIClong"].mean() > 2 * rest["drive_BIClong"].mean()
 
 
 def test_angle_profile_rises_to_the_peak_and_returns() -> None:

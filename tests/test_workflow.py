@@ -39,8 +39,8 @@ def test_provenance_manifest_is_the_last_output(tiny_run) -> None:
     assert "data/raw/T01/trial01.csv" in manifest["inputs"]
 
 
-def test_bad_sheet_is_a_clear_error_without_traceback(repo, synth_config, tmp_path) -> None:
-    workdir = make_tiny_study(repo, synth_config, tmp_path)
+def test_bad_sheet_is_a_clear_error_without_traceback(repo, tiny_raw, tmp_path) -> None:
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
     sheet = workdir / "config" / "participants.tsv"
     sheet.write_text(sheet.read_text().replace("BIClong=Biceps_EMG", "BICEPS=Biceps_EMG"))
     proc = run_snakemake(repo, workdir, "-n")
@@ -158,10 +158,10 @@ def _planned_job_details(proc: subprocess.CompletedProcess) -> list[dict]:
     return jobs
 
 
-def test_only_preprocess_reads_raw_data(repo, synth_config, tmp_path) -> None:
+def test_only_preprocess_reads_raw_data(repo, tiny_raw, tmp_path) -> None:
     """Raw recordings enter the workflow through rule preprocess alone (it also measures the screening
     metrics); the provenance rule declares them only to hash them into the manifest."""
-    workdir = make_tiny_study(repo, synth_config, tmp_path)
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
     raw = sorted(str(p.relative_to(workdir)) for p in (workdir / "data" / "raw").rglob("*") if p.is_file())
     proc = run_snakemake(repo, workdir, "-n", "--forceall")
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -176,10 +176,10 @@ def test_only_preprocess_reads_raw_data(repo, synth_config, tmp_path) -> None:
         assert "results/preprocessed/T01/screening_metrics.tsv" in job["input"], job
 
 
-def test_a_new_family_gets_the_resources_and_group_of_the_others(repo, synth_config, tmp_path) -> None:
+def test_a_new_family_gets_the_resources_and_group_of_the_others(repo, tiny_raw, tmp_path) -> None:
     """Resources live in the rules (not in a profile listing rule names): a family added in
     config/scenarios.yaml gets the same threads, memory, time and Slurm group as every other family."""
-    workdir = make_tiny_study(repo, synth_config, tmp_path)
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
     scenarios = workdir / "config" / "scenarios.yaml"
     marker = "\nfamilies:\n"
     scenarios.write_text(scenarios.read_text().replace(marker, marker + NEW_FAMILY.lstrip("\n") + "\n", 1))
@@ -208,28 +208,36 @@ def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     jobs = _planned_jobs(proc)
     simulations = {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")}
-    assert simulations == {"simulate_spastic_tremor": 1}, jobs
+    assert simulations == {"simulate_spastic_tremor": 2}, jobs  # one per excitation mode
     assert "preprocess" not in jobs and "select_cycles" not in jobs, jobs
     proc = run_snakemake(repo, copy)
     assert proc.returncode == 0, proc.stderr[-4000:]
-    sim = pd.read_parquet(copy / "results" / "simulations" / "T01" / "spastic_tremor_mild.parquet")
-    assert len(sim) > 100 and sim["angle_deg"].notna().all()
-    mqi = pd.read_csv(copy / "results" / "outcomes" / "mqi.tsv", sep="\t")
-    assert "spastic_tremor_mild" in set(mqi["scenario"])
+    for mode in ("paper", "calibrated"):
+        sim = pd.read_parquet(copy / "results" / "simulations" / mode / "T01" / "spastic_tremor_mild.parquet")
+        assert len(sim) > 100 and sim["angle_deg"].notna().all()
+        mqi = pd.read_csv(copy / "results" / "outcomes" / mode / "mqi.tsv", sep="\t")
+        assert "spastic_tremor_mild" in set(mqi["scenario"])
 
 
 def test_paper_tables_and_all_thirteen_figures(tiny_run) -> None:
     """Issue 6: the tiny run regenerates the paper's tables and Figures 1-13 from results."""
-    tables = tiny_run / "results" / "tables"
-    for n in (1, 2, 3, 4):
-        for fmt in ("csv", "md", "tex"):
-            assert (tables / f"table{n}.{fmt}").stat().st_size > 0, (n, fmt)
-    table3 = pd.read_csv(tables / "table3.csv")
-    assert list(table3["condition"]) == ["healthy", "weakness_20", "weakness_40", "weakness_60"]
-    assert table3["peak_flexion_deg_paper"].tolist() == [85.18, 64.83, 53.67, 43.69]
-    figures = tiny_run / "results" / "figures"
-    for n in range(1, 14):
-        for fmt in ("png", "pdf"):
-            assert (figures / f"figure{n:02d}.{fmt}").stat().st_size > 1000, (n, fmt)
+    for mode in ("paper", "calibrated"):
+        tables = tiny_run / "results" / "tables" / mode
+        for n in (1, 2, 3, 4):
+            for fmt in ("csv", "md", "tex"):
+                assert (tables / f"table{n}.{fmt}").stat().st_size > 0, (mode, n, fmt)
+        assert (tables / "table3.md").read_text().startswith(f"Excitation mode: {mode} ")
+        assert json.loads((tables / "metadata.json").read_text())["excitation_mode"] == mode
+        table3 = pd.read_csv(tables / "table3.csv")
+        assert list(table3["condition"]) == ["healthy", "weakness_20", "weakness_40", "weakness_60"]
+        assert table3["peak_flexion_deg_paper"].tolist() == [85.18, 64.83, 53.67, 43.69]
+        figures = tiny_run / "results" / "figures" / mode
+        for n in range(1, 14):
+            for fmt in ("png", "pdf"):
+                assert (figures / f"figure{n:02d}.{fmt}").stat().st_size > 1000, (mode, n, fmt)
     comparison = (tiny_run / "results" / "paper" / "comparison.md").read_text()
-    assert "claims:" in comparison and "Flagged dataset" in comparison
+    assert "- **paper mode**:" in comparison and "- **calibrated mode**:" in comparison
+    claims = pd.read_csv(tiny_run / "results" / "paper" / "comparison.tsv", sep="\t")
+    assert {"paper_value", "paper_reproduced", "calibrated_value", "calibrated_reproduced"} <= set(claims)
+    # the healthy calibrated baseline passes screening, so the tiny study is not flagged
+    assert "Flagged dataset" not in comparison

@@ -34,6 +34,9 @@ rule paper_audit:
     input:
         # our elbow model: the gravity moment and inertia of the peak-flexion check
         model=config["model"],
+        # the published numbers the audit recomputes (a change re-runs the job)
+        table3=str(reference_path("table3.csv")),
+        table4=str(reference_path("table4.csv")),
     output:
         "results/paper/audit.md",
     log:
