@@ -38,9 +38,11 @@ sys.path.insert(0, str(REPO / "src"))
 
 from emgsim.biomech.model import load_model  # noqa: E402
 from emgsim.biomech.simulate import SimulationOptions  # noqa: E402
+from emgsim.config import config_block  # noqa: E402
 from emgsim.datafiles import read_parquet, write_parquet, write_tsv  # noqa: E402
 from emgsim.study import calibration as cal  # noqa: E402
 from emgsim.study import consistency as cs  # noqa: E402
+from emgsim.study import screening as sc  # noqa: E402
 from emgsim.study.excitation import ExcitationMapping  # noqa: E402
 
 FLEXORS = ("BIClong", "BRA", "BRD")
@@ -101,19 +103,19 @@ def _ratio(cycles, mapping, truth, members, quantity, spec, absent):
     return got / want if want > 0 else math.nan
 
 
-def run_participant(model, path: Path, *, spec, truth, max_held_out, figures) -> dict:
+def run_participant(model, path: Path, *, spec, truth, max_held_out, figures, min_moment_correlation) -> dict:
     act, meta = read_parquet(path)
     pid = str(meta.get("participant_id", path.parent.name))
     absent = tuple(meta.get("absent_muscles", ()))
     cycles = cal.cycles_from_activations(act, muscles=model.muscles, source=str(path))
     row: dict = {"participant_id": pid, "n_cycles": len(cycles), "absent_muscles": ",".join(absent)}
     try:
-        moments = cs.cycle_moments(model, cycles, spec=spec, absent_muscles=absent, label=str(path))
-        ctab = cs.consistency_table(moments, participant_id=pid, min_correlation=spec.min_moment_correlation)
-        row["consistency_r_median"], row["consistency_status"] = cs.participant_consistency(ctab)
-        cyc_r = ctab[ctab["trial"] != "*"]["value"]
-        row["consistency_r_min"] = float(cyc_r.min())
-        row["consistency_r_max"] = float(cyc_r.max())
+        corr = cs.cycle_correlations(model, act, spec=spec, absent_muscles=absent, label=str(path))
+        # the screening criterion at the study's threshold (config/config.yaml, screening.consistency)
+        consistency = sc.check_dynamic_consistency(corr, min_moment_correlation=min_moment_correlation)
+        row["consistency_r_median"], row["consistency_status"] = consistency.value, consistency.status
+        row["consistency_r_min"] = float(corr["moment_corr"].min())
+        row["consistency_r_max"] = float(corr["moment_corr"].max())
         res = cal.calibrate(model, cycles, spec=spec, absent_muscles=absent, label=str(path))
     except cal.NoAngleError as err:
         row["status"] = f"not calibratable: {err}"
@@ -207,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
     model = load_model(REPO / "config" / "model.yaml")
     study_config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
+    threshold = float(config_block(study_config, "screening")["consistency"]["min_moment_correlation"])
     truth = json.loads(args.truth.read_text()) if args.truth else None
     wanted = {p for p in args.participants.split(",") if p}
     paths = sorted(
@@ -217,7 +220,13 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for path in paths:
         row = run_participant(
-            model, path, spec=spec, truth=truth, max_held_out=args.max_held_out, figures=args.figures
+            model,
+            path,
+            spec=spec,
+            truth=truth,
+            max_held_out=args.max_held_out,
+            figures=args.figures,
+            min_moment_correlation=threshold,
         )
         rows.append(row)
         print(json.dumps(row, default=float), flush=True)

@@ -159,6 +159,16 @@ screening:                    # dataset screening and choice of the representati
     n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5
     min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995
     max_duration_cv: 0.15     # max coefficient of variation of cycle durations (-); clean <= 0.051
+  consistency:                # dynamic consistency: can the EMG explain the recorded motion? Our criterion,
+                              # after §3.1's "smooth, physiologically plausible forward dynamic behaviour"
+                              # (emgsim.study.consistency; needs the angle, else not_applicable). Per cycle,
+                              # Pearson r of the moment inverse dynamics requires along the recorded angle
+                              # and the moment the normalised EMG (paper mapping) produces along it.
+    min_moment_correlation: 0.5  # min median r over a participant's cycles (-). Measured medians: the
+                              # dynamically consistent digital twin 0.94-0.96 (engine-built data 0.92-0.96
+                              # per cycle); the committed cohort (EMG drive and angle drawn independently:
+                              # the negative control) -0.21 to -0.05. Our choice between, with room for real
+                              # recordings below the twin's (docs/notes/screening.md)
   forward_dynamics:           # "smooth ... forward dynamic behaviour without numerical instability", §3.1
                               # (the joint range checked is the model's: config/model.yaml elbow.range_deg)
     pin_tolerance_deg: 1.0    # angle within 1 deg of a limit counts as pinned (deg)

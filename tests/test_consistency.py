@@ -1,4 +1,5 @@
-"""Dynamic-consistency criterion (emgsim.study.consistency): consistent data pass, independent data fail.
+"""Dynamic-consistency measurement (emgsim.study.consistency): consistent data pass the screening criterion
+(emgsim.study.screening.check_dynamic_consistency), independent data fail.
 
 Consistent data: the study's engine driven by a known mapping of the envelopes, its angle taken as recorded
 (emgsim.synth.consistent). Independent data: envelopes and angle drawn independently, as the committed
@@ -14,8 +15,10 @@ import pytest
 
 from emgsim.biomech.model import load_model
 from emgsim.biomech.simulate import SimulationOptions
+from emgsim.config import config_block
 from emgsim.study import calibration as cal
 from emgsim.study import consistency as cs
+from emgsim.study import screening as sc
 from emgsim.synth.consistent import make_consistent_data, make_independent_data
 
 REPO = Path(__file__).resolve().parents[1]
@@ -27,7 +30,13 @@ def model():
 
 
 @pytest.fixture(scope="module")
-def consistent_cycles(model):
+def threshold() -> float:
+    """The schema default of screening.consistency.min_moment_correlation (its one home)."""
+    return float(config_block({}, "screening")["consistency"]["min_moment_correlation"])
+
+
+@pytest.fixture(scope="module")
+def consistent_activations(model):
     data = make_consistent_data(
         model,
         shape_a=-2.0,
@@ -40,33 +49,37 @@ def consistent_cycles(model):
         angle_noise_deg=0.3,
         options=SimulationOptions.from_model(model, rtol=1e-6, atol=1e-6),
     )
-    return cal.cycles_from_activations(data.activations, muscles=model.muscles)
+    return data.activations
 
 
 @pytest.fixture(scope="module")
-def independent_cycles(model):
-    act = make_independent_data(muscles=model.muscles, n_trials=1, cycles_per_trial=4, seed=5)
-    return cal.cycles_from_activations(act, muscles=model.muscles)
+def consistent_cycles(model, consistent_activations):
+    return cal.cycles_from_activations(consistent_activations, muscles=model.muscles)
 
 
-def test_consistent_data_pass(model, consistent_cycles):
-    table = cs.consistency_table(cs.cycle_moments(model, consistent_cycles), participant_id="C")
-    cycles = table[table["trial"] != "*"]
-    assert len(cycles) == 4
-    assert (cycles["status"] == "pass").all()
-    assert (cycles["value"] >= cs.DEFAULT_MIN_MOMENT_CORRELATION + 0.2).all()  # a margin, not a knife edge
-    r, status = cs.participant_consistency(table)
-    assert status == "pass" and r == pytest.approx(np.median(cycles["value"]))
-    assert set(table.columns) == set(cs.COLUMNS)
-    assert (table["direction"] == "min").all() and (table["criterion"] == "moment_corr").all()
+@pytest.fixture(scope="module")
+def independent_activations(model):
+    return make_independent_data(muscles=model.muscles, n_trials=1, cycles_per_trial=4, seed=5)
 
 
-def test_independent_data_fail(model, independent_cycles):
-    table = cs.consistency_table(cs.cycle_moments(model, independent_cycles), participant_id="X")
-    r, status = cs.participant_consistency(table)
-    assert status == "fail"
-    assert r < cs.DEFAULT_MIN_MOMENT_CORRELATION - 0.2
-    assert (table["margin"] < 0).all()
+@pytest.fixture(scope="module")
+def independent_cycles(model, independent_activations):
+    return cal.cycles_from_activations(independent_activations, muscles=model.muscles)
+
+
+def test_consistent_data_pass(model, consistent_activations, threshold):
+    r = cs.cycle_correlations(model, consistent_activations, label="C")
+    assert list(r.columns) == list(sc.MOMENT_CORRELATION_COLUMNS) and len(r) == 4
+    assert (r["moment_corr"] >= threshold + 0.2).all()  # a margin, not a knife edge
+    cv = sc.check_dynamic_consistency(r, min_moment_correlation=threshold)
+    assert cv.status == "pass" and cv.value == pytest.approx(np.median(r["moment_corr"]))
+
+
+def test_independent_data_fail(model, independent_activations, threshold):
+    r = cs.cycle_correlations(model, independent_activations, label="X")
+    assert (r["moment_corr"] < threshold).all()
+    cv = sc.check_dynamic_consistency(r, min_moment_correlation=threshold)
+    assert cv.status == "fail" and cv.value < threshold - 0.2
 
 
 def test_required_moment_follows_the_recorded_angle(model, consistent_cycles):
@@ -76,19 +89,24 @@ def test_required_moment_follows_the_recorded_angle(model, consistent_cycles):
     assert abs(int(np.argmax(m.required_moment_nm)) - int(np.argmax(angle))) < 0.15 * angle.size
 
 
-def test_threshold_from_config_and_margin(model):
-    spec = cal.spec_from_config(
-        {"mode": "paper", "consistency": {"min_moment_correlation": 0.7}}, muscles=model.muscles
+def test_threshold_lives_in_screening_not_in_the_mapping(model):
+    """One home: screening.consistency.min_moment_correlation; excitation_mapping has no such key."""
+    with pytest.raises(cal.ConfigError, match="consistency"):
+        cal.spec_from_config({"mode": "paper", "consistency": {}}, muscles=model.muscles)
+    spec = sc.spec_from_config(
+        config_block({"screening": {"consistency": {"min_moment_correlation": 0.7}}}, "screening"),
+        joint_range_deg=(0.0, 130.0),
     )
     assert spec.min_moment_correlation == 0.7
-    assert cs.margin(0.85, 0.7) == pytest.approx(0.5)
-    assert cs.margin(0.4, 0.7) == pytest.approx(-1.0)
-    with pytest.raises(cal.ConfigError, match="min_moment_correlation"):
-        cal.spec_from_config({"consistency": {"min_moment_correlation": 1.5}}, muscles=model.muscles)
+    # margin in units of the headroom 1 - threshold, as the other correlation criterion's
+    assert sc.margin(0.85, threshold=0.7, direction="min", scale=0.3) == pytest.approx(0.5)
 
 
-def test_no_angle_is_not_applicable(model, independent_cycles):
+def test_no_angle_is_not_applicable(model, independent_cycles, independent_activations):
     c = independent_cycles[0]
     bare = cal.Cycle(c.trial, c.cycle, c.time_s, c.envelopes, None)
     with pytest.raises(cal.NoAngleError, match="needs one"):
         cs.cycle_moments(model, [bare], label="P07")
+    with pytest.raises(cal.NoAngleError) as err:
+        cs.cycle_correlations(model, independent_activations.drop(columns="angle_deg"))
+    assert str(err.value) == cs.NO_ANGLE_NOTE

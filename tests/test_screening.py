@@ -230,14 +230,18 @@ def cohort_tables(repo, sheet, study_config, spec) -> dict[str, pd.DataFrame]:
     return tables
 
 
-def test_every_clean_synthetic_participant_passes_every_criterion(cohort_tables) -> None:
+def test_every_clean_synthetic_participant_passes_every_signal_criterion(cohort_tables) -> None:
+    """The per-trial criteria; the participant-level ones need a simulation or the model and are not
+    evaluated here (the cohort fails dynamic consistency: tests/test_screening_consistency.py)."""
+    participant_level = {"moment_corr", "fd_integrator_success", "fd_range_excess_deg", "fd_pinned_fraction"}
     for pid, table in cohort_tables.items():
         failed = table[table["status"] == "fail"]
         assert failed.empty, f"{pid}:\n{failed[['trial', 'muscle', 'criterion', 'value']]}"
         evaluated = table[table["status"] == "pass"]
-        assert set(evaluated["criterion"]) == {c for c in sc.CRITERIA if not c.startswith("fd_")}
-        fd = table[table["family"] == "forward_dynamics"]
-        assert len(fd) == 3 and set(fd["status"]) == {"not_evaluated"}  # never reported as passed
+        assert set(evaluated["criterion"]) == set(sc.CRITERIA) - participant_level
+        later = table[table["trial"] == sc.ALL_TRIALS]
+        assert set(later["criterion"]) == participant_level
+        assert set(later["status"]) == {"not_evaluated"}  # never reported as passed
 
 
 def test_unrecorded_muscle_is_not_applicable_not_passed(cohort_tables) -> None:

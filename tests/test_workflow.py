@@ -72,7 +72,11 @@ def test_screening_outputs(tiny_run) -> None:
         "fd_range_excess_deg": "fail",
         "fd_pinned_fraction": "fail",
     }
-    assert set(table.loc[table["family"] != "forward_dynamics", "status"]) == {"pass"}
+    # the generator draws EMG drive and angle independently: the dynamic-consistency criterion flags it
+    dc = table[table["family"] == "dynamic_consistency"]
+    assert dc["criterion"].tolist() == ["moment_corr"] and dc["status"].tolist() == ["fail"]
+    later = ("forward_dynamics", "dynamic_consistency")
+    assert set(table.loc[~table["family"].isin(later), "status"]) == {"pass"}
     representative = (out / "representative.txt").read_text()
     assert representative.startswith("T01\n") and "flagged: true" in representative
     selected = pd.read_csv(out / "selected_cycles.tsv", sep="\t")

@@ -38,7 +38,8 @@ rule screening:
             f"results/simulations/{active_mode_of(p)}/{p}/{SCENARIOS.baseline.name}.parquet"
             for p in PARTICIPANTS
         ],
-        # the joint range the baseline is checked against is the model's (elbow.range_deg)
+        # the joint range the baseline is checked against is the model's (elbow.range_deg); the
+        # dynamic-consistency criterion uses the model with the activations' envelopes and angle
         model=config["model"],
     output:
         table="results/screening/screening.tsv",

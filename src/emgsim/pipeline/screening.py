@@ -1,8 +1,8 @@
 """Stage 2, rules ``select_cycles`` and ``screening``: dataset screening and the representative (paper §3.1).
 
 Both rules work from the participants' ``screening_metrics.tsv`` (measured by their preprocessing jobs) and
-``activations.parquet``; ``screening`` adds the forward-dynamics criterion on the healthy simulations. No raw
-recording is read here.
+``activations.parquet``; ``screening`` adds the forward-dynamics criterion on the healthy simulations and the
+dynamic-consistency criterion on the activations and the model. No raw recording is read here.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
@@ -20,6 +20,9 @@ from emgsim.datafiles import read_parquet, write_text, write_tsv
 from emgsim.pipeline.common import provenance_metadata
 from emgsim.pipeline.runner import Named
 from emgsim.study import screening as sc
+
+if TYPE_CHECKING:
+    from emgsim.biomech.model import ElbowModel
 
 log = logging.getLogger("emgsim")
 
@@ -37,17 +40,40 @@ def _baseline_simulation(path: Path | None, participant: str) -> tuple[pd.DataFr
         return None, f"{path}: {err}"
 
 
+def _consistency(
+    model: ElbowModel | None, activations: pd.DataFrame, meta: Mapping[str, Any], participant: str
+) -> dict[str, Any]:
+    """The dynamic-consistency arguments of :func:`emgsim.study.screening.screen_metrics`: the per-cycle
+    correlations, or why they do not apply (no angle); none without a model (``not_evaluated``)."""
+    if model is None:
+        return {}
+    from emgsim.study.calibration import NoAngleError
+    from emgsim.study.consistency import cycle_correlations
+
+    try:
+        correlations = cycle_correlations(
+            model,
+            activations,
+            absent_muscles=tuple(meta.get("absent_muscles", ())),
+            label=f"{participant} activations",
+        )
+    except NoAngleError as err:
+        return {"consistency_not_applicable": str(err)}
+    return {"moment_correlations": correlations}
+
+
 def _screen_cohort(
     preprocessed: Mapping[str, Mapping[str, Path]],
     *,
     spec: sc.ScreeningSpec,
     simulations: Mapping[str, Path] | None,
     baseline_modes: Mapping[str, str] | None = None,
+    model: ElbowModel | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """``screening.tsv`` of every participant (sorted), and each one's typical cycle (selected_cycles.tsv).
 
     ``baseline_modes``: participant -> excitation mode of its baseline simulation, named in the notes of the
-    forward-dynamics criteria.
+    forward-dynamics criteria. With ``model``, the dynamic-consistency criterion too.
     """
     parts, cycle_rows = [], []
     for pid in sorted(preprocessed):
@@ -55,12 +81,14 @@ def _screen_cohort(
         simulation, error = None, None
         if simulations is not None:
             simulation, error = _baseline_simulation(simulations.get(pid), pid)
+        activations, meta = read_parquet(paths["activations"])
         screened = sc.screen_metrics(
             sc.read_metrics(paths["metrics"]),
             participant_id=pid,
             spec=spec,
             simulation=simulation,
             simulation_error=error,
+            **_consistency(model, activations, meta, pid),
         )
         if baseline_modes and pid in baseline_modes:
             fd = screened["family"] == "forward_dynamics"
@@ -69,7 +97,6 @@ def _screen_cohort(
                 for n in screened.loc[fd, "note"].fillna("").astype(str)
             ]
         parts.append(screened)
-        activations, _ = read_parquet(paths["activations"])
         row = sc.typical_cycle(
             activations,
             muscles=MUSCLES,
@@ -93,6 +120,7 @@ def screening_step(
     selected_cycles: Path | None = None,
     simulations: Mapping[str, Path] | None = None,
     baseline_modes: Mapping[str, str] | None = None,
+    dynamic_consistency: bool = False,
 ) -> sc.Selection | None:
     """Screen every participant (paper §3.1) and choose the representative dataset; write the outputs.
 
@@ -112,6 +140,9 @@ def screening_step(
             missing from the mapping, or whose file is missing or unreadable, fails the integrator check.
         baseline_modes: participant -> the excitation mode of its baseline simulation (the active mode;
             paper mode for a participant without a recorded angle), named in the criterion's notes.
+        dynamic_consistency: evaluate the dynamic-consistency criterion on the activations and the model
+            (rule ``screening``); ``False``: reported ``not_evaluated`` (rule ``select_cycles``, whose cycle
+            choice uses the per-trial criteria only).
 
     Returns:
         The :class:`emgsim.study.screening.Selection`, or ``None`` without ``representative``.
@@ -125,9 +156,14 @@ def screening_step(
     from emgsim.report.figures import save_figure
 
     scfg = config_block(config, "screening")
-    spec = sc.spec_from_config(scfg, joint_range_deg=load_model(Path(config["model"])).range_deg)
+    model = load_model(Path(config["model"]))
+    spec = sc.spec_from_config(scfg, joint_range_deg=model.range_deg)
     long, cyc_table = _screen_cohort(
-        preprocessed, spec=spec, simulations=simulations, baseline_modes=baseline_modes
+        preprocessed,
+        spec=spec,
+        simulations=simulations,
+        baseline_modes=baseline_modes,
+        model=model if dynamic_consistency else None,
     )
     metrics = sc.participant_metrics(long)
     distances, used, dropped = sc.distances_to_median(metrics)
@@ -159,6 +195,7 @@ def screening_step(
             dropped=dropped,
             selected_cycles=cyc_table,
             spec=spec,
+            table=long,
         ),
         selection,
     )
@@ -195,5 +232,6 @@ def screening(
         preprocessed=_preprocessed(pids, inputs),
         simulations={pid: Path(p) for pid, p in zip(pids, inputs.simulations, strict=True)},
         baseline_modes=dict(zip(pids, params.baseline_modes, strict=True)),
+        dynamic_consistency=True,
         **{name: Path(getattr(outputs, name)) for name in SCREENING_OUTPUTS},
     )

@@ -26,8 +26,13 @@ def selection_markdown(
     dropped: Sequence[str],
     selected_cycles: pd.DataFrame,
     spec: ScreeningSpec,
+    table: pd.DataFrame | None = None,
 ) -> str:
-    """``selection.md``: which dataset was chosen and why, with the numbers."""
+    """``selection.md``: which dataset was chosen and why, with the numbers.
+
+    ``table`` (``screening.tsv``) adds the dynamic-consistency rows with their notes (per-cycle range, or why
+    the criterion does not apply).
+    """
     pid = selection.participant_id
     cyc = selected_cycles.set_index("participant_id").loc[pid]
     how = {
@@ -59,7 +64,7 @@ def selection_markdown(
     if not_eval:
         lines.append(
             f"- not evaluated (never counted as passed): {', '.join(not_eval)}; the forward-dynamics check "
-            "runs once the baseline simulation exists"
+            "runs once the baseline simulation exists, the dynamic-consistency check in rule `screening`"
         )
     lines += [
         "",
@@ -78,7 +83,7 @@ def selection_markdown(
         )
     lines += [
         "",
-        "## Screening metrics (median over trials and muscles)",
+        "## Screening metrics (median over trials and muscles; they rank typicality)",
         "",
         "| criterion | threshold | " + " | ".join(metrics.index) + " | cohort median |",
         "|---|---|" + "---|" * (len(metrics.index) + 1),
@@ -89,6 +94,24 @@ def selection_markdown(
         thr = f"{'<=' if direction == 'max' else '>='} {_fmt(_threshold(spec, c))}{unit_text}"
         vals = " | ".join(_fmt(float(v)) for v in metrics[c])
         lines.append(f"| {c} | {thr} | {vals} | {_fmt(float(metrics[c].median()))} |")
+    if table is not None:
+        rows = table[table["criterion"] == "moment_corr"].sort_values("participant_id")
+        if not rows.empty:
+            lines += [
+                "",
+                "## Dynamic consistency (`moment_corr`, median over cycles)",
+                "",
+                "Per cycle, the Pearson r of the moment inverse dynamics requires along the recorded angle "
+                "and the moment the normalised EMG would produce along it; passes if the median is >= "
+                f"{_fmt(spec.min_moment_correlation)}.",
+                "",
+                "| participant | median r | status | note |",
+                "|---|---|---|---|",
+            ]
+            lines += [
+                f"| {r.participant_id} | {_fmt(float(r.value))} | {r.status} | {r.note or '-'} |"
+                for r in rows.itertuples(index=False)
+            ]
     return "\n".join(lines) + "\n"
 
 

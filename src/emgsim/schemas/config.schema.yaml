@@ -287,6 +287,17 @@ properties:
           n_phase_points: {type: integer, minimum: 3, default: 101, description: points of the time-normalised cycle}
           min_angle_correlation: {type: number, minimum: -1, maximum: 1, default: 0.95, description: min correlation of a cycle's angle with the trial mean}
           max_duration_cv: {type: number, exclusiveMinimum: 0, default: 0.15, description: max coefficient of variation of cycle durations}
+      consistency:
+        type: object
+        default: {}
+        additionalProperties: false
+        description: >-
+          dynamic consistency (emgsim.study.consistency; our criterion after §3.1 "smooth, physiologically
+          plausible forward dynamic behaviour"): per cycle the Pearson r of the moment inverse dynamics requires
+          along the recorded angle and the moment the normalised EMG (paper mapping) produces along it; not
+          applicable without an angle
+        properties:
+          min_moment_correlation: {type: number, minimum: -1, maximum: 1, default: 0.5, description: "min median r over a participant's cycles (-); consistent twin data 0.94-0.96, the independently drawn cohort -0.21 to -0.05"}
       forward_dynamics:
         type: object
         default: {}

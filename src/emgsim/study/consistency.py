@@ -1,4 +1,5 @@
-"""Dynamic-consistency screening criterion (calibration-free): can the EMG explain the recorded motion?
+"""Dynamic consistency (calibration-free), the measurement behind the screening criterion ``moment_corr``:
+can the EMG explain the recorded motion?
 
 An EMG-driven simulation can only reproduce a recorded movement if the recorded EMG and the recorded angle
 come from the same movement: the moment the muscles would produce from the EMG must rise and fall with the
@@ -15,19 +16,22 @@ calibration and is unaffected by the paper mapping's ~20-fold excess of flexor s
 to the flexor/extensor balance (unit gains weigh the normalised triceps envelope like the flexors'), which
 is why the threshold leaves room below the consistent data's values.
 
-Threshold (``excitation_mapping.consistency.min_moment_correlation``, default 0.5) and its rationale,
-measured with benchmarks/calibration.py and tests/test_consistency.py:
+This module measures the per-cycle correlations (:func:`cycle_correlations`); the screening criterion, its
+threshold ``screening.consistency.min_moment_correlation`` (config schema, default 0.5) and the pass/fail
+rule (the median over a participant's cycles, ``direction: min``) are
+:func:`emgsim.study.screening.check_dynamic_consistency`, computed by the ``screening`` rule. Measured
+(docs/notes/screening.md, tests/test_screening_consistency.py, benchmarks/calibration.py):
 
 * dynamically consistent constructed data (:mod:`emgsim.synth.consistent`: the engine's own
   simulations, A from -0.5 to -2.5, delays 15-80 ms, triceps co-contraction x0.6 to x3 of the design,
-  1-3 % envelope noise): every cycle r = 0.92-0.96;
+  1-3 % envelope noise): every cycle r = 0.92-0.96; the digital twin (``emgsim twin``): participant
+  medians 0.94-0.96;
 * the committed synthetic cohort (EMG drive and angle drawn independently): per-participant medians -0.21 to
   -0.05, no cycle above 0.08 (P01..P05, 101 cycles); independently drawn envelopes and angle
   (:func:`emgsim.synth.consistent.make_independent_data`): -0.32 to 0.24.
 
-0.5 lies between with a margin of >= 0.26 to either side; a cycle below it is flagged, and a participant
-fails when the median over its cycles is below it (``direction: min``). Real recordings (crosstalk, other
-strengths than the model's) will sit below the constructed data's 0.92; the margin is for that.
+0.5 lies between with a margin of >= 0.26 to either side. Real recordings (crosstalk, other strengths than
+the model's) will sit below the constructed data's 0.92; the margin is for that.
 """
 
 from __future__ import annotations
@@ -43,24 +47,18 @@ from emgsim.biomech.model import ElbowModel
 from emgsim.study.calibration import (
     ActivationModel,
     CalibrationSpec,
-    spec_from_config,
     Cycle,
     NoAngleError,
+    cycles_from_activations,
     moments_along_angle,
     simulation_envelopes,
+    spec_from_config,
 )
-from emgsim.study.screening import TABLE_COLUMNS
+from emgsim.study.screening import MOMENT_CORRELATION_COLUMNS
 
-#: Criterion name, family, unit and direction (screening style: ``direction: min`` passes at >= threshold).
-CRITERION = "moment_corr"
-FAMILY = "dynamic_consistency"
-UNIT = "-"
-DIRECTION = "min"
-#: Default threshold (see the module docstring for its rationale).
-DEFAULT_MIN_MOMENT_CORRELATION = 0.5
-
-#: Columns of :func:`consistency_table`: the screening table's, with ``cycle`` in place of ``muscle``.
-COLUMNS: tuple[str, ...] = tuple("cycle" if c == "muscle" else c for c in TABLE_COLUMNS)
+#: The :class:`~emgsim.study.calibration.NoAngleError` message :func:`cycle_correlations` raises for a
+#: participant without an angle (the screening row's note).
+NO_ANGLE_NOTE = "no elbow angle recorded: the dynamic-consistency criterion needs one"
 
 
 @dataclass(frozen=True)
@@ -114,57 +112,39 @@ def cycle_moments(
     return out
 
 
-def margin(value: float, threshold: float) -> float:
-    """Signed distance to the threshold in units of its headroom ``1 - threshold`` (> 0 passes), as
-    :func:`emgsim.study.screening.margin` scales correlation criteria."""
-    if not math.isfinite(value):
-        return math.nan
-    scale = 1.0 - threshold if threshold < 1.0 else 1.0
-    return (value - threshold) / scale
-
-
-def consistency_table(
-    moments: Sequence[CycleMoments],
+def cycle_correlations(
+    model: ElbowModel,
+    activations: pd.DataFrame,
     *,
-    participant_id: str,
-    min_correlation: float = DEFAULT_MIN_MOMENT_CORRELATION,
+    absent_muscles: Sequence[str] = (),
+    spec: CalibrationSpec | None = None,
+    label: str = "consistency",
 ) -> pd.DataFrame:
-    """Screening-style rows: one per cycle, then one participant row (``trial = "*"``, ``cycle = -1``) with
-    the median over cycles, which decides the participant's status."""
-    rows = []
+    """Per-cycle ``moment_corr`` of a participant's ``activations.parquet`` table (paper mapping, in table
+    order): the input of :func:`emgsim.study.screening.check_dynamic_consistency`.
 
-    def row(trial: str, cycle: int, value: float, note: str) -> dict:
-        m = margin(value, min_correlation)
-        status = "pass" if (math.isfinite(m) and m >= 0) else "fail"
-        if not math.isfinite(value):
-            note = note or "constant moment: correlation undefined (counted as a failure)"
-        return {
-            "participant_id": participant_id,
-            "trial": trial,
-            "cycle": cycle,
-            "family": FAMILY,
-            "criterion": CRITERION,
-            "value": value,
-            "unit": UNIT,
-            "threshold": min_correlation,
-            "direction": DIRECTION,
-            "margin": m,
-            "status": status,
-            "note": note,
-        }
+    Args:
+        model: the elbow model.
+        activations: the participant's ``activations.parquet`` table (with ``angle_deg``).
+        absent_muscles: muscles without EMG (driven by ``spec.unrecorded``; default zero, paper §2.3).
+        spec: the unrecorded-muscle rule and angle low-pass used (default: the schema defaults of
+            ``excitation_mapping``, i.e. unrecorded muscles zero and a 6 Hz angle low-pass); the gains are
+            always the paper mapping's (unit).
+        label: names the data in error messages.
 
-    values = []
-    for cm in moments:
-        r = cm.correlation
-        values.append(r)
-        rows.append(row(cm.trial, cm.cycle, r, ""))
-    finite = [v for v in values if math.isfinite(v)]
-    median = float(np.median(finite)) if finite else math.nan
-    rows.append(row("*", -1, median, f"median over {len(finite)} of {len(values)} cycles"))
-    return pd.DataFrame(rows, columns=list(COLUMNS))
+    Returns:
+        Columns :data:`~emgsim.study.screening.MOMENT_CORRELATION_COLUMNS`, one row per cycle.
 
-
-def participant_consistency(table: pd.DataFrame) -> tuple[float, str]:
-    """(median r, status) of the participant row of :func:`consistency_table`."""
-    row = table[table["trial"] == "*"].iloc[0]
-    return float(row["value"]), str(row["status"])
+    Raises:
+        NoAngleError: no angle was recorded (message :data:`NO_ANGLE_NOTE`): the criterion is not
+            applicable.
+        CalibrationError: a malformed table (names ``label``).
+    """
+    if "angle_deg" not in activations.columns:
+        raise NoAngleError(NO_ANGLE_NOTE)
+    muscles = tuple(model.muscles)
+    cycles = cycles_from_activations(activations, muscles=muscles, source=label)
+    moments = cycle_moments(model, cycles, spec=spec, absent_muscles=absent_muscles, label=label)
+    return pd.DataFrame(
+        [(m.trial, m.cycle, m.correlation) for m in moments], columns=list(MOMENT_CORRELATION_COLUMNS)
+    )

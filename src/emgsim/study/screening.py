@@ -20,20 +20,25 @@ Criteria (family: value, and when it passes):
   (% cycle); <= max.
 - movement: ``angle_corr_min``, lowest correlation of a cycle's time-normalised angle with the trial's mean
   trajectory (>= min); ``duration_cv``, coefficient of variation of the cycle durations (<= max).
+- dynamic_consistency: ``moment_corr``, per participant the median over its cycles of the Pearson r between
+  the moment inverse dynamics requires along the recorded angle and the moment the normalised EMG would
+  produce along it (paper mapping; measured by :func:`emgsim.study.consistency.cycle_correlations`, assessed
+  by :func:`check_dynamic_consistency`); >= min. Our criterion, after §3.1's "smooth, physiologically
+  plausible forward dynamic behaviour": EMG and angle must come from the same movement.
 - forward_dynamics: ``fd_*``, baseline simulation: integrator success, angle within the joint range, share of
   time pinned at a limit (see :func:`check_forward_dynamics`).
 
 Each criterion is computed per trial (and per muscle where it applies). A dataset (participant) passes when
 no criterion fails; a criterion that could not be evaluated (``not_evaluated``, e.g. the forward-dynamics
-check
-before a simulation exists) is never counted as passed and is reported as such. The representative is the
-passing participant closest to the cohort median of the per-participant screening metrics (robust z-scores),
-i.e. the typical dataset rather than the best one.
+check before a simulation exists) is never counted as passed and is reported as such; one that does not apply
+to the data (``not_applicable``: a muscle or the angle not recorded) neither passes nor fails and says why in
+its note. The representative is the passing participant closest to the cohort median of the per-participant
+screening metrics (robust z-scores; dynamic consistency gates but does not rank, see
+:data:`UNRANKED_CRITERIA`), i.e. the typical dataset rather than the best one.
 
 The metrics themselves are pure signal functions in :mod:`emgsim.emg.quality`; the reader-facing outputs
 (``selection.md``, the heat map) are in :mod:`emgsim.report.screening`.
 """
-
 
 from __future__ import annotations
 
@@ -128,7 +133,8 @@ SELECTED_CYCLE_COLUMNS: tuple[str, ...] = (
     "initial_angle_deg",
     "distance_to_median",
 )
-#: Value of the ``trial`` column of participant-level rows (the forward-dynamics check).
+#: Value of the ``trial`` column of participant-level rows (the dynamic-consistency and forward-dynamics
+#: checks).
 ALL_TRIALS = "*"
 
 
@@ -167,6 +173,7 @@ class ScreeningSpec:
         n_phase_points: points of the time-normalised cycle (0-100 %).
         min_angle_correlation: minimum cycle-to-mean angle correlation (-).
         max_duration_cv: maximum coefficient of variation of cycle durations (-).
+        min_moment_correlation: minimum median over cycles of the dynamic-consistency correlation (-).
         joint_range_deg: elbow joint range of the model (deg), for the forward-dynamics check.
         pin_tolerance_deg: angle within this of a limit counts as pinned (deg).
         max_pinned_fraction: maximum share of simulated time pinned at a limit (-).
@@ -192,6 +199,7 @@ class ScreeningSpec:
     n_phase_points: int
     min_angle_correlation: float
     max_duration_cv: float
+    min_moment_correlation: float
     joint_range_deg: tuple[float, float] | None
     pin_tolerance_deg: float
     max_pinned_fraction: float
@@ -231,6 +239,11 @@ class ScreeningSpec:
             raise ConfigError("screening.saturation_min_run_samples: a flat run needs at least 2 samples")
         if self.n_phase_points < 3:
             raise ConfigError("screening.n_phase_points: expected at least 3")
+        if not -1.0 <= self.min_moment_correlation <= 1.0:
+            raise ConfigError(
+                "screening.consistency.min_moment_correlation: expected a value in [-1, 1], got "
+                f"{self.min_moment_correlation}"
+            )
         if self.joint_range_deg is not None and not self.joint_range_deg[0] < self.joint_range_deg[1]:
             raise ConfigError(
                 f"screening.joint_range_deg: expected [lower, upper], got {self.joint_range_deg}"
@@ -249,6 +262,7 @@ CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
     "offset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
     "angle_corr_min": ("movement", "-", "min", "min_angle_correlation", "headroom"),
     "duration_cv": ("movement", "-", "max", "max_duration_cv", None),
+    "moment_corr": ("dynamic_consistency", "-", "min", "min_moment_correlation", "headroom"),
     "fd_integrator_success": ("forward_dynamics", "-", "min", "", 1.0),
     "fd_range_excess_deg": ("forward_dynamics", "deg", "max", "", 1.0),
     "fd_pinned_fraction": ("forward_dynamics", "-", "max", "max_pinned_fraction", None),
@@ -262,6 +276,7 @@ FAMILIES: tuple[str, ...] = (
     "snr",
     "timing",
     "movement",
+    "dynamic_consistency",
     "forward_dynamics",
 )
 
@@ -381,6 +396,76 @@ def check_forward_dynamics(
         CriterionValue(names[1], excess, "pass" if excess <= 0.0 else "fail"),
         CriterionValue(names[2], frac, "pass" if frac <= max_pinned_fraction else "fail"),
     ]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Dynamic-consistency criterion (participant level; the values come from emgsim.study.consistency)
+# ---------------------------------------------------------------------------------------------------------
+#: Columns of the per-cycle correlations :func:`check_dynamic_consistency` assesses.
+MOMENT_CORRELATION_COLUMNS: tuple[str, ...] = ("trial", "cycle", "moment_corr")
+
+
+def check_dynamic_consistency(
+    correlations: pd.DataFrame | None,
+    *,
+    min_moment_correlation: float,
+    not_applicable: str | None = None,
+) -> CriterionValue:
+    """The dynamic-consistency criterion ``moment_corr`` of one participant: the median over its cycles.
+
+    Args:
+        correlations: one row per cycle (:data:`MOMENT_CORRELATION_COLUMNS`), the Pearson r between the
+            moment inverse dynamics requires along the recorded angle and the moment the normalised EMG
+            would produce along it (:func:`emgsim.study.consistency.cycle_correlations`); ``None`` when it
+            was not computed.
+        min_moment_correlation: the threshold (-); the median passes at or above it.
+        not_applicable: why the criterion cannot be computed on these data (no elbow angle recorded);
+            ``correlations`` is then ignored.
+
+    Returns:
+        ``moment_corr``: the median over the cycles with a defined r, and a note with the number of cycles,
+        their range, how many lie below the threshold and the lowest cycle. ``not_applicable`` (with the
+        given note), or ``not_evaluated`` without correlations; never passed. No cycle with a defined r
+        (constant moments) fails.
+
+    Example:
+        >>> r = pd.DataFrame({"trial": "t1", "cycle": [1, 2, 3], "moment_corr": [0.9, 0.95, 0.2]})
+        >>> cv = check_dynamic_consistency(r, min_moment_correlation=0.5)
+        >>> cv.value, cv.status
+        (0.9, 'pass')
+        >>> cv.note
+        'median over 3 of 3 cycles; per cycle 0.2 to 0.95, 1 below 0.5 (lowest: t1 cycle 3)'
+        >>> check_dynamic_consistency(None, min_moment_correlation=0.5, not_applicable="no angle").status
+        'not_applicable'
+    """
+    name = "moment_corr"
+    if not_applicable is not None:
+        return CriterionValue(name, math.nan, "not_applicable", not_applicable)
+    if correlations is None:
+        return CriterionValue(
+            name,
+            math.nan,
+            "not_evaluated",
+            "no per-cycle correlations available (computed from the activations and the model)",
+        )
+    values = correlations["moment_corr"].to_numpy(dtype=float)
+    finite = np.isfinite(values)
+    if not finite.any():
+        return CriterionValue(
+            name,
+            math.nan,
+            "fail",
+            f"no cycle of {values.size} with a defined correlation (constant moment; counted as a failure)",
+        )
+    median = float(np.median(values[finite]))
+    lowest = correlations.iloc[int(np.nanargmin(values))]
+    below = int(np.sum(values[finite] < min_moment_correlation))
+    note = (
+        f"median over {int(finite.sum())} of {values.size} cycles; per cycle {np.min(values[finite]):.3g} to "
+        f"{np.max(values[finite]):.3g}, {below} below {min_moment_correlation:g} "
+        f"(lowest: {lowest['trial']} cycle {int(lowest['cycle'])})"
+    )
+    return CriterionValue(name, median, "pass" if median >= min_moment_correlation else "fail", note)
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -668,22 +753,33 @@ def screen_metrics(
     spec: ScreeningSpec,
     simulation: pd.DataFrame | None = None,
     simulation_error: str | None = None,
+    moment_correlations: pd.DataFrame | None = None,
+    consistency_not_applicable: str | None = None,
 ) -> pd.DataFrame:
-    """Every criterion of one participant from its ``screening_metrics.tsv``, plus the forward-dynamics rows.
+    """Every criterion of one participant from its ``screening_metrics.tsv``, plus the participant-level rows
+    (dynamic consistency, forward dynamics; trial ``*``).
 
     Args:
         metrics: the participant's measured values (:func:`measure_participant`, :func:`read_metrics`).
-        participant_id: the participant (the ``participant_id`` of the forward-dynamics rows).
+        participant_id: the participant (the ``participant_id`` of the participant-level rows).
         spec: thresholds.
         simulation: the healthy baseline simulation table, if one exists.
         simulation_error: the integrator's error if the baseline simulation failed.
+        moment_correlations: the per-cycle dynamic-consistency correlations
+            (:func:`check_dynamic_consistency`); ``None``: not computed (``not_evaluated``).
+        consistency_not_applicable: why dynamic consistency cannot be computed (no angle recorded).
     """
     rows = assess_metrics(metrics, spec=spec)
     if spec.joint_range_deg is None:
         raise ConfigError(
             "screening: the forward-dynamics criterion needs the model's joint range (elbow.range_deg)"
         )
-    for cv in check_forward_dynamics(
+    consistency = check_dynamic_consistency(
+        moment_correlations,
+        min_moment_correlation=spec.min_moment_correlation,
+        not_applicable=consistency_not_applicable,
+    )
+    for cv in [consistency] + check_forward_dynamics(
         simulation,
         joint_range_deg=spec.joint_range_deg,
         pin_tolerance_deg=spec.pin_tolerance_deg,
@@ -715,6 +811,8 @@ def screen_participant(
     muscles: Sequence[str],
     simulation: pd.DataFrame | None = None,
     simulation_error: str | None = None,
+    moment_correlations: pd.DataFrame | None = None,
+    consistency_not_applicable: str | None = None,
 ) -> pd.DataFrame:
     """Every criterion of one participant from its raw recordings: :func:`measure_participant`, then
     :func:`screen_metrics` (the workflow runs the two halves in different jobs).
@@ -728,6 +826,7 @@ def screen_participant(
         muscles: model muscles.
         simulation: the healthy baseline simulation table, if one exists.
         simulation_error: the integrator's error if the baseline simulation failed.
+        moment_correlations, consistency_not_applicable: as :func:`screen_metrics`.
 
     Raises:
         EmgsimError: a recording's trial has no rows in the activations or cycles table.
@@ -741,20 +840,36 @@ def screen_participant(
         spec=spec,
         simulation=simulation,
         simulation_error=simulation_error,
+        moment_correlations=moment_correlations,
+        consistency_not_applicable=consistency_not_applicable,
     )
 
 
 # ---------------------------------------------------------------------------------------------------------
 # Participant summary and the choice of the representative dataset
 # ---------------------------------------------------------------------------------------------------------
+#: Criteria that gate a dataset but do not rank its typicality (:func:`participant_metrics` leaves them out).
+#: The paper chose its representative "based on signal quality and movement consistency" (§3.1); the
+#: dynamic-consistency r (our addition) says whether the EMG and the angle belong to one movement, not how
+#: typical a recording is. Measured on the committed cohort: ranking by it too would move the representative
+#: from P03 to P01 (distances 0.80 against 0.85) on values that are all noise around -0.1.
+UNRANKED_CRITERIA: tuple[str, ...] = ("moment_corr",)
+
+
 def participant_metrics(table: pd.DataFrame) -> pd.DataFrame:
-    """Per participant the median of every evaluated criterion's value over trials and muscles.
+    """Per participant the median of every evaluated criterion's value over trials and muscles: the metrics
+    that rank typicality (:func:`distances_to_median`).
 
     Returns:
         A table indexed by ``participant_id`` (sorted) with one column per criterion (in :data:`CRITERIA`
-        order); criteria never evaluated for anyone are left out, a participant without a value has NaN.
+        order); criteria never evaluated for anyone and the :data:`UNRANKED_CRITERIA` are left out, a
+        participant without a value has NaN.
     """
-    evaluated = table[table["status"].isin(["pass", "fail"]) & np.isfinite(table["value"])]
+    evaluated = table[
+        table["status"].isin(["pass", "fail"])
+        & np.isfinite(table["value"])
+        & ~table["criterion"].isin(UNRANKED_CRITERIA)
+    ]
     wide = evaluated.groupby(["participant_id", "criterion"])["value"].median().unstack("criterion")
     columns = [c for c in CRITERIA if c in wide.columns]
     return wide.reindex(columns=columns).sort_index()
