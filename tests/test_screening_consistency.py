@@ -41,6 +41,14 @@ def model(repo):
 
 
 @pytest.fixture(scope="module")
+def config(repo, study_config) -> dict:
+    """The study config with an absolute model path; flagged data allowed, since the generated participant
+    fails this criterion and the tests are about the criterion, not about the choice of representative."""
+    screening = {**study_config["screening"], "allow_flagged": True}
+    return {**study_config, "model": str(repo / study_config["model"]), "screening": screening}
+
+
+@pytest.fixture(scope="module")
 def threshold(study_config) -> float:
     return float(config_block(study_config, "screening")["consistency"]["min_moment_correlation"])
 
@@ -80,11 +88,10 @@ def preprocessed(repo, synth_config, study_config, tmp_path_factory) -> dict[str
 
 
 @pytest.fixture(scope="module")
-def screened(repo, study_config, preprocessed, tmp_path_factory) -> dict[str, Path]:
+def screened(config, preprocessed, tmp_path_factory) -> dict[str, Path]:
     """The ``screening`` rule's step on both participants (no baseline simulations: fd not evaluated)."""
     from emgsim.pipeline.screening import screening_step
 
-    config = {**study_config, "model": str(repo / study_config["model"])}
     where = tmp_path_factory.mktemp("screened")
     paths = {k: where / v for k, v in OUTPUTS.items()}
     screening_step(config=config, preprocessed=preprocessed, dynamic_consistency=True, **paths)
@@ -118,11 +125,10 @@ def test_independent_draw_participant_fails(screened, threshold) -> None:
     assert "## Dynamic consistency" in text and "| S01 |" in text.split("## Dynamic consistency")[1]
 
 
-def test_the_criterion_does_not_move_the_cycle_selection(repo, study_config, preprocessed, screened) -> None:
+def test_the_criterion_does_not_move_the_cycle_selection(config, preprocessed, screened) -> None:
     """Rule select_cycles runs without it (not evaluated there) and picks the same cycles."""
     from emgsim.pipeline.screening import screening_step
 
-    config = {**study_config, "model": str(repo / study_config["model"])}
     cycles = screened["selected_cycles"].with_name("select_cycles.tsv")
     screening_step(config=config, preprocessed=preprocessed, selected_cycles=cycles)
     assert cycles.read_bytes() == screened["selected_cycles"].read_bytes()
