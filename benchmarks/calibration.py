@@ -3,6 +3,13 @@
     PYTHONPATH=src python benchmarks/calibration.py run DIR [--truth DIR/truth.json] [--out table.tsv]
         [--figures FIGDIR] [--max-held-out N] [--participants P01,P02]
     PYTHONPATH=src python benchmarks/calibration.py construct DIR [--n 3]
+    PYTHONPATH=src python benchmarks/calibration.py acceptance [--out table.tsv]
+
+``acceptance``: issue 13's acceptance figures on the committed digital-twin cohort (data/raw, preprocessed in
+memory with config/config.yaml) against its hidden truth (``<participant>/truth/parameters.yaml``), by
+:func:`emgsim.synth.validation.calibration_acceptance` (the same function tests/test_acceptance.py asserts
+the thresholds with): held-out RMS and r beside what the true mapping achieves, net flexor drive, flexor and
+triceps excitation ratios, delay error, weakness peak-flexion ratios, calibration wall and CPU time.
 
 ``run``: for every ``DIR/<participant>/activations.parquet`` (the preprocessing output), calibrate on the
 calibration cycles (config defaults: first 3 cycles of the first trial), simulate the held-out cycles with the
@@ -189,6 +196,36 @@ def run_participant(model, path: Path, *, spec, truth, max_held_out, figures, mi
     return row
 
 
+def acceptance(out: Path | None) -> int:
+    from emgsim import MUSCLES
+    from emgsim.study.scenarios import load_scenarios
+    from emgsim.synth.validation import calibration_acceptance, preprocess_cohort
+
+    model = load_model(REPO / "config" / "model.yaml")
+    study_config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
+    scenarios = load_scenarios(REPO / study_config["scenarios"], muscles=MUSCLES)
+    rows = []
+    for pid, (_, result) in preprocess_cohort(study_config, root=REPO).items():
+        row = calibration_acceptance(
+            model,
+            result.activations,
+            truth_dir=REPO / "data" / "raw" / pid / "truth",
+            spec=spec,
+            scenarios=scenarios,
+            absent_muscles=tuple(result.absent_muscles),
+            participant_id=pid,
+        )
+        print(json.dumps(row, default=float), flush=True)
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    with pd.option_context("display.width", 250, "display.max_columns", 60):
+        print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    if out:
+        write_tsv(table, out)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -199,6 +236,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--figures", type=Path)
     r.add_argument("--max-held-out", type=int, default=0, help="evaluate at most this many held-out cycles")
     r.add_argument("--participants", default="", help="comma-separated ids (default: all)")
+    acc = sub.add_parser("acceptance", help="issue 13's acceptance figures on the committed twin cohort")
+    acc.add_argument("--out", type=Path)
     c = sub.add_parser("construct", help="write constructed consistent participants and their truth")
     c.add_argument("directory", type=Path)
     c.add_argument("--n", type=int, default=3)
@@ -206,6 +245,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "construct":
         construct(args.directory, args.n)
         return 0
+    if args.command == "acceptance":
+        return acceptance(args.out)
     model = load_model(REPO / "config" / "model.yaml")
     study_config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)

@@ -57,7 +57,9 @@ def test_held_out_angle_is_tracked(acceptance) -> None:
     a = acceptance
     assert (a["n_calibration_cycles"] == 3).all() and (a["n_held_out_cycles"] >= 6).all()
     limit = (1.5 * a["truth_rms_deg_median"]).clip(lower=3.0)
-    assert (a["held_out_rms_deg_median"] <= limit).all(), a[["held_out_rms_deg_median", "truth_rms_deg_median"]]
+    assert (a["held_out_rms_deg_median"] <= limit).all(), a[
+        ["held_out_rms_deg_median", "truth_rms_deg_median"]
+    ]
     assert (a["held_out_r_min"] >= 0.99).all(), a["held_out_r_min"]
 
 

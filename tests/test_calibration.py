@@ -9,9 +9,8 @@ cycles against the truth.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -202,9 +201,7 @@ def test_no_angle_is_a_clear_error(model, data):
     cycles = cal.cycles_from_activations(act, muscles=model.muscles, source="P09/activations.parquet")
     assert all(c.angle_deg is None for c in cycles)
     with pytest.raises(cal.NoAngleError, match=r"P09/activations.parquet.*no recorded elbow angle.*'paper'"):
-        cal.calibrate(
-            model, cycles, spec=make_spec(mode="calibrated"), label="P09/activations.parquet"
-        )
+        cal.calibrate(model, cycles, spec=make_spec(mode="calibrated"), label="P09/activations.parquet")
 
 
 def test_unrecorded_muscle_rules(cycles):
@@ -226,7 +223,8 @@ def test_config_block_schema_and_spec(model):
     spec = cal.spec_from_config(shipped, muscles=model.muscles)
     assert spec.mode == "calibrated"
     assert spec.groups == (("flexors", ("BIClong", "BRA", "BRD")), ("extensors", ("TRIlong",)))
-    # the bounds: g in [0.005, 1], A in [-3, 0), d in [0, 0.1] s; 3 calibration cycles of the first trial
+    # the bounds: g in [0.005, 1], A in [-3, 0), d in [0, 0.1] s; 3 calibration cycles of the
+    # first trial
     assert spec.gain_bounds == (0.005, 1.0) and spec.shape_bounds == (-3.0, 0.0)
     assert spec.delay_bounds_s == (0.0, 0.1) and spec.calibration_n_cycles == 3
     assert spec.calibration_trial is None
@@ -251,9 +249,7 @@ def test_split_cycles_errors(cycles):
         cal.split_cycles(cycles, make_spec(calibration_trial="trial09"))
     with pytest.raises(cal.CalibrationError, match="has 3 cycle"):
         cal.split_cycles(cycles, make_spec(calibration_n_cycles=4))
-    calib, held = cal.split_cycles(
-        cycles, make_spec(calibration_trial="trial02", calibration_n_cycles=2)
-    )
+    calib, held = cal.split_cycles(cycles, make_spec(calibration_trial="trial02", calibration_n_cycles=2))
     assert [c.key for c in calib] == [("trial02", 1), ("trial02", 2)]
     assert len(held) == 4
 

@@ -45,8 +45,16 @@ def _imports(path: Path) -> list[tuple[int, str]]:
         elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "emgsim":
             names = [f"{node.module}.{a.name}" for a in node.names]
             # `from emgsim.report import figures` imports a module; `from emgsim.x import name` the module x
-            found += [(node.lineno, n if (PACKAGE / Path(*n.split(".")[1:])).with_suffix(".py").exists()
-                       or (PACKAGE / Path(*n.split(".")[1:])).is_dir() else node.module) for n in names]
+            found += [
+                (
+                    node.lineno,
+                    n
+                    if (PACKAGE / Path(*n.split(".")[1:])).with_suffix(".py").exists()
+                    or (PACKAGE / Path(*n.split(".")[1:])).is_dir()
+                    else node.module,
+                )
+                for n in names
+            ]
     return found
 
 

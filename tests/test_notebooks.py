@@ -162,8 +162,13 @@ def hostile_jupyter(tmp_path_factory) -> Path:
     spec = root / "kernels" / "python3"
     spec.mkdir(parents=True)
     (spec / "kernel.json").write_text(
-        json.dumps({"argv": ["/nonexistent/python", "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-                    "display_name": "broken", "language": "python"})
+        json.dumps(
+            {
+                "argv": ["/nonexistent/python", "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                "display_name": "broken",
+                "language": "python",
+            }
+        )
     )
     return root
 
@@ -412,9 +417,14 @@ def test_paper_audit_reports_the_audit_and_the_sensitivity(tiny_notebooks) -> No
 def test_execute_notebook_is_reproducible_for_notebooks_without_cell_ids(tmp_path) -> None:
     # nbformat 4.4 has no cell ids: none may be invented (randomly) on the way.
     (tmp_path / "results").mkdir()
-    old = {"nbformat": 4, "nbformat_minor": 4, "metadata": {},
-           "cells": [{"cell_type": "code", "metadata": {}, "source": "1 + 1", "outputs": [],
-                      "execution_count": None}]}
+    old = {
+        "nbformat": 4,
+        "nbformat_minor": 4,
+        "metadata": {},
+        "cells": [
+            {"cell_type": "code", "metadata": {}, "source": "1 + 1", "outputs": [], "execution_count": None}
+        ],
+    }
     src = tmp_path / "old.ipynb"
     src.write_text(json.dumps(old))
     one = execute_notebook(src, tmp_path / "a.ipynb", results_dir=tmp_path / "results", timeout_s=60)

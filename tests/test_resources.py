@@ -14,7 +14,7 @@ PACKAGE = Path(emgsim.__file__).resolve().parent
 
 
 def test_schemas_are_package_files() -> None:
-    expected = ["claims", "config", "excitation_mapping", "model", "participants", "scenarios", "twin"]
+    expected = ["claims", "config", "model", "participants", "scenarios", "twin"]
     assert resources.schema_names() == expected
     for name in resources.schema_names():
         path = resources.schema_path(name)

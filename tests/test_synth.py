@@ -31,7 +31,9 @@ def test_negative_control_generator_is_deterministic_and_writes_the_formats_of_t
     assert digests[0] == digests[1]
     committed = repo / "data" / "raw"
     raw_files = sorted(p.relative_to(committed) for p in committed.glob("P*/trial*"))
-    assert raw_files == sorted(p for p in digests[0] if p.parent.name != "truth" and p.name.startswith("trial"))
+    assert raw_files == sorted(
+        p for p in digests[0] if p.parent.name != "truth" and p.name.startswith("trial")
+    )
 
 
 def test_cohort_matches_the_paper_description(repo) -> None:

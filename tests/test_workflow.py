@@ -8,6 +8,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from conftest import make_tiny_study, run_snakemake
@@ -25,9 +26,9 @@ def test_preprocessing_outputs(tiny_run) -> None:
     for name in ("activations.parquet", "cycles.tsv", "qc.png", "report.json", "screening_metrics.tsv"):
         assert (out / name).is_file(), name
     cycles = pd.read_csv(out / "cycles.tsv", sep="\t")
-    assert len(cycles) == 3
+    assert len(cycles) == 4  # the tiny twin trial's 4 cycles, all found
     act = pd.read_parquet(out / "activations.parquet")
-    assert sorted(act["cycle"].unique()) == [1, 2, 3]
+    assert sorted(act["cycle"].unique()) == [1, 2, 3, 4]
     assert (tiny_run / "results" / "logs" / "preprocess" / "T01.log").is_file()
 
 
@@ -63,22 +64,18 @@ def test_screening_outputs(tiny_run) -> None:
         assert (out / name).is_file(), name
     table = pd.read_csv(out / "screening.tsv", sep="\t", keep_default_na=False)
     assert set(table["participant_id"]) == {"T01"}
-    # the forward-dynamics criterion is evaluated on the healthy simulation: the integrator succeeds, and with
-    # the paper's normalisation the forearm is thrown past the range limit (README "What the numbers are"),
-    # so the tiny study, like the cohort, continues flagged (screening.allow_flagged: true)
-    fd = table[table["family"] == "forward_dynamics"].set_index("criterion")["status"]
-    assert fd.to_dict() == {
-        "fd_integrator_success": "pass",
-        "fd_range_excess_deg": "fail",
-        "fd_pinned_fraction": "fail",
-    }
-    # the generator draws EMG drive and angle independently: the dynamic-consistency criterion flags it
+    # the forward-dynamics criterion is judged on the healthy baseline of the active mode (calibrated): on the
+    # digital-twin participant it stays inside the range, and the data are dynamically consistent, so every
+    # criterion passes and the study runs unflagged (screening.allow_flagged: false, the shipped default)
+    fd = table[table["family"] == "forward_dynamics"]
+    assert set(fd["status"]) == {"pass"}, fd
+    assert fd["note"].str.startswith("calibrated-mode baseline").all(), fd["note"]
     dc = table[table["family"] == "dynamic_consistency"]
-    assert dc["criterion"].tolist() == ["moment_corr"] and dc["status"].tolist() == ["fail"]
-    later = ("forward_dynamics", "dynamic_consistency")
-    assert set(table.loc[~table["family"].isin(later), "status"]) == {"pass"}
+    assert dc["criterion"].tolist() == ["moment_corr"] and dc["status"].tolist() == ["pass"], dc
+    assert float(dc["value"].iloc[0]) > 0.8
+    assert set(table["status"]) == {"pass"}, table[table["status"] != "pass"]
     representative = (out / "representative.txt").read_text()
-    assert representative.startswith("T01\n") and "flagged: true" in representative
+    assert representative.startswith("T01\n") and "flagged: false" in representative
     selected = pd.read_csv(out / "selected_cycles.tsv", sep="\t")
     assert list(selected.columns) == [
         "participant_id",
@@ -87,7 +84,7 @@ def test_screening_outputs(tiny_run) -> None:
         "initial_angle_deg",
         "distance_to_median",
     ]
-    assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3)
+    assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3, 4)
     assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
 
 
@@ -245,3 +242,49 @@ def test_paper_tables_and_all_thirteen_figures(tiny_run) -> None:
     assert {"paper_value", "paper_reproduced", "calibrated_value", "calibrated_reproduced"} <= set(claims)
     # the healthy calibrated baseline passes screening, so the tiny study is not flagged
     assert "Flagged dataset" not in comparison
+
+
+def test_calibration_and_both_modes(tiny_run) -> None:
+    """Issue 13: rule calibrate fits the tiny participant on 2 cycles and tracks the 2 held-out cycles; the
+    calibrated simulations use exactly that mapping, applied after the scenario operators; the paper-mode
+    ones the normalised envelopes (the paper's mapping)."""
+    from emgsim import MUSCLES
+    from emgsim.datafiles import read_parquet
+    from emgsim.pipeline.calibrate import read_mapping
+    from emgsim.study.excitation import apply_mapping
+
+    out = tiny_run / "results" / "calibration" / "T01"
+    params = pd.read_csv(out / "parameters.tsv", sep="\t")
+    assert params["parameter"].tolist() == ["gain", "gain", "shape_a", "delay_s"]
+    assert params["group"].tolist() == ["flexors", "extensors", "*", "*"]
+    assert (params["value"] >= params["lower_bound"]).all() and (
+        params["value"] <= params["upper_bound"]
+    ).all()
+    held = pd.read_csv(out / "held_out.tsv", sep="\t", keep_default_na=False)
+    assert held["role"].tolist() == ["calibration"] * 2 + ["held_out"] * 2
+    assert (held["r"] >= 0.99).all() and (held["rms_deg"] < 3.0).all(), held
+    report = json.loads((out / "report.json").read_text())
+    assert report["calibration_cycles"] == [["trial01", 1], ["trial01", 2]]
+    assert report["unrecorded_muscles"] == {} and report["held_out"]["n_cycles"] == 2
+    assert (out / "held_out.png").stat().st_size > 10_000
+    mapping = read_mapping(out / "parameters.tsv")
+    sims = tiny_run / "results" / "simulations"
+    calibrated = read_parquet(sims / "calibrated" / "T01" / "healthy.parquet")[1]["excitation_mapping"]
+    assert calibrated["mode"] == "calibrated" and calibrated["delay_s"] == mapping.delay_s
+    assert calibrated["gains"] == {m: mapping.gain(m) for m in MUSCLES}
+    paper = read_parquet(sims / "paper" / "T01" / "healthy.parquet")[1]["excitation_mapping"]
+    assert paper == {"mode": "paper", "gains": {}, "shape_a": 0.0, "delay_s": 0.0}
+    scen = tiny_run / "results" / "scenarios"
+    envelopes = read_parquet(scen / "paper" / "T01" / "weakness_40.parquet")[0]
+    excitations = read_parquet(scen / "calibrated" / "T01" / "weakness_40.parquet")[0]
+    expected = apply_mapping(
+        envelopes["time_s"].to_numpy(), {m: envelopes[m].to_numpy() for m in MUSCLES}, mapping
+    )
+    for m in MUSCLES:
+        assert np.array_equal(excitations[m].to_numpy(), expected[m]), m
+    # the calibrated healthy baseline stays off the range limits; the paper-mode one is thrown to a limit
+    angle = {
+        mode: read_parquet(sims / mode / "T01" / "healthy.parquet")[0]["angle_deg"]
+        for mode in ("paper", "calibrated")
+    }
+    assert angle["calibrated"].max() < 120.0 < angle["paper"].max()

@@ -21,7 +21,8 @@ def _output_inside_root(out: Path, repo_root: Path) -> None:
     paths are written relative to it), before any (long) generation starts."""
     if not out.resolve().is_relative_to(repo_root.resolve()):
         raise SystemExit(
-            f"emgsim: --out {out} is not inside --repo-root {repo_root}: the participants sheet's trial paths "
+            f"emgsim: --out {out} is not inside --repo-root {repo_root}: the participants sheet's trial "
+            "paths "
             "are written relative to the repository root; pass an --out inside it, or --repo-root a folder "
             "that contains it"
         )

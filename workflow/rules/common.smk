@@ -110,7 +110,9 @@ def simulation_keys(mode):
 
 def all_simulations(mode):
     """Simulation tables of every participant x scenario of ``mode``, in the order of simulation_keys()."""
-    return [f"results/simulations/{mode}/{key}.parquet" for key in simulation_keys(mode)]
+    return [
+        f"results/simulations/{mode}/{key}.parquet" for key in simulation_keys(mode)
+    ]
 
 
 def all_excitations(mode):
@@ -140,7 +142,9 @@ def calibration_outputs():
 def mode_inputs(wildcards):
     """Extra inputs of a simulation job: the participant's calibration in calibrated mode."""
     if wildcards.mode == "calibrated":
-        return {"calibration": f"results/calibration/{wildcards.participant}/parameters.tsv"}
+        return {
+            "calibration": f"results/calibration/{wildcards.participant}/parameters.tsv"
+        }
     return {}
 
 

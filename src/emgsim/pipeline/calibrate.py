@@ -194,7 +194,8 @@ def calibrate_step(
     gains = ", ".join(f"g_{g} = {v:.4f}" for g, v in result.group_gains.items())
     held = cal.summarise(table, role="held_out")
     title = (
-        f"{participant}: calibrated mapping ({gains}, A = {result.shape_a:.2f}, d = {1000 * result.delay_s:.0f} ms)"
+        f"{participant}: calibrated mapping ({gains}, A = {result.shape_a:.2f}, "
+        f"d = {1000 * result.delay_s:.0f} ms)"
         f"; held-out median RMS {held['rms_deg_median']:.2f} deg, min r {held['r_min']:.3f}"
     )
     save_figure(calibration_figure(evaluations, title=title), out_figure, close=True)

@@ -1101,7 +1101,8 @@ def comparison_markdown_modes(table: pd.DataFrame, *, modes: Sequence[str], part
     lines += [
         "",
         "Modes (config `excitation_mapping`): *paper* drives each muscle with its normalised envelope "
-        "(paper §2.2-2.3); *calibrated* maps the envelope through the participant's fitted gain, shape factor "
+        "(paper §2.2-2.3); *calibrated* maps the envelope through the participant's fitted gain, shape "
+        "factor "
         "and electromechanical delay (results/calibration/).",
         "",
         render_table(table, "md"),

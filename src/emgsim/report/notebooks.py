@@ -256,7 +256,8 @@ def execute_notebook(
 
 
 def simulation_index(results_dir: Path | str, *, mode: str) -> pd.DataFrame:
-    """Every simulation of one excitation mode, from the metadata of ``results/simulations/{mode}/{p}/{s}.parquet``.
+    """Every simulation of one excitation mode, from the metadata of
+    ``results/simulations/{mode}/{p}/{s}.parquet``.
 
     Args:
         results_dir: the results folder.

@@ -42,7 +42,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import casadi as ca
@@ -59,8 +59,8 @@ from emgsim.biomech.model import (
     surrogate_moment_arm_m,
 )
 from emgsim.biomech.simulate import SimulationError, SimulationOptions, Simulator
-from emgsim.emg.preprocess import low_pass
 from emgsim.config import config_block
+from emgsim.emg.preprocess import low_pass
 from emgsim.errors import ConfigError, EmgsimError
 from emgsim.study.excitation import (
     ExcitationMapping,
@@ -193,12 +193,15 @@ def spec_from_config(
     """
     cfg = config_block({"excitation_mapping": dict(block or {})}, "excitation_mapping", source=source)
     groups = cfg["groups"]
+    group_pairs: tuple[tuple[str, tuple[str, ...]], ...]
     if groups == "per_muscle":
         group_pairs = tuple((m, (m,)) for m in muscles)
     else:
         group_pairs = tuple((str(g), tuple(str(m) for m in ms)) for g, ms in groups.items())
     unrec = cfg["unrecorded_muscles"]
-    unrecorded = {m: unrec for m in muscles} if isinstance(unrec, str) else {str(m): str(r) for m, r in unrec.items()}
+    unrecorded = (
+        {m: unrec for m in muscles} if isinstance(unrec, str) else {str(m): str(r) for m, r in unrec.items()}
+    )
     bounds, fit, cyc = cfg["bounds"], cfg["fit"], cfg["calibration_cycles"]
     spec = CalibrationSpec(
         mode=cfg["mode"],

@@ -22,7 +22,8 @@ from emgsim.synth.cohort import TRUTH_DECIMATION
 
 
 def read_truth_trial(truth_dir: Path, trial: str) -> pd.DataFrame:
-    """The truth table of one trial: ``<trial>.csv.gz`` (digital twin) or ``<trial>.csv`` (negative control)."""
+    """The truth table of one trial: ``<trial>.csv.gz`` (digital twin) or ``<trial>.csv`` (negative
+    control)."""
     gz = Path(truth_dir) / f"{trial}.csv.gz"
     return pd.read_csv(gz if gz.is_file() else Path(truth_dir) / f"{trial}.csv")
 
@@ -161,7 +162,7 @@ def calibration_acceptance(
     scenarios,
     absent_muscles: tuple[str, ...] = (),
     participant_id: str = "",
-) -> dict[str, float]:
+) -> dict[str, float | int | str]:
     """Issue 13's acceptance figures of one twin participant: calibrate on the calibration cycles, then on the
     held-out cycles compare with the hidden truth (``truth_dir``).
 
@@ -183,7 +184,9 @@ def calibration_acceptance(
         )
     )
     true = cal.summarise(
-        cal.evaluation_table(cal.evaluate_cycles(model, held, truth, spec=spec, absent_muscles=absent_muscles))
+        cal.evaluation_table(
+            cal.evaluate_cycles(model, held, truth, spec=spec, absent_muscles=absent_muscles)
+        )
     )
 
     def ratio(members: tuple[str, ...], quantity: str) -> float:
@@ -193,7 +196,9 @@ def calibration_acceptance(
     fitted_w = weakness_peak_ratios(
         model, held[0], result.mapping, scenarios=scenarios, spec=spec, absent=absent_muscles
     )
-    true_w = weakness_peak_ratios(model, held[0], truth, scenarios=scenarios, spec=spec, absent=absent_muscles)
+    true_w = weakness_peak_ratios(
+        model, held[0], truth, scenarios=scenarios, spec=spec, absent=absent_muscles
+    )
     return {
         "participant_id": participant_id,
         "n_calibration_cycles": len(result.calibration_cycles),
