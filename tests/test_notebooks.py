@@ -371,9 +371,9 @@ def test_explore_results_shows_the_default_selection(tiny_notebooks) -> None:
     summary = _text(_cell(nb, "explore_results-04")["outputs"][0], "text/markdown")
     expected = f"**1 participant(s)** (T01), **{len(scenarios)} scenarios** in {len(families)} families"
     assert expected in summary
-    assert "Representative participant (screening): **T01**" in summary
+    assert "Representative participant (screening): **T01**. Excitation mode: **calibrated**" in summary
     # the outcome values shown are those of results/outcomes (healthy ROM, 3 decimals)
-    outcomes, _ = read_parquet(results / "outcomes" / "outcomes.parquet")
+    outcomes, _ = read_parquet(results / "outcomes" / "calibrated" / "outcomes.parquet")
     rom = outcomes.query("scenario == 'healthy' and measure == 'rom_deg'")["value"].iloc[0]
     assert f"{rom:.3f}" in _text(_cell(nb, "explore_results-06")["outputs"][1], "text/plain")
     # the default selection: kinematics, moment and excitations of the first family as PNG
@@ -409,7 +409,7 @@ def test_paper_audit_reports_the_audit_and_the_sensitivity(tiny_notebooks) -> No
     best_name = best.sort_values("difference")["candidate"].iloc[0]
     assert _text(_cell(nb, "paper_audit-09")["outputs"][0], "text/plain").split("\n")[2].startswith(best_name)
     assert len(_pngs(nb)) == 1  # the MQI range figure
-    stability = pd.read_csv(results / "outcomes" / "mqi_ranking_stability.tsv", sep="\t")
+    stability = pd.read_csv(results / "outcomes" / "calibrated" / "mqi_ranking_stability.tsv", sep="\t")
     shown = _text(_cell(nb, "paper_audit-14")["outputs"][0], "text/plain")
     assert all(order in shown for order in stability["reference_order"].str.slice(0, 20))
 

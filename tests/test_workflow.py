@@ -288,3 +288,21 @@ def test_calibration_and_both_modes(tiny_run) -> None:
         for mode in ("paper", "calibrated")
     }
     assert angle["calibrated"].max() < 120.0 < angle["paper"].max()
+
+
+def test_a_participant_without_an_angle_runs_in_paper_mode_only(repo, tiny_raw, tmp_path) -> None:
+    """Issue 13: no goniometer, no calibration: the workflow says so and plans paper-mode jobs only."""
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
+    sheet = workdir / "config" / "participants.tsv"
+    table = pd.read_csv(sheet, sep="\t", dtype=str, keep_default_na=False)
+    table["angle_channel"], table["segmentation"] = "", "emg"
+    table.to_csv(sheet, sep="\t", index=False)
+    proc = run_snakemake(repo, workdir, "-n")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "participant T01 has no angle channel" in proc.stderr and "paper mode only" in proc.stderr
+    jobs = _planned_jobs(proc)
+    assert "calibrate" not in jobs, jobs
+    assert {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")} == {
+        f"simulate_{family}": 1 for family in ("baseline", "weakness", "coactivation", "spasticity", "tremor")
+    }
+    assert jobs["outcomes"] == 1 and jobs["paper_tables"] == 1 and jobs["paper_figures"] == 1

@@ -3,6 +3,7 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
+from emgsim.config import config_block
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
 from emgsim.study.screening import measurement_settings
@@ -21,10 +22,12 @@ PARTICIPANTS = list(participants["participant_id"])
 
 # Excitation modes (config excitation_mapping, emgsim.study.calibration): every participant x scenario is
 # simulated in both; a participant without a goniometer cannot be calibrated and runs in paper mode only.
-MODES = ["paper", "calibrated"]
-ACTIVE_MODE = config.get("excitation_mapping", {}).get("mode", "calibrated")
+ACTIVE_MODE = config_block(config, "excitation_mapping")["mode"]
 CALIBRATED = [
-    p for p in PARTICIPANTS if str(participants.loc[p, "angle_channel"] or "").strip()
+    p
+    for p in PARTICIPANTS
+    if isinstance(participants.loc[p, "angle_channel"], str)
+    and participants.loc[p, "angle_channel"].strip()
 ]
 for _p in PARTICIPANTS:
     if _p not in CALIBRATED:
@@ -38,6 +41,12 @@ for _p in PARTICIPANTS:
 def mode_participants(mode):
     """The participants simulated in ``mode`` (calibrated: those with a recorded angle)."""
     return list(PARTICIPANTS) if mode == "paper" else list(CALIBRATED)
+
+
+#: The modes the study runs (paper first): calibrated only when someone can be calibrated.
+MODES = [m for m in ("paper", "calibrated") if mode_participants(m)]
+#: The mode the notebooks show: the active one, or paper when nobody could be calibrated.
+SHOWN_MODE = ACTIVE_MODE if ACTIVE_MODE in MODES else "paper"
 
 
 def active_mode_of(participant):
@@ -379,7 +388,7 @@ def notebook_source(wildcards):
 # (notebooks stage)
 def notebook_data(wildcards):
     """The result files a notebook reads (rerun when one changes)."""
-    mode = ACTIVE_MODE
+    mode = SHOWN_MODE
     common = ["results/screening/representative.txt"] + all_simulations(mode)
     if wildcards.notebook == "explore_results":
         return (

@@ -16,7 +16,7 @@ rule notebooks:
         notebook="|".join(NOTEBOOKS),
     params:
         timeout_s=NOTEBOOK_CELL_TIMEOUT_S,
-        # the excitation mode the notebooks show (excitation_mapping.mode)
-        mode=ACTIVE_MODE,
+        # the excitation mode the notebooks show (excitation_mapping.mode; paper if nobody is calibrated)
+        mode=SHOWN_MODE,
     script:
         "../scripts/run.py"

@@ -17,6 +17,16 @@ from emgsim.pipeline.outcomes import simulation_paths
 from emgsim.pipeline.runner import Named
 
 
+def require_representative(outcomes: pd.DataFrame, representative: str, *, mode: str, source: Path) -> None:
+    """Raise :class:`ConfigError` when the representative has no results in ``mode`` (a participant without a
+    recorded angle has no calibrated-mode results)."""
+    if representative not in set(outcomes["participant_id"]):
+        raise ConfigError(
+            f"{source}: the representative participant {representative} has no {mode}-mode results (no "
+            "recorded angle, so it cannot be calibrated); choose another with screening.representative"
+        )
+
+
 def dataset_metadata(
     config: Mapping[str, Any], representative: Mapping[str, Any], *, mode: str
 ) -> dict[str, Any]:
@@ -59,6 +69,7 @@ def paper_tables_step(
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
+    require_representative(outcomes, rep, mode=mode, source=outcomes_parquet)
     write_json(dataset_metadata(config, rep_info, mode=mode), out_dir / "metadata.json")
     frames = table_report.build_tables(
         outcomes,
@@ -133,11 +144,7 @@ def paper_comparison_step(
     for mode, path in outcomes_parquet.items():
         outcomes, _ = read_parquet(path)
         scores = pd.read_csv(scores_tsv[mode], sep="\t", dtype={"participant_id": str})
-        if rep not in set(outcomes["participant_id"]):
-            raise ConfigError(
-                f"{path}: the representative participant {rep} has no {mode}-mode results (no recorded "
-                "angle, so it cannot be calibrated); choose another with screening.representative"
-            )
+        require_representative(outcomes, rep, mode=mode, source=path)
         by_mode[mode] = paper_claims.compare_claims(
             outcomes,
             scores,
@@ -197,6 +204,7 @@ def paper_figures_step(
         name: read_parquet(path)[0] for (participant, name), path in excitations.items() if participant == rep
     }
     outcomes, _ = read_parquet(outcomes_parquet)
+    require_representative(outcomes, rep, mode=mode, source=outcomes_parquet)
     wide = outcomes_wide(outcomes)
     wide = wide[wide["participant_id"] == rep]
     scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
