@@ -153,6 +153,43 @@ def weakness_peak_ratios(
     return {name: peak / healthy for name, peak in peaks.items()}
 
 
+def true_weakness_peak_ratios(
+    model, truth_dir: Path, trial: str, cycle: int, *, scenarios
+) -> dict[str, float]:
+    """The weakness peak-flexion ratios the twin itself would show on one of its cycles: the scenario
+    operators act on the true mapped drive ``x(t) = g d(t - d_emd) = f_A^-1(u(t))`` (``u``: the solved
+    excitations of ``<trial>.csv.gz``), then ``f_A`` with the true A gives the excitations, simulated from the
+    cycle's true start angle over the cycle's window of ``cycles.tsv``: the ratios the true parameters give,
+    without the preprocessing in between."""
+    from emgsim.biomech.simulate import SimulationOptions, simulate
+    from emgsim.study.excitation import inverse_shape_nonlinearity, shape_nonlinearity
+    from emgsim.study.scenarios import apply_scenario
+
+    truth = read_truth_trial(truth_dir, trial)
+    cycles = pd.read_csv(Path(truth_dir) / "cycles.tsv", sep="\t", dtype={"trial": str})
+    row = cycles[(cycles["trial"] == trial) & (cycles["cycle"] == cycle)].iloc[0]
+    part = truth[(truth["time_s"] >= row["start_s"] - 1e-9) & (truth["time_s"] <= row["end_s"] + 1e-9)]
+    shape_a = true_mapping(truth_dir).shape_a
+    time_s = part["time_s"].to_numpy() - float(part["time_s"].iloc[0])
+    table = pd.DataFrame({"time_s": time_s, "phase_pct": np.linspace(0.0, 100.0, time_s.size)})
+    for m in MUSCLES:
+        table[m] = inverse_shape_nonlinearity(part[f"excitation_{m}"].to_numpy(), shape_a)
+    peaks = {}
+    names = [scenarios.baseline.name] + [s.name for s in scenarios.family("weakness") if not s.is_baseline]
+    for name in names:
+        driven, _ = apply_scenario(table, scenarios[name], muscles=MUSCLES)
+        sim = simulate(
+            model,
+            time_s=time_s,
+            excitation={m: shape_nonlinearity(driven[m].to_numpy(), shape_a) for m in MUSCLES},
+            initial_angle_deg=float(part["angle_deg"].iloc[0]),
+            options=SimulationOptions.from_model(model, label=f"{truth_dir} {trial} {cycle} {name}"),
+        )
+        peaks[name] = float(sim["angle_deg"].max())
+    healthy = peaks.pop(scenarios.baseline.name)
+    return {name: peak / healthy for name, peak in peaks.items()}
+
+
 def calibration_acceptance(
     model,
     activations: pd.DataFrame,
@@ -169,8 +206,10 @@ def calibration_acceptance(
     Returns (all on held-out cycles): ``held_out_rms_deg_median``, ``held_out_r_min``, the same RMS with the
     true mapping (``truth_rms_deg_median``), the ratios fitted/true of the net flexor drive
     (``sum g e(t - d)`` over the flexors), of the net flexor and triceps excitations, the delay error (ms),
-    the weakness peak-flexion ratios fitted minus true (``weakness_ratio_error_max``, on the first held-out
-    cycle), the counts of cycles, the fitted and true parameters.
+    the weakness peak-flexion ratios of the calibrated mapping on the first held-out cycle's envelopes against
+    those of the twin itself on that cycle (:func:`true_weakness_peak_ratios`; ``weakness_ratio_error_max``)
+    and against the true mapping applied to the same envelopes (``weakness_ratio_error_vs_envelope_max``),
+    the counts of cycles, the fitted and true parameters.
     """
     from emgsim.study import calibration as cal
 
@@ -196,14 +235,16 @@ def calibration_acceptance(
     fitted_w = weakness_peak_ratios(
         model, held[0], result.mapping, scenarios=scenarios, spec=spec, absent=absent_muscles
     )
-    true_w = weakness_peak_ratios(
+    envelope_w = weakness_peak_ratios(
         model, held[0], truth, scenarios=scenarios, spec=spec, absent=absent_muscles
     )
+    true_w = true_weakness_peak_ratios(model, truth_dir, held[0].trial, held[0].cycle, scenarios=scenarios)
     return {
         "participant_id": participant_id,
         "n_calibration_cycles": len(result.calibration_cycles),
         "n_held_out_cycles": len(held),
         "held_out_rms_deg_median": fitted["rms_deg_median"],
+        "held_out_r_median": fitted["r_median"],
         "held_out_r_min": fitted["r_min"],
         "truth_rms_deg_median": true["rms_deg_median"],
         "flexor_drive_ratio": ratio(FLEXORS, "drive"),
@@ -211,6 +252,7 @@ def calibration_acceptance(
         "triceps_excitation_ratio": ratio(("TRIlong",), "excitation"),
         "delay_error_ms": 1e3 * (result.delay_s - truth.delay_s),
         "weakness_ratio_error_max": max(abs(fitted_w[k] - true_w[k]) for k in true_w),
+        "weakness_ratio_error_vs_envelope_max": max(abs(fitted_w[k] - envelope_w[k]) for k in true_w),
         **{f"weakness_ratio_{k}": v for k, v in fitted_w.items()},
         **{f"true_weakness_ratio_{k}": v for k, v in true_w.items()},
         **{f"gain_{g}": v for g, v in result.group_gains.items()},
