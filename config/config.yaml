@@ -154,7 +154,8 @@ screening:                    # dataset screening and choice of the representati
                               # triceps' secondary (braking) burst, so its offset is not bimodal
     burst_pre_onset_s: 0.3    # burst window starts 0.3 s before movement onset (s): bursts lead the movement
                               # (electromechanical delay, anticipatory activation), so onsets are not cut at 0 %
-    max_jitter_pct: 5.0       # max SD of burst onset/offset across cycles (% cycle; ~135 ms); clean <= 3.3
+    max_jitter_pct: 7.5       # max SD of burst onset/offset across cycles (% cycle; ~200 ms); clean twin <= 5.2
+                              # (the negative-control cohort <= 3.3, for which it was 5.0); 1.45x the clean max
   movement:                   # "cycle-to-cycle elbow angle trajectories", §3.1
     n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5
     min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995

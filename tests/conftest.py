@@ -32,6 +32,15 @@ def synth_config() -> dict:
 
 
 @pytest.fixture(scope="session")
+def cohort_results(study_config) -> dict:
+    """The committed cohort (data/raw) read and preprocessed in memory, once per session
+    (``emgsim.synth.validation.preprocess_cohort``: participant -> (recordings, preprocessing))."""
+    from emgsim.synth.validation import preprocess_cohort
+
+    return preprocess_cohort(study_config, root=REPO)
+
+
+@pytest.fixture(scope="session")
 def tiny_raw(tmp_path_factory) -> Path:
     """A one-participant, one-trial digital-twin recording (``emgsim.synth.twin``, the generator of the
     committed cohort: the angle is what the model makes of the hidden excitations), generated once per session

@@ -27,17 +27,12 @@ def model(repo):
 
 
 @pytest.fixture(scope="module")
-def twin_preprocessed(repo, study_config):
-    return preprocess_cohort(study_config, root=repo)
-
-
-@pytest.fixture(scope="module")
-def acceptance(repo, study_config, model, twin_preprocessed) -> pd.DataFrame:
+def acceptance(repo, study_config, model, cohort_results) -> pd.DataFrame:
     spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
     scenarios = load_scenarios(repo / study_config["scenarios"], muscles=MUSCLES)
     rows = []
     for pid in PARTICIPANTS:
-        result = twin_preprocessed[pid][1]
+        result = cohort_results[pid][1]
         rows.append(
             calibration_acceptance(
                 model,
@@ -104,7 +99,7 @@ def _median_moment_r(model, activations, absent, spec) -> float:
 
 
 def test_twin_is_consistent_and_the_negative_control_is_not(
-    repo, study_config, synth_config, model, twin_preprocessed, tmp_path
+    repo, study_config, synth_config, model, cohort_results, tmp_path
 ) -> None:
     """The calibration-free dynamic-consistency check: every twin participant is consistent (median r above
     the screening threshold), the independent-draw generator's data (the negative control) are not, and
@@ -114,7 +109,7 @@ def test_twin_is_consistent_and_the_negative_control_is_not(
     spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
     threshold = study_config["screening"]["consistency"]["min_moment_correlation"]
     for pid in PARTICIPANTS:
-        result = twin_preprocessed[pid][1]
+        result = cohort_results[pid][1]
         assert _median_moment_r(model, result.activations, result.absent_muscles, spec) > threshold, pid
     control = dict(synth_config, participants=[p for p in synth_config["participants"] if p["id"] == "P01"])
     raw = tmp_path / "data" / "raw"

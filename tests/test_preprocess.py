@@ -134,13 +134,6 @@ def test_emg_segmentation_counts_bursts() -> None:
 # --- the synthetic cohort: envelope recovery against the hidden drive -----------------------------------
 
 
-@pytest.fixture(scope="module")
-def cohort_results(repo, study_config):
-    from emgsim.synth.validation import preprocess_cohort
-
-    return preprocess_cohort(study_config, root=repo)
-
-
 def test_envelopes_recover_the_hidden_drive(repo, cohort_results) -> None:
     from emgsim.synth.validation import envelope_recovery
 

@@ -278,7 +278,7 @@ properties:
         properties:
           burst_threshold_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3, description: burst onset/offset level, share of the envelope range}
           burst_pre_onset_s: {type: number, minimum: 0, default: 0.3, description: burst window start before movement onset (s)}
-          max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100, default: 5.0, description: max SD of burst onset/offset across cycles (% cycle)}
+          max_jitter_pct: {type: number, exclusiveMinimum: 0, maximum: 100, default: 7.5, description: max SD of burst onset/offset across cycles (% cycle)}
       movement:
         type: object
         default: {}
