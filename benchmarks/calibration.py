@@ -197,32 +197,16 @@ def run_participant(model, path: Path, *, spec, truth, max_held_out, figures, mi
 
 
 def acceptance(out: Path | None) -> int:
-    from emgsim import MUSCLES
-    from emgsim.study.scenarios import load_scenarios
-    from emgsim.synth.validation import calibration_acceptance, preprocess_cohort
+    from emgsim.synth.validation import cohort_acceptance
 
-    model = load_model(REPO / "config" / "model.yaml")
     study_config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
-    scenarios = load_scenarios(REPO / study_config["scenarios"], muscles=MUSCLES)
-    rows = []
-    for pid, (_, result) in preprocess_cohort(study_config, root=REPO).items():
-        row = calibration_acceptance(
-            model,
-            result.activations,
-            truth_dir=REPO / "data" / "raw" / pid / "truth",
-            spec=spec,
-            scenarios=scenarios,
-            absent_muscles=tuple(result.absent_muscles),
-            participant_id=pid,
-        )
-        print(json.dumps(row, default=float), flush=True)
-        rows.append(row)
-    table = pd.DataFrame(rows)
+    table = cohort_acceptance(
+        study_config, root=REPO, log=lambda row: print(json.dumps(row, default=float), flush=True)
+    )
     with pd.option_context("display.width", 250, "display.max_columns", 60):
-        print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        print(table.to_string(float_format=lambda v: f"{v:.4g}"))
     if out:
-        write_tsv(table, out)
+        write_tsv(table.reset_index(), out)
     return 0
 
 

@@ -11,12 +11,10 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from emgsim import MUSCLES
 from emgsim.biomech.model import load_model
 from emgsim.study import calibration as cal
 from emgsim.study import consistency as cs
-from emgsim.study.scenarios import load_scenarios
-from emgsim.synth.validation import calibration_acceptance, preprocess_cohort
+from emgsim.synth.validation import cohort_acceptance, preprocess_cohort
 
 PARTICIPANTS = ("P01", "P02", "P03", "P04", "P05")
 
@@ -27,24 +25,8 @@ def model(repo):
 
 
 @pytest.fixture(scope="module")
-def acceptance(repo, study_config, model, cohort_results) -> pd.DataFrame:
-    spec = cal.spec_from_config(study_config["excitation_mapping"], muscles=model.muscles)
-    scenarios = load_scenarios(repo / study_config["scenarios"], muscles=MUSCLES)
-    rows = []
-    for pid in PARTICIPANTS:
-        result = cohort_results[pid][1]
-        rows.append(
-            calibration_acceptance(
-                model,
-                result.activations,
-                truth_dir=repo / "data" / "raw" / pid / "truth",
-                spec=spec,
-                scenarios=scenarios,
-                absent_muscles=tuple(result.absent_muscles),
-                participant_id=pid,
-            )
-        )
-    return pd.DataFrame(rows).set_index("participant_id")
+def acceptance(repo, study_config, cohort_results) -> pd.DataFrame:
+    return cohort_acceptance(study_config, root=repo, preprocessed=cohort_results)
 
 
 #: (participant, criterion) pairs measured to miss the issue's threshold on the committed twin, with the

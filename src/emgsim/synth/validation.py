@@ -263,3 +263,47 @@ def calibration_acceptance(
         "calibration_wall_time_s": result.wall_time_s,
         "calibration_cpu_time_s": result.cpu_time_s,
     }
+
+
+def cohort_acceptance(
+    config: Mapping, *, root: Path, preprocessed: Mapping[str, tuple] | None = None, log=None
+) -> pd.DataFrame:
+    """:func:`calibration_acceptance` of every participant of ``config``'s sheet (truth in
+    ``<raw>/<participant>/truth``), one row each, indexed by participant.
+
+    Args:
+        config: the study config (its sheet, scenarios, model and ``excitation_mapping``).
+        root: the folder the config's paths are relative to (the repository).
+        preprocessed: :func:`preprocess_cohort` of the same config, when already computed.
+        log: called with each participant's row as it is done (e.g. ``print``), or ``None``.
+    """
+    from emgsim.biomech.model import load_model
+    from emgsim.study import calibration as cal
+    from emgsim.study.scenarios import load_scenarios
+
+    model = load_model(Path(root) / config["model"])
+    spec = cal.spec_from_config(config.get("excitation_mapping"), muscles=model.muscles)
+    scenarios = load_scenarios(Path(root) / config["scenarios"], muscles=MUSCLES)
+    results = preprocessed if preprocessed is not None else preprocess_cohort(config, root=Path(root))
+    sheet = load_participants(
+        Path(root) / config["participants"], muscles=MUSCLES, root=Path(root) / config["raw_root"]
+    )
+    rows = []
+    for row in sheet.to_dict("records"):
+        pid = row["participant_id"]
+        first_trial = Path(row["trials"].split(";")[0])
+        result = results[pid][1]
+        rows.append(
+            calibration_acceptance(
+                model,
+                result.activations,
+                truth_dir=Path(root) / config["raw_root"] / first_trial.parent / "truth",
+                spec=spec,
+                scenarios=scenarios,
+                absent_muscles=tuple(result.absent_muscles),
+                participant_id=pid,
+            )
+        )
+        if log is not None:
+            log(rows[-1])
+    return pd.DataFrame(rows).set_index("participant_id")
