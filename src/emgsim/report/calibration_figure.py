@@ -90,5 +90,6 @@ def calibration_figure(
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    height_in = fig.get_figheight()  # keep ~0.45 in for the title and ~0.35 in for the legend
+    fig.tight_layout(rect=(0, 0.35 / height_in, 1, 1 - 0.45 / height_in))
     return fig
