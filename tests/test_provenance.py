@@ -382,7 +382,7 @@ def test_cli_audit_exit_codes_and_messages(tmp_path, capsys) -> None:
 #: Files under results/ that are not study results (logs, benchmark timings, the report built afterwards).
 NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html", "results/report.png")
 #: Wildcard of a rule -> the metadata field a data file made with it must carry.
-WILDCARD_FIELDS = {"participant": "participant_id", "scenario": "scenario"}
+WILDCARD_FIELDS = {"participant": "participant_id", "scenario": "scenario", "mode": "excitation_mode"}
 
 
 def _result_files(workdir: Path) -> set[str]:

@@ -147,6 +147,7 @@ def simulate_family_step(
             participant_id=participant,
             scenario=name,
             family=family,
+            excitation_mode=mode,
             excitation_mapping=mapping_meta,
             trial=selection["trial"],
             cycle=int(selection["cycle"]),
