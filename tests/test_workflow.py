@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from conftest import make_tiny_study, run_snakemake
 
 pytestmark = pytest.mark.workflow
@@ -306,3 +307,19 @@ def test_a_participant_without_an_angle_runs_in_paper_mode_only(repo, tiny_raw, 
         f"simulate_{family}": 1 for family in ("baseline", "weakness", "coactivation", "spasticity", "tremor")
     }
     assert jobs["outcomes"] == 1 and jobs["paper_tables"] == 1 and jobs["paper_figures"] == 1
+
+
+def test_switching_the_active_mode_reruns_screening_not_the_simulations(repo, tiny_study, tmp_path) -> None:
+    """Both modes are always simulated: a new active mode only changes which baseline screening judges."""
+    copy = tmp_path / "switched"
+    shutil.copytree(tiny_study, copy, symlinks=True)
+    config_file = copy / "config" / "config.yaml"
+    config = yaml.safe_load(config_file.read_text())
+    config["excitation_mapping"]["mode"] = "paper"
+    config["screening"]["allow_flagged"] = True  # the paper-mode baseline is thrown to a range limit
+    config_file.write_text(yaml.safe_dump(config, sort_keys=False))
+    proc = run_snakemake(repo, copy, "-n")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = _planned_jobs(proc)
+    assert "screening" in jobs, jobs
+    assert "calibrate" not in jobs and not any(rule.startswith("simulate_") for rule in jobs), jobs

@@ -29,7 +29,7 @@ rule calibrate:
         mem_mb=1500,
         runtime=20,  # minutes
     params:
-        # the config section the step reads: a change re-runs the job (Snakemake params trigger)
-        settings=config["excitation_mapping"],
+        # the config section the step reads (but the active mode): a change re-runs the job
+        settings=calibration_settings(),
     script:
         "../scripts/run.py"

@@ -38,6 +38,24 @@ for _p in PARTICIPANTS:
         )
 
 
+def calibration_settings():
+    """The ``excitation_mapping`` settings a calibration depends on: all but the active ``mode`` (switching
+    the active mode re-runs screening, not the calibrations or simulations)."""
+    return {
+        k: v
+        for k, v in config_block(config, "excitation_mapping").items()
+        if k != "mode"
+    }
+
+
+def mapping_settings(wildcards):
+    """What a simulation job's excitations depend on beyond its inputs: the unrecorded-muscle rule, in
+    calibrated mode (the fitted mapping itself is the input parameters.tsv)."""
+    if wildcards.mode != "calibrated":
+        return "paper mode: the envelope is the excitation"
+    return config_block(config, "excitation_mapping")["unrecorded_muscles"]
+
+
 def mode_participants(mode):
     """The participants simulated in ``mode`` (calibrated: those with a recorded angle)."""
     return list(PARTICIPANTS) if mode == "paper" else list(CALIBRATED)

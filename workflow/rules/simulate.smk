@@ -44,6 +44,6 @@ for _family in JOB_FAMILIES:
             definition=family_definition(_family),
             scenarios_file=config["scenarios"],
             # the mapping's settings (unrecorded muscles) enter the calibrated excitations
-            excitation_mapping=config["excitation_mapping"],
+            excitation_mapping=mapping_settings,
         script:
             "../scripts/run.py"
