@@ -315,8 +315,7 @@ def test_switching_the_active_mode_reruns_screening_not_the_simulations(repo, ti
     shutil.copytree(tiny_study, copy, symlinks=True)
     config_file = copy / "config" / "config.yaml"
     config = yaml.safe_load(config_file.read_text())
-    config["excitation_mapping"]["mode"] = "paper"
-    config["screening"]["allow_flagged"] = True  # the paper-mode baseline is thrown to a range limit
+    config["excitation_mapping"]["mode"] = "paper"  # (a real run then needs screening.allow_flagged: true)
     config_file.write_text(yaml.safe_dump(config, sort_keys=False))
     proc = run_snakemake(repo, copy, "-n")
     assert proc.returncode == 0, proc.stderr[-3000:]

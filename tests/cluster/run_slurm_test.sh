@@ -16,14 +16,15 @@
 # which then only finds the configuration at the default path (on a real cluster it is there already).
 #
 # Environment: PYTHON (default: .venv/bin/python of this checkout), KEEP_TMP=1 keeps the temporary folder,
-# SLURM_TEST_TIMEOUT_S (default 900) bounds each workflow run, SLURM_TEST_PARTICIPANTS (default 2) sets the
-# size of the tiny study (participants of one short trial each; 1 = the study of tests/test_workflow.py).
+# SLURM_TEST_TIMEOUT_S (default 1800: the tiny study runs in both excitation modes) bounds each workflow run,
+# SLURM_TEST_PARTICIPANTS (default 2) sets the size of the tiny study (participants of one short trial each;
+# 1 = the study of tests/test_workflow.py).
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 PYTHON="${PYTHON:-$REPO/.venv/bin/python}"
 SNAKEMAKE="$(dirname "$PYTHON")/snakemake"
-TIMEOUT_S="${SLURM_TEST_TIMEOUT_S:-900}"
+TIMEOUT_S="${SLURM_TEST_TIMEOUT_S:-1800}"
 N_PARTICIPANTS="${SLURM_TEST_PARTICIPANTS:-2}"
 # The checkout's package first, whatever is installed in the environment (also inherited by Slurm jobs).
 export PYTHONPATH="$REPO/src${PYTHONPATH:+:$PYTHONPATH}"
