@@ -142,7 +142,7 @@ SelectTypeParameters=CR_CPU_Memory
 AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
-MinJobAge=600
+MinJobAge=3600
 ReturnToService=2
 SlurmctldTimeout=30
 SlurmdTimeout=60
@@ -215,7 +215,8 @@ n_jobs=$(grep -c "Job .* has been submitted with SLURM jobid" "$TMP/slurm-run.lo
 log "slurm run: $((T2 - T1)) s, $n_jobs Slurm job(s) submitted, $n_slurm_logs Slurm job log(s)"
 # What each job asked for and used (finished jobs stay visible for MinJobAge seconds).
 for id in $(sed -n 's/.*submitted with SLURM jobid \([0-9]*\).*/\1/p' "$TMP/slurm-run.log"); do
-    info="$(scontrol -o show job "$id")"
+    # (a job purged from slurmctld's memory is reported as such, not an error: this listing is informational)
+    info="$(scontrol -o show job "$id" 2>/dev/null || echo "JobState=purged_from_slurmctld")"
     log "  job $id: $(grep -oE '(JobName|JobState|NumCPUs|MinMemoryNode|TimeLimit|RunTime)=[^ ]*' <<<"$info" \
         | tr '\n' ' ')"
 done
