@@ -75,14 +75,9 @@ def mapped_excitations(
     mapping = read_mapping(calibration)
     spec = cal.spec_from_config(config.get("excitation_mapping"), muscles=MUSCLES, source="config.yaml")
     time_s = excitations["time_s"].to_numpy()
-    cycle = cal.Cycle(
-        trial="scenario",
-        cycle=0,
-        time_s=time_s,
-        envelopes={m: excitations[m].to_numpy() for m in MUSCLES},
-        angle_deg=None,
+    envelopes = cal.driving_envelopes(
+        {m: excitations[m].to_numpy() for m in MUSCLES}, spec=spec, absent_muscles=absent_muscles
     )
-    envelopes = cal.simulation_envelopes(cycle, spec=spec, absent_muscles=absent_muscles)
     try:
         mapped = apply_mapping(time_s, envelopes, mapping)
     except ValueError as err:

@@ -315,6 +315,13 @@ def split_cycles(cycles: Sequence[Cycle], spec: CalibrationSpec) -> tuple[list[C
 def simulation_envelopes(
     cycle: Cycle, *, spec: CalibrationSpec, absent_muscles: Sequence[str] = ()
 ) -> dict[str, np.ndarray]:
+    """:func:`driving_envelopes` of a cycle's envelopes."""
+    return driving_envelopes(cycle.envelopes, spec=spec, absent_muscles=absent_muscles)
+
+
+def driving_envelopes(
+    envelopes: Mapping[str, np.ndarray], *, spec: CalibrationSpec, absent_muscles: Sequence[str] = ()
+) -> dict[str, np.ndarray]:
     """The envelopes that drive the simulation: recorded ones clipped to [0, 1] (as the scenario step clips),
     unrecorded ones by their rule (``zero``: left out, i.e. zero excitation; ``synergist:<m>``: a copy of
     ``m``'s envelope).
@@ -324,10 +331,10 @@ def simulation_envelopes(
     """
     absent = set(absent_muscles)
     out: dict[str, np.ndarray] = {}
-    for m, e in cycle.envelopes.items():
+    for m, e in envelopes.items():
         if m not in absent:
             out[m] = np.clip(np.asarray(e, dtype=float), 0.0, 1.0)
-    for m in cycle.envelopes:
+    for m in envelopes:
         if m not in absent:
             continue
         rule = spec.unrecorded_rule(m)

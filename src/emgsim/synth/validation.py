@@ -133,14 +133,9 @@ def weakness_peak_ratios(
     names = [scenarios.baseline.name] + [s.name for s in scenarios.family("weakness") if not s.is_baseline]
     for name in names:
         envelopes, _ = apply_scenario(table, scenarios[name], muscles=MUSCLES, absent_muscles=absent)
-        shifted = cal.Cycle(
-            trial=cycle.trial,
-            cycle=cycle.cycle,
-            time_s=cycle.time_s,
-            envelopes={m: envelopes[m].to_numpy() for m in MUSCLES},
-            angle_deg=None,
+        env = cal.driving_envelopes(
+            {m: envelopes[m].to_numpy() for m in MUSCLES}, spec=spec, absent_muscles=absent
         )
-        env = cal.simulation_envelopes(shifted, spec=spec, absent_muscles=absent)
         sim = simulate(
             model,
             time_s=cycle.time_s,
