@@ -18,6 +18,14 @@ io:
   # (10 samples = 5 ms at 2000 Hz: a few dropped wireless packets). A longer gap is an error. Our choice.
   max_gap_samples: 10
 
+simulation:
+  # Start angle (deg) of the simulations of a participant without a goniometer (sheet column start_angle_deg
+  # overrides it per participant); with a goniometer the recorded angle at the cycle's onset is used. 16 deg =
+  # the relaxed, upper-arm-supported rest posture of our digital twin (config/twin.yaml rest_angle_deg); the paper
+  # starts from the recorded posture (§2.3) and gives no value. Our choice. Such a participant cannot
+  # represent kinematic claims (screening).
+  start_angle_deg: 16.0
+
 preprocess:                   # paper §2.2
   bandpass_low_hz: 20.0       # band-pass lower cut-off (Hz), paper §2.2
   bandpass_high_hz: 450.0     # band-pass upper cut-off (Hz), paper §2.2

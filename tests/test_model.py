@@ -175,3 +175,50 @@ def test_model_is_immutable(model):
         model.parameters["BRA"] = model.parameters["BIClong"]
     with pytest.raises(dataclasses.FrozenInstanceError):
         model.range_deg = (0.0, 150.0)
+
+
+def _point_mass_terms(model, mass_kg, distance_m):
+    """Inertia about the elbow axis and generalised gravity at q = 0, pi/2 of a point mass on the forearm's
+    -y axis, from the rotation of the point about the axis (independent of Pinocchio and of combined_body)."""
+    from scipy.spatial.transform import Rotation
+
+    axis = np.asarray(model.elbow_axis)
+    r0 = np.array([0.0, -distance_m, 0.0])
+    inertia = mass_kg * float(np.sum(np.cross(r0, axis) ** 2))
+    g = np.asarray(model.gravity_m_s2)
+    # torque the joint must supply to hold the mass still = -(gravity torque about the axis)
+    hold = [
+        -float(axis @ np.cross(Rotation.from_rotvec(q * axis).apply(r0), mass_kg * g))
+        for q in (0.0, np.pi / 2)
+    ]
+    return inertia, hold
+
+
+def test_hand_load_adds_a_point_mass_on_the_forearm(model):
+    loaded = mdl.with_hand_load(model, mass_kg=2.0, distance_m=0.33)
+    assert loaded.hand_load == mdl.HandLoad(2.0, 0.33)
+    assert loaded.forearm.mass_kg == pytest.approx(model.forearm.mass_kg + 2.0)
+    base, with_load = mdl.dynamics_terms(model), mdl.dynamics_terms(loaded)
+    inertia, hold = _point_mass_terms(model, 2.0, 0.33)
+    assert with_load.inertia_kgm2 - base.inertia_kgm2 == pytest.approx(inertia, rel=1e-9)
+
+    def gravity(t, q):
+        return t.gravity_const_nm + t.gravity_cos_nm * np.cos(q) + t.gravity_sin_nm * np.sin(q)
+
+    for q, expected in zip((0.0, np.pi / 2), hold, strict=True):
+        assert gravity(with_load, q) - gravity(base, q) == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    # a 2 kg load 0.33 m from the elbow at 90 deg flexion: m g d ~ 6.5 N m on top of the forearm's ~2.7 N m
+    assert gravity(with_load, np.pi / 2) - gravity(base, np.pi / 2) == pytest.approx(
+        2.0 * 9.80665 * 0.33, rel=0.01
+    )
+
+
+def test_hand_load_refuses_bad_values(model):
+    assert mdl.with_hand_load(model, mass_kg=0.0, distance_m=0.3) is model
+    for mass, distance in ((-1.0, 0.3), (float("nan"), 0.3), (1.0, 0.0), (1.0, float("inf"))):
+        with pytest.raises(ValueError):
+            mdl.with_hand_load(model, mass_kg=mass, distance_m=distance)
+    with pytest.raises(ValueError, match="already holds"):
+        mdl.with_hand_load(
+            mdl.with_hand_load(model, mass_kg=1.0, distance_m=0.3), mass_kg=1.0, distance_m=0.3
+        )

@@ -173,3 +173,43 @@ def test_ranking_stability_summary(table4: pd.DataFrame) -> None:
     assert summary.loc["weakness", "reference_order"] == "healthy > weakness_20 > weakness_40 > weakness_60"
     # co-activation: stability rises with level while kinematic/moment fall, so some weightings reorder it
     assert summary.loc["coactivation", "p_family_order_reference"] < 1.0
+
+
+def test_not_applicable_scenario_is_left_out_and_marked() -> None:
+    """A scenario that does not apply (operator on unrecorded muscles) is scored NaN with its reason and does
+    not enter its family's stability normalisation: the other rows equal a table that never had it."""
+    from emgsim.study.mqi import drop_scenarios, with_not_applicable
+
+    def row(participant, family, scenario, oi):
+        return {
+            "participant_id": participant,
+            "family": family,
+            "scenario": scenario,
+            "peak_moment_nm": 10.0,
+            "oscillation_index": oi,
+            "rom_deg": 80.0,
+        }
+
+    full = pd.DataFrame(
+        [row(p, "baseline", "healthy", 0.1) for p in ("A", "B")]
+        + [row("A", "coact", "c1", 0.2), row("A", "coact", "c2", 0.9)]
+        + [row("B", "coact", "c1", 0.3), row("B", "coact", "c2", 0.5)]
+    )
+    reason = "operator 1 (scale) acts only on TRIlong, which has no EMG (not recorded)"
+    excluded = {("A", "c2"): reason}
+    scores = component_scores(drop_scenarios(full, excluded))
+    expected = component_scores(full[~((full["participant_id"] == "A") & (full["scenario"] == "c2"))])
+    pd.testing.assert_frame_equal(scores, expected)
+    # A's c1 is normalised by its own family maximum without c2 (0.2), not 0.9
+    a_c1 = scores[(scores["participant_id"] == "A") & (scores["scenario"] == "c1")]
+    assert float(a_c1["stability_score"].iloc[0]) == pytest.approx(0.0)
+    marked = with_not_applicable(scores, excluded, families={"c2": "coact"})
+    assert len(marked) == len(scores) + 1
+    na = marked[~marked["applicable"]]
+    assert na[["participant_id", "scenario"]].values.tolist() == [["A", "c2"]]
+    assert na["not_applicable_reason"].iloc[0] == reason
+    assert na[["kinematic_score", "moment_score", "stability_score"]].isna().all(axis=None)
+    # it sits with its participant and family, after the applicable rows
+    a_rows = marked[marked["participant_id"] == "A"]["scenario"].tolist()
+    assert a_rows == ["healthy", "c1", "c2"]
+    assert (marked.loc[marked["applicable"], "not_applicable_reason"] == "").all()

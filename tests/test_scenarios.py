@@ -644,3 +644,24 @@ def test_module_docstring_example_runs() -> None:
 
     result = doctest.testmod(sc, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 5 and result.failed == 0
+
+
+def test_scenario_on_unrecorded_muscles_only_is_marked_not_applicable(paper: sc.ScenarioSet) -> None:
+    """Biceps only recorded: co-activation (triceps) cannot act, so it equals healthy and is marked; weakness
+    (on the flexors, one of them recorded) applies."""
+    biceps_only = make_cycle()
+    absent = ["TRIlong", "BRA", "BRD"]
+    for m in absent:
+        biceps_only[m] = 0.0
+    healthy, _ = sc.apply_scenario(biceps_only, paper.baseline, absent_muscles=absent)
+    for name in paper.family("coactivation"):
+        if name.is_baseline:
+            continue
+        excitations, meta = sc.apply_scenario(biceps_only, name, absent_muscles=absent)
+        pd.testing.assert_frame_equal(excitations, healthy)  # the non-finding the mark is for
+        assert meta["applicable"] is False
+        assert "TRIlong" in meta["not_applicable_reason"] and "no EMG" in meta["not_applicable_reason"]
+    _, weak = sc.apply_scenario(biceps_only, paper["weakness_40"], absent_muscles=absent)
+    assert weak["applicable"] is True and weak["not_applicable_reason"] is None
+    _, full = sc.apply_scenario(make_cycle(), paper["coactivation_60"], absent_muscles=[])
+    assert full["applicable"] is True

@@ -126,7 +126,7 @@ def test_independent_draw_participant_fails(screened, threshold) -> None:
 
 
 def test_the_criterion_does_not_move_the_cycle_selection(config, preprocessed, screened) -> None:
-    """Rule select_cycles runs without it (not evaluated there) and picks the same cycles."""
+    """Rule select_cycle runs without it (not evaluated there) and picks the same cycles."""
     from emgsim.pipeline.screening import screening_step
 
     cycles = screened["selected_cycles"].with_name("select_cycles.tsv")

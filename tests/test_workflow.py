@@ -172,7 +172,7 @@ def test_only_preprocess_reads_raw_data(repo, tiny_raw, tmp_path) -> None:
     assert readers == {"preprocess", "provenance"}, readers
     trials = {f for job in jobs if job["rule"] == "preprocess" for f in job["input"]}
     assert "data/raw/T01/trial01.csv" in trials and "data/raw/T01/trial01.csv" in raw
-    screening = [job for job in jobs if job["rule"] in ("select_cycles", "screening")]
+    screening = [job for job in jobs if job["rule"] in ("select_cycle", "screening")]
     assert len(screening) == 2
     for job in screening:
         assert "results/preprocessed/T01/screening_metrics.tsv" in job["input"], job
@@ -211,7 +211,7 @@ def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path
     jobs = _planned_jobs(proc)
     simulations = {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")}
     assert simulations == {"simulate_spastic_tremor": 2}, jobs  # one per excitation mode
-    assert "preprocess" not in jobs and "select_cycles" not in jobs, jobs
+    assert "preprocess" not in jobs and "select_cycle" not in jobs, jobs
     proc = run_snakemake(repo, copy)
     assert proc.returncode == 0, proc.stderr[-4000:]
     for mode in ("paper", "calibrated"):

@@ -188,6 +188,9 @@ def final_outputs():
             "selected_cycles.tsv",
         ],
     )
+    screening += expand(
+        "results/screening/cycles/{participant}.tsv", participant=PARTICIPANTS
+    )
     outcomes = expand(
         "results/outcomes/{mode}/{name}",
         mode=MODES,

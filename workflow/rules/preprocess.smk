@@ -4,8 +4,9 @@
 
 rule preprocess:
     input:
+        # the participant's own sheet row is a param (row), not the whole sheet: adding a participant runs
+        # only its jobs and the cohort-wide ones
         trials=trial_files,
-        sheet=config["participants"],
     output:
         activations="results/preprocessed/{participant}/activations.parquet",
         cycles="results/preprocessed/{participant}/cycles.tsv",

@@ -2,28 +2,30 @@
 # each participant's screening_metrics.tsv (measured by its preprocess job) and activations, never raw data.
 
 
-rule select_cycles:
+rule select_cycle:
+    # one participant's typical cycle among its passing trials (the cycle its scenarios are simulated on):
+    # per participant, so that adding a participant does not re-run anyone else's simulations
     input:
-        metrics=screening_preprocessed("screening_metrics.tsv"),
-        activations=screening_preprocessed("activations.parquet"),
+        metrics="results/preprocessed/{participant}/screening_metrics.tsv",
+        activations="results/preprocessed/{participant}/activations.parquet",
         # the screening spec carries the model's joint range (elbow.range_deg)
         model=config["model"],
     output:
-        selected_cycles="results/screening/selected_cycles.tsv",
+        selected_cycle="results/screening/cycles/{participant}.tsv",
     log:
-        "results/logs/screening/select_cycles.log",
+        "results/logs/screening/select_cycle/{participant}.log",
     benchmark:
-        "results/benchmarks/screening/select_cycles.tsv"
+        "results/benchmarks/screening/select_cycle/{participant}.tsv"
+    group:
+        "participants"
     threads: 1
     resources:
-        # all participants: max_rss 273 MB, 27 s for 5 participants (results/benchmarks/screening); grows
-        # with the cohort (66-85 s at 100 participants when it re-read the raw data), sized for a few hundred
+        # one participant: a few seconds, ~250 MB (as rule screening per participant)
         mem_mb=1000,
-        runtime=30,  # minutes
+        runtime=10,  # minutes
     params:
         # the config section the step reads: a change re-runs the job (Snakemake params trigger)
         settings=config["screening"],
-        participants=PARTICIPANTS,
     script:
         "../scripts/run.py"
 
@@ -42,6 +44,8 @@ rule screening:
         # dynamic-consistency criterion uses the model with the activations' envelopes and angle
         model=config["model"],
     output:
+        # every participant's selected cycle (rule select_cycle's rows, recomputed from the same inputs)
+        selected_cycles="results/screening/selected_cycles.tsv",
         table="results/screening/screening.tsv",
         summary="results/screening/summary.tsv",
         representative="results/screening/representative.txt",
@@ -64,7 +68,7 @@ rule screening:
     threads: 1
     resources:
         # all participants: max_rss 305 MB, 59 s for 5 participants (results/benchmarks/screening); as
-        # select_cycles
+        # a few hundred
         mem_mb=1000,
         runtime=30,  # minutes
     params:

@@ -16,7 +16,7 @@ for _family in JOB_FAMILIES:
             # calibrated mode: the participant's fitted mapping (rule calibrate)
             unpack(mode_inputs),
             activations="results/preprocessed/{participant}/activations.parquet",
-            selected="results/screening/selected_cycles.tsv",
+            selected="results/screening/cycles/{participant}.tsv",
             model=config["model"],
         output:
             excitations=family_outputs(_family, "excitations"),

@@ -79,6 +79,19 @@ class Body:
 
 
 @dataclass(frozen=True)
+class HandLoad:
+    """A load held in the hand: a point mass on the forearm's long axis (the forearm frame's -y axis).
+
+    Attributes:
+        mass_kg: mass of the load (kg).
+        distance_m: distance of the load from the elbow joint centre along the forearm (m).
+    """
+
+    mass_kg: float
+    distance_m: float
+
+
+@dataclass(frozen=True)
 class PassiveJoint:
     """Passive elbow moment: exponential range-limit torques plus viscous damping (see model.yaml)."""
 
@@ -113,6 +126,8 @@ class ElbowModel:
         surrogates: per-muscle Chebyshev fits of the musculotendon length.
         simulation: the ``simulation`` block of ``model.yaml`` (options; see ``emgsim.biomech.simulate``).
         source: the file the model was loaded from.
+        hand_load: the participant's hand-held load already merged into ``forearm``
+            (:func:`with_hand_load`), or ``None``.
     """
 
     muscles: tuple[str, ...]
@@ -128,6 +143,7 @@ class ElbowModel:
     surrogates: Mapping[str, Surrogate] = field(repr=False)
     simulation: Mapping[str, Any] = field(repr=False)
     source: str = ""
+    hand_load: HandLoad | None = None
 
     def pinocchio_model(self) -> pin.Model:
         """Build the Pinocchio model (see :func:`build_pinocchio_model`)."""
@@ -570,6 +586,114 @@ def passive_moment_nm(model: ElbowModel, *, angle_rad: Any, velocity_rad_s: Any)
         - k * np.exp((q - hi) / w)
         - p.damping_nm_s_per_rad * np.asarray(velocity_rad_s, dtype=float)
     )
+
+
+def combined_body(body: Body, *, mass_kg: float, location_m: tuple[float, float, float]) -> Body:
+    """``body`` with a point mass added at ``location_m`` (body frame): the composite rigid body.
+
+    Mass adds; the centre of mass is the mass-weighted mean; the inertia about the new centre of mass is each
+    part's inertia carried there by the parallel-axis theorem (a point mass has none of its own). The body's
+    inertia must be principal in the body frame and the offset between the two centres must lie along a body
+    axis (true for a load on the forearm's long axis, which passes through the forearm's COM in Arm26), so the
+    result stays diagonal; otherwise a ``ValueError``.
+
+    Args:
+        body: the rigid body.
+        mass_kg: the point mass (kg, >= 0).
+        location_m: where it sits, in the body frame (m).
+
+    Returns:
+        The composite body.
+    """
+    if not (np.isfinite(mass_kg) and mass_kg >= 0.0):
+        raise ValueError(f"combined_body: mass_kg must be finite and >= 0, got {mass_kg}")
+    if mass_kg == 0.0:
+        return body
+    m1, c1 = body.mass_kg, np.asarray(body.com_m, dtype=float)
+    m2, c2 = float(mass_kg), np.asarray(location_m, dtype=float)
+    total = m1 + m2
+    com = (m1 * c1 + m2 * c2) / total
+    inertia = np.diag(body.inertia_kgm2).astype(float)
+    for mass, point in ((m1, c1), (m2, c2)):
+        r = point - com
+        inertia += mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    off_diagonal = inertia - np.diag(np.diag(inertia))
+    if np.max(np.abs(off_diagonal)) > 1e-12 * max(1.0, float(np.max(np.abs(inertia)))):
+        raise ValueError(
+            "combined_body: the load is not on a principal axis through the body's centre of mass, so the "
+            "composite inertia is not diagonal in the body frame"
+        )
+    diag = np.diag(inertia)
+    return Body(
+        total, (float(com[0]), float(com[1]), float(com[2])), (float(diag[0]), float(diag[1]), float(diag[2]))
+    )
+
+
+def with_hand_load(model: ElbowModel, *, mass_kg: float, distance_m: float) -> ElbowModel:
+    """A copy of the model whose forearm holds a load (e.g. a dumbbell) ``distance_m`` from the elbow.
+
+    The load is a point mass on the forearm's long axis (Arm26 forearm frame, -y from the elbow joint
+    centre, which is the forearm frame's origin), merged into the forearm body (:func:`combined_body`), so
+    every consumer of the model (Pinocchio dynamics, inverse dynamics, the OpenSim export) sees it. The load
+    is recorded in ``model.hand_load``. A second load on a loaded model is refused (apply one combined load).
+
+    Args:
+        model: the elbow model (without a hand load).
+        mass_kg: load mass (kg, >= 0); 0 returns ``model`` unchanged.
+        distance_m: distance from the elbow along the forearm (m, > 0).
+
+    Returns:
+        The loaded model.
+
+    Raises:
+        ValueError: a negative or non-finite mass, a non-positive distance, or a model already loaded.
+    """
+    import dataclasses
+
+    if not (np.isfinite(distance_m) and distance_m > 0.0):
+        raise ValueError(f"with_hand_load: distance_m must be finite and > 0, got {distance_m}")
+    if model.hand_load is not None:
+        raise ValueError(f"with_hand_load: the model already holds a hand load ({model.hand_load})")
+    if mass_kg == 0.0:
+        return model
+    forearm = combined_body(model.forearm, mass_kg=mass_kg, location_m=(0.0, -float(distance_m), 0.0))
+    return dataclasses.replace(model, forearm=forearm, hand_load=HandLoad(float(mass_kg), float(distance_m)))
+
+
+#: Keys of a participant's model overrides (participants sheet columns of the same names) -> meaning.
+OVERRIDE_KEYS: Mapping[str, str] = MappingProxyType(
+    {
+        "hand_load_kg": "mass of a load held in the hand (kg)",
+        "hand_load_distance_m": "distance of that load from the elbow along the forearm (m)",
+    }
+)
+
+
+def with_overrides(model: ElbowModel, overrides: Mapping[str, Any] | None) -> ElbowModel:
+    """The study model adapted to one participant: ``overrides`` as recorded by rule preprocess.
+
+    Args:
+        model: the study's elbow model (``model.yaml``).
+        overrides: :data:`OVERRIDE_KEYS` -> value; ``None`` or empty = the study model. A load of 0 kg (or
+            no ``hand_load_kg``) is no load.
+
+    Returns:
+        The participant's model (:func:`with_hand_load`).
+
+    Raises:
+        ValueError: an unknown key, a load without its distance, or a bad value.
+    """
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - set(OVERRIDE_KEYS))
+    if unknown:
+        raise ValueError(f"unknown model override(s) {unknown}; expected {sorted(OVERRIDE_KEYS)}")
+    mass = float(overrides.get("hand_load_kg") or 0.0)
+    if mass == 0.0:
+        return model
+    distance = overrides.get("hand_load_distance_m")
+    if distance is None:
+        raise ValueError("a hand load needs hand_load_distance_m (distance from the elbow along the forearm)")
+    return with_hand_load(model, mass_kg=mass, distance_m=float(distance))
 
 
 def with_muscle_parameters(model: ElbowModel, **changes: float) -> ElbowModel:

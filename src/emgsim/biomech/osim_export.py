@@ -51,6 +51,17 @@ def passive_expression(model: ElbowModel) -> str:
     return f"{_num(k)}*exp(({_num(lo)}-q)/{_num(w)})-{_num(k)}*exp((q-{_num(hi)})/{_num(w)})-{_num(c)}*qdot"
 
 
+def _load_note(model: ElbowModel) -> str:
+    """The hand-held load merged into the forearm body, named in the model's credits (or nothing)."""
+    load = model.hand_load
+    if load is None:
+        return ""
+    return (
+        f"; r_ulna_radius_hand includes a hand-held load of {_num(load.mass_kg)} kg "
+        f"{_num(load.distance_m)} m from the elbow along the forearm (emgsim.biomech.model.with_hand_load)"
+    )
+
+
 def _body(name: str, body) -> str:
     return (
         f'        <Body name="{name}">\n'
@@ -142,7 +153,9 @@ def osim_xml(
         '<OpenSimDocument Version="40000">\n'
         '  <Model name="emgsim_elbow">\n'
         "    <credits>emgsim elbow model (exported by emgsim.biomech.osim_export); geometry and inertia from "
-        "OpenSim Arm26 (Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)</credits>\n"
+        "OpenSim Arm26 (Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)"
+        + _load_note(model)
+        + "</credits>\n"
         f"    <gravity>{_vec(model.gravity_m_s2)}</gravity>\n"
         "    <length_units>meters</length_units>\n"
         "    <force_units>N</force_units>\n"

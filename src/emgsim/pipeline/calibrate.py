@@ -136,14 +136,15 @@ def calibrate_step(
         NoAngleError: the participant has no recorded angle (the workflow runs paper mode only for them and
             never schedules this step; called directly, the message says so).
     """
-    from emgsim.biomech.model import load_model
+    from emgsim.biomech.model import load_model, with_overrides
     from emgsim.datafiles import read_parquet
     from emgsim.report.calibration_figure import calibration_figure
     from emgsim.report.figures import save_figure
     from emgsim.study import calibration as cal
 
     act, meta = read_parquet(activations)
-    model = load_model(model_file)
+    overrides = dict(meta.get("model_overrides") or {})
+    model = with_overrides(load_model(model_file), overrides)
     spec = cal.spec_from_config(config.get("excitation_mapping"), muscles=model.muscles, source="config.yaml")
     absent = tuple(meta.get("absent_muscles", ()))
     cycles = cal.cycles_from_activations(act, muscles=model.muscles, source=str(activations))
@@ -182,6 +183,7 @@ def calibrate_step(
         calibration_cycles=[list(k) for k in result.calibration_cycles],
         held_out_cycles=[list(k) for k in result.held_out_cycles],
         absent_muscles=list(absent),
+        model_overrides=overrides,
         unrecorded_muscles=unrecorded,
         calibration_rms_deg_at_fit_tolerance=result.calibration_rms_deg,
         held_out=cal.summarise(table, role="held_out"),

@@ -52,8 +52,12 @@ def outcomes_step(
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
     params = config_value(oc.OutcomeParams.from_mapping, config["outcomes"], where="config.yaml outcomes")
     runs = []
+    not_applicable: dict[tuple[str, str], str] = {}
     for (participant, name), path in simulations.items():
-        sim, _ = read_parquet(path)
+        sim, sim_meta = read_parquet(path)
+        reason = (sim_meta.get("scenario_metadata") or {}).get("not_applicable_reason")
+        if reason:
+            not_applicable[(participant, name)] = str(reason)
         scenario = scenarios[name]
         windows, frequency = tremor_of(scenario)
         runs.append(
@@ -73,8 +77,11 @@ def outcomes_step(
         n_points=int(config["similarity_points"]),
     )
     c = config["mqi"]
+    # a scenario that does not apply to a participant (its operator acts on unrecorded muscles only) is left
+    # out of the MQI (its family's stability score, the rankings): its row stays, scored NaN, with the reason
+    applicable = mq.drop_scenarios(outcomes, not_applicable)
     scores = mq.component_scores(
-        outcomes,
+        applicable,
         baseline_scenario=scenarios.baseline.name,
         kinematic_method=c["kinematic_method"],
         stability_method=c["stability_method"],
@@ -86,11 +93,19 @@ def outcomes_step(
     sensitivity = mq.weight_sensitivity(
         scores, n_samples=int(s["n_samples"]), seed=int(s["seed"]), concentration=float(s["concentration"])
     )
+    scores = mq.with_not_applicable(
+        scores, not_applicable, families={n: scenarios[n].family for _, n in not_applicable}
+    )
+    for (participant, name), reason in sorted(not_applicable.items()):
+        log.warning(
+            "%s mode: %s %s is not applicable (%s); left out of the MQI", mode, participant, name, reason
+        )
     meta = provenance_metadata(
         config,
         excitation_mode=mode,
         participants=sorted({p for p, _ in simulations}),
         scenarios=list(scenarios.names),
+        not_applicable={f"{p}/{n}": r for (p, n), r in sorted(not_applicable.items())},
     )
     write_parquet(outcomes, outcomes_parquet, metadata=meta)
     write_tsv(outcomes, outcomes_tsv)

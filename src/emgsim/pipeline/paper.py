@@ -43,6 +43,38 @@ def dataset_metadata(
     )
 
 
+def applicable_results(
+    outcomes: pd.DataFrame, scores_tsv: Path
+) -> tuple[pd.DataFrame, pd.DataFrame, dict[tuple[str, str], str]]:
+    """Outcomes and MQI scores without the scenarios that do not apply to a participant (rule outcomes marks
+    them in ``mqi.tsv``: an operator on unrecorded muscles only), and those (participant, scenario) -> reason.
+
+    The paper's tables, figures and claims are built from what this returns, so a non-finding is never
+    scored; the tables' notes and the comparison list what was left out.
+    """
+    from emgsim.study.mqi import drop_scenarios
+
+    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str}, keep_default_na=True)
+    if "applicable" not in scores.columns:
+        return outcomes, scores, {}
+    flags = scores["applicable"].astype(str).str.lower() == "true"
+    excluded = {
+        (str(p), str(n)): str(r)
+        for p, n, r in scores.loc[~flags, ["participant_id", "scenario", "not_applicable_reason"]].itertuples(
+            index=False
+        )
+    }
+    return drop_scenarios(outcomes, excluded), scores[flags].reset_index(drop=True), excluded
+
+
+def excluded_note(excluded: Mapping[tuple[str, str], str]) -> str:
+    """One sentence naming the scenarios left out as not applicable (empty when none)."""
+    if not excluded:
+        return ""
+    items = "; ".join(f"{p} {n}: {r}" for (p, n), r in sorted(excluded.items()))
+    return f" Not applicable, left out: {items}."
+
+
 def paper_tables_step(
     *,
     config: Mapping[str, Any],
@@ -65,8 +97,7 @@ def paper_tables_step(
     from emgsim.study.scenarios import load_scenarios
     from emgsim.study.screening import read_representative
 
-    outcomes, _ = read_parquet(outcomes_parquet)
-    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
+    outcomes, scores, excluded = applicable_results(read_parquet(outcomes_parquet)[0], scores_tsv)
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
     require_representative(outcomes, rep, mode=mode, source=outcomes_parquet)
@@ -81,7 +112,10 @@ def paper_tables_step(
         scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
     return table_report.write_table_files(
-        frames, out_dir, note=f"Excitation mode: {mode} (config excitation_mapping; results/tables/{mode}/)."
+        frames,
+        out_dir,
+        note=f"Excitation mode: {mode} (config excitation_mapping; results/tables/{mode}/)."
+        + excluded_note(excluded),
     )
 
 
@@ -142,8 +176,7 @@ def paper_comparison_step(
     claims_list = paper_claims.load_claims(claims_file)
     by_mode = {}
     for mode, path in outcomes_parquet.items():
-        outcomes, _ = read_parquet(path)
-        scores = pd.read_csv(scores_tsv[mode], sep="\t", dtype={"participant_id": str})
+        outcomes, scores, _ = applicable_results(read_parquet(path)[0], scores_tsv[mode])
         require_representative(outcomes, rep, mode=mode, source=path)
         by_mode[mode] = paper_claims.compare_claims(
             outcomes,
@@ -203,11 +236,10 @@ def paper_figures_step(
     exc = {
         name: read_parquet(path)[0] for (participant, name), path in excitations.items() if participant == rep
     }
-    outcomes, _ = read_parquet(outcomes_parquet)
+    outcomes, scores, _ = applicable_results(read_parquet(outcomes_parquet)[0], scores_tsv)
     require_representative(outcomes, rep, mode=mode, source=outcomes_parquet)
     wide = outcomes_wide(outcomes)
     wide = wide[wide["participant_id"] == rep]
-    scores = pd.read_csv(scores_tsv, sep="\t", dtype={"participant_id": str})
     table4 = reference.load_table4()
     paper_mqi = {
         (f, scenario_map(scenarios).get(c, c)): v

@@ -40,6 +40,32 @@ def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
     return sheet.load_participants(path, muscles=MUSCLES, root=root)
 
 
+def model_overrides(participant: sheet.ParticipantSpec) -> dict[str, float]:
+    """The participant's changes to the study model (sheet columns of
+    :data:`emgsim.biomech.model.OVERRIDE_KEYS`): recorded in the activations' metadata, from which every
+    model-using step of this participant applies them (:func:`emgsim.biomech.model.with_overrides`). Empty
+    without a hand load."""
+    if not participant.hand_load_kg:
+        return {}
+    assert participant.hand_load_distance_m is not None  # required with a load by participant_spec
+    return {
+        "hand_load_kg": participant.hand_load_kg,
+        "hand_load_distance_m": participant.hand_load_distance_m,
+    }
+
+
+def start_angle(participant: sheet.ParticipantSpec, config: Mapping[str, Any]) -> dict[str, Any]:
+    """The start angle of a participant without a goniometer: the sheet's ``start_angle_deg``, else the
+    study default ``simulation.start_angle_deg``; nothing for a participant whose angle was recorded (its
+    simulations start from the recorded angle at the cycle's onset)."""
+    if participant.angle_channel is not None:
+        return {}
+    if participant.start_angle_deg is not None:
+        return {"start_angle_deg": participant.start_angle_deg, "start_angle_source": "participants sheet"}
+    default = float(config_block(config, "simulation")["start_angle_deg"])
+    return {"start_angle_deg": default, "start_angle_source": "config simulation.start_angle_deg"}
+
+
 def read_cycles(path: Path) -> pd.DataFrame:
     """A ``cycles.tsv`` table (participant and trial ids as text)."""
     return pd.read_csv(path, sep="\t", dtype={"participant_id": str, "trial": str})
@@ -116,11 +142,14 @@ def preprocess_step(
         muscles=MUSCLES,
     )
     _log_summary(result, recordings)
+    participant = sheet.participant_spec(row, muscles=MUSCLES)
     meta = provenance_metadata(
         config,
         participant_id=result.participant_id,
         absent_muscles=list(result.absent_muscles),
         normalisers_mv=result.normalisers_mv,
+        model_overrides=model_overrides(participant),
+        **start_angle(participant, config),
     )
     write_parquet(result.activations, activations, metadata=meta)
     write_tsv(result.cycles, cycles)

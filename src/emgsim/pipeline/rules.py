@@ -13,7 +13,7 @@ from emgsim.pipeline.runner import RuleStep
 #: Rule name -> its step (:class:`emgsim.pipeline.runner.RuleStep`) as ``module:function``.
 STEPS: dict[str, str] = {
     "preprocess": "emgsim.pipeline.preprocess:preprocess",
-    "select_cycles": "emgsim.pipeline.screening:select_cycles",
+    "select_cycle": "emgsim.pipeline.screening:select_cycle",
     "screening": "emgsim.pipeline.screening:screening",
     "calibrate": "emgsim.pipeline.calibrate:calibrate",
     "outcomes": "emgsim.pipeline.outcomes:outcomes",

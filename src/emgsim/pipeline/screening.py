@@ -1,4 +1,5 @@
-"""Stage 2, rules ``select_cycles`` and ``screening``: dataset screening and the representative (paper §3.1).
+"""Stage 2, rules ``select_cycle`` (per participant) and ``screening``: dataset screening and the
+representative (paper §3.1).
 
 Both rules work from the participants' ``screening_metrics.tsv`` (measured by their preprocessing jobs) and
 ``activations.parquet``; ``screening`` adds the forward-dynamics criterion on the healthy simulations and the
@@ -8,6 +9,7 @@ dynamic-consistency criterion on the activations and the model. No raw recording
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,6 +19,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.config import config_block
 from emgsim.datafiles import read_parquet, write_text, write_tsv
+from emgsim.errors import EmgsimError
 from emgsim.pipeline.common import provenance_metadata
 from emgsim.pipeline.runner import Named
 from emgsim.study import screening as sc
@@ -47,12 +50,13 @@ def _consistency(
     correlations, or why they do not apply (no angle); none without a model (``not_evaluated``)."""
     if model is None:
         return {}
+    from emgsim.biomech.model import with_overrides
     from emgsim.study.calibration import NoAngleError
     from emgsim.study.consistency import cycle_correlations
 
     try:
         correlations = cycle_correlations(
-            model,
+            with_overrides(model, meta.get("model_overrides")),
             activations,
             absent_muscles=tuple(meta.get("absent_muscles", ())),
             label=f"{participant} activations",
@@ -97,15 +101,47 @@ def _screen_cohort(
                 for n in screened.loc[fd, "note"].fillna("").astype(str)
             ]
         parts.append(screened)
-        row = sc.typical_cycle(
-            activations,
-            muscles=MUSCLES,
-            n_points=spec.n_phase_points,
-            eligible_trials=sc.passing_trials(screened, pid) or None,
-        )
-        cycle_rows.append({"participant_id": pid, **row})
+        cycle_rows.append(participant_cycle(screened, activations, meta, spec=spec, participant=pid))
     cycles = pd.DataFrame(cycle_rows, columns=list(sc.SELECTED_CYCLE_COLUMNS))
     return pd.concat(parts, ignore_index=True), cycles
+
+
+def participant_cycle(
+    screened: pd.DataFrame,
+    activations: pd.DataFrame,
+    meta: Mapping[str, Any],
+    *,
+    spec: sc.ScreeningSpec,
+    participant: str,
+) -> dict[str, Any]:
+    """The cycle a participant's scenarios are simulated on: its typical cycle among its passing trials.
+
+    The simulation starts from the recorded angle at the cycle's onset; a participant without a goniometer
+    starts from its ``start_angle_deg`` (recorded by rule preprocess in the activations' metadata: the sheet's
+    value or the study default, config ``simulation.start_angle_deg``). ``initial_angle_source`` says which.
+
+    Raises:
+        EmgsimError: no angle was recorded and the activations carry no start angle.
+    """
+    row = sc.typical_cycle(
+        activations,
+        muscles=MUSCLES,
+        n_points=spec.n_phase_points,
+        eligible_trials=sc.passing_trials(screened, participant) or None,
+    )
+    source = "recorded"
+    if not math.isfinite(float(row["initial_angle_deg"])):
+        start = meta.get("start_angle_deg")
+        if start is None:
+            raise EmgsimError(
+                f"participant {participant}: no elbow angle was recorded and its activations carry no "
+                "start_angle_deg (re-run rule preprocess)"
+            )
+        row["initial_angle_deg"], source = (
+            float(start),
+            str(meta.get("start_angle_source", "start_angle_deg")),
+        )
+    return {"participant_id": participant, **row, "initial_angle_source": source}
 
 
 def screening_step(
@@ -141,7 +177,7 @@ def screening_step(
         baseline_modes: participant -> the excitation mode of its baseline simulation (the active mode;
             paper mode for a participant without a recorded angle), named in the criterion's notes.
         dynamic_consistency: evaluate the dynamic-consistency criterion on the activations and the model
-            (rule ``screening``); ``False``: reported ``not_evaluated`` (rule ``select_cycles``, whose cycle
+            (rule ``screening``); ``False``: reported ``not_evaluated`` (rule ``select_cycle``, whose cycle
             choice uses the per-trial criteria only).
 
     Returns:
@@ -211,14 +247,18 @@ def _preprocessed(participants: Sequence[str], inputs: Named) -> dict[str, dict[
     }
 
 
-def select_cycles(
+def select_cycle(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
-    """Rule ``select_cycles``: every participant's typical cycle among its passing trials."""
+    """Rule ``select_cycle`` (one participant): its typical cycle among its passing trials (one-row
+    ``selected_cycles.tsv`` table), so that a participant's simulations depend on its own data only."""
+    participant = wildcards.participant
     screening_step(
         config=config,
-        preprocessed=_preprocessed(params.participants, inputs),
-        selected_cycles=Path(outputs.selected_cycles),
+        preprocessed={
+            participant: {"metrics": Path(inputs.metrics), "activations": Path(inputs.activations)}
+        },
+        selected_cycles=Path(outputs.selected_cycle),
     )
 
 
@@ -233,5 +273,6 @@ def screening(
         simulations={pid: Path(p) for pid, p in zip(pids, inputs.simulations, strict=True)},
         baseline_modes=dict(zip(pids, params.baseline_modes, strict=True)),
         dynamic_consistency=True,
+        selected_cycles=Path(outputs.selected_cycles),
         **{name: Path(getattr(outputs, name)) for name in SCREENING_OUTPUTS},
     )

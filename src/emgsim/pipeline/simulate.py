@@ -117,7 +117,7 @@ def simulate_family_step(
     ``mode`` is the excitation mapping (:func:`mapped_excitations`), applied after the scenario operators
     so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
-    from emgsim.biomech.model import load_model
+    from emgsim.biomech.model import load_model, with_overrides
     from emgsim.biomech.simulate import SimulationOptions, simulate, states_table
     from emgsim.biomech.sto import write_sto
     from emgsim.datafiles import read_parquet
@@ -127,7 +127,8 @@ def simulate_family_step(
     selected = pd.read_csv(selected_cycles, sep="\t", dtype={"participant_id": str, "trial": str})
     cycle, selection = selected_cycle(act, selected, participant=participant)
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
-    model = load_model(model_file)
+    overrides = dict(act_meta.get("model_overrides") or {})
+    model = with_overrides(load_model(model_file), overrides)
     absent = tuple(act_meta.get("absent_muscles", ()))
     for name, paths in outputs.items():
         scenario = scenarios[name]
@@ -146,6 +147,9 @@ def simulate_family_step(
             excitation_mapping=mapping_meta,
             trial=selection["trial"],
             cycle=int(selection["cycle"]),
+            initial_angle_deg=float(selection["initial_angle_deg"]),
+            initial_angle_source=str(selection.get("initial_angle_source", "recorded")),
+            model_overrides=overrides,
             scenario_metadata=scen_meta,
         )
         write_parquet(excitations, paths["excitations"], metadata=meta)

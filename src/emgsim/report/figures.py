@@ -193,8 +193,8 @@ PAPER_FIGURES: dict[int, tuple[str, str | None]] = {
 #: belongs to the first stage one of whose names equals the rule name or is a prefix of it followed by "_";
 #: other rules (e.g. ``all``) are drawn in the "targets" colour.
 WORKFLOW_STAGES: tuple[tuple[str, str, tuple[str, ...]], ...] = (
-    ("(i) data and EMG preprocessing", "#9ecae1", ("synth", "preprocess", "screening")),
-    ("(ii) EMG-driven model", "#c7e9c0", ("model",)),
+    ("(i) data and EMG preprocessing", "#9ecae1", ("synth", "preprocess", "select_cycle", "screening")),
+    ("(ii) EMG-driven model", "#c7e9c0", ("model", "calibrate")),
     ("(iii) impairment scenarios and simulation", "#fdd0a2", ("scenarios", "simulate")),
     ("(iv) outcome assessment", "#fcbba1", ("outcomes", "mqi", "paper", "tables", "figures", "figure")),
     ("reporting and provenance", "#dadaeb", ("provenance", "report", "notebooks", "rulegraph")),

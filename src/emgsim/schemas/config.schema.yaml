@@ -28,6 +28,19 @@ properties:
         minimum: 0
         default: 10
         description: longest run of missing samples that is linearly interpolated (samples)
+  simulation:
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      start_angle_deg:
+        type: number
+        minimum: -30
+        maximum: 180
+        default: 16.0
+        description: >
+          elbow angle (deg) a participant without a goniometer starts its simulations from, unless the sheet
+          gives its own start_angle_deg
   preprocess:
     type: object
     default: {}

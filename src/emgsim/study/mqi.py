@@ -212,6 +212,56 @@ def component_scores(
     return pd.DataFrame(rows)
 
 
+def drop_scenarios(outcomes: pd.DataFrame, pairs: Mapping[tuple[str, str], str] | set) -> pd.DataFrame:
+    """``outcomes`` without the rows of the given (participant, scenario) pairs (e.g. not applicable ones)."""
+    if not pairs:
+        return outcomes
+    keys = pd.MultiIndex.from_frame(outcomes[["participant_id", "scenario"]])
+    return outcomes[~keys.isin(list(pairs))].reset_index(drop=True)
+
+
+def with_not_applicable(
+    scores: pd.DataFrame,
+    not_applicable: Mapping[tuple[str, str], str],
+    *,
+    families: Mapping[str, str | None],
+) -> pd.DataFrame:
+    """The scores table with a row per not-applicable (participant, scenario), scored NaN, and the columns
+    ``applicable`` (bool) and ``not_applicable_reason`` (empty when applicable) on every row.
+
+    Not-applicable rows follow the applicable rows of their participant and family, in scenario-name order,
+    so equal inputs give identical tables.
+
+    Args:
+        scores: :func:`component_scores` (with ``mqi`` columns) of the applicable scenarios.
+        not_applicable: (participant, scenario) -> reason.
+        families: scenario -> its family.
+    """
+    out = scores.copy()
+    out["applicable"] = True
+    out["not_applicable_reason"] = ""
+    if not not_applicable:
+        return out
+    extra = pd.DataFrame(
+        [
+            {
+                "participant_id": p,
+                "family": families[n],
+                "scenario": n,
+                "applicable": False,
+                "not_applicable_reason": r,
+            }
+            for (p, n), r in sorted(not_applicable.items())
+        ],
+        columns=["participant_id", "family", "scenario", "applicable", "not_applicable_reason"],
+    )
+    combined = pd.concat([out, extra], ignore_index=True)
+    family_rank = {f: i for i, f in enumerate(dict.fromkeys(combined["family"]))}
+    combined["_family"] = combined["family"].map(family_rank)
+    combined = combined.sort_values(["participant_id", "_family"], kind="stable").drop(columns="_family")
+    return combined.reset_index(drop=True)[list(out.columns)]
+
+
 def _check_weights(weights: Mapping[str, float]) -> dict[str, float]:
     """Validate MQI weights: exactly the three components, finite, >= 0, summing to 1 (within 1e-6)."""
     if set(weights) != set(COMPONENTS):

@@ -811,6 +811,30 @@ def _muscle_signals(
     return signals
 
 
+def not_applicable_reason(scenario: Scenario, absent_muscles: Sequence[str]) -> str | None:
+    """Why ``scenario`` says nothing about a participant, or ``None`` when it applies.
+
+    A scenario does not apply when one of its operators acts only on muscles without EMG: it leaves their
+    (zero) excitation unchanged (:func:`apply_scenario`), so the "impaired" simulation equals the baseline
+    and scoring it would report a non-finding. Such a scenario is still simulated (and marked), but left out
+    of the MQI, the cohort tables and the claims.
+
+    Example:
+        >>> s = Scenario("coact", "coactivation", "+20 %", (Scale(muscles=("TRIlong",), factor=1.2),))
+        >>> not_applicable_reason(s, ["TRIlong", "BRA"])
+        'operator 1 (scale) acts only on TRIlong, which has no EMG (not recorded)'
+        >>> not_applicable_reason(s, ["BRA"]) is None
+        True
+    """
+    absent = set(absent_muscles)
+    for i, op in enumerate(scenario.operators, start=1):
+        if op.muscles and all(m in absent for m in op.muscles):
+            names = ", ".join(op.muscles)
+            verb = "has" if len(op.muscles) == 1 else "have"
+            return f"operator {i} ({op.op}) acts only on {names}, which {verb} no EMG (not recorded)"
+    return None
+
+
 def apply_scenario(
     activations: pd.DataFrame,
     scenario: Scenario,
@@ -879,8 +903,11 @@ def apply_scenario(
         }
         excitations[m] = np.clip(a, 0.0, 1.0)
 
+    reason = not_applicable_reason(scenario, absent)
     metadata = {
         "scenario": scenario.name,
+        "applicable": reason is None,
+        "not_applicable_reason": reason,
         "family": scenario.family,
         "level_label": scenario.level_label,
         "paper_condition": scenario.paper_condition,

@@ -132,6 +132,7 @@ SELECTED_CYCLE_COLUMNS: tuple[str, ...] = (
     "cycle",
     "initial_angle_deg",
     "distance_to_median",
+    "initial_angle_source",
 )
 #: Value of the ``trial`` column of participant-level rows (the dynamic-consistency and forward-dynamics
 #: checks).
