@@ -498,7 +498,12 @@ def _parameters(
 
 
 def write_cohort(
-    cfg: Mapping[str, Any], out_dir: Path, *, repo_root: Path, log: Any = None
+    cfg: Mapping[str, Any],
+    out_dir: Path,
+    *,
+    repo_root: Path,
+    log: Any = None,
+    model: ElbowModel | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Generate the digital-twin cohort into ``out_dir`` (seeded; byte-identical on one machine).
 
@@ -509,13 +514,15 @@ def write_cohort(
         out_dir: output folder (created).
         repo_root: the sheet's trial paths are relative to it, and so is ``cfg["model"]`` when relative.
         log: optional callable taking a progress line (e.g. ``print``).
+        model: the model the twins move (default ``cfg["model"]``), e.g. one holding a hand load
+            (:func:`emgsim.biomech.model.with_hand_load`) for a loaded recording.
 
     Returns:
         (participants sheet, per-cycle report with solve times: the report is not written, solve times are
         machine-dependent).
     """
     validate_config(dict(cfg))
-    model = load_model(Path(repo_root) / cfg["model"])
+    model = load_model(Path(repo_root) / cfg["model"]) if model is None else model
     if tuple(model.muscles) != MUSCLES:
         raise TwinGenerationError(f"{cfg['model']}: the model muscles must be {MUSCLES} in this order")
     fs = float(cfg["sampling_rate_hz"])
