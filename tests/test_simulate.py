@@ -231,8 +231,9 @@ def test_sto_round_trip_and_determinism(model, pattern, tmp_path):
         write_sto(tmp_path / "bad.sto", pd.DataFrame({"time": [0.0, 0.0]}), name="bad", in_degrees=False)
     broken = tmp_path / "broken.sto"
     broken.write_text("x\nversion=1\nnRows=2\nendheader\ntime\ta\n0\t1\n", encoding="utf-8")
-    with pytest.raises(StoFormatError, match="nRows=2"):
-        read_sto(broken)
+    mismatched = read_sto(broken)  # a wrong nRows is recorded, not fatal (OpenSim writes such files)
+    assert mismatched.shape == (1, 2)
+    assert any("nRows=2" in w for w in mismatched.attrs["header_warnings"])
 
 
 def test_callback_jacobian_is_pinocchio_analytical(model):
