@@ -79,3 +79,27 @@ def test_each_stage_is_a_folder_with_a_docstring() -> None:
         assert init.is_file(), stage
         doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8")))
         assert doc and "import" in doc, f"{init}: a docstring saying what the stage owns and may import"
+
+
+def test_every_error_class_is_an_emgsim_error() -> None:
+    """One error hierarchy (issue 15): every exception class the package defines derives from EmgsimError,
+    so the workflow's runner turns it into one clear line instead of a traceback."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import emgsim
+    from emgsim.errors import EmgsimError
+
+    found = {}
+    for info in pkgutil.walk_packages(emgsim.__path__, prefix="emgsim."):
+        if info.name == "emgsim.biomech.opensim_reference":  # imports opensim (own process); defines no error
+            continue
+        module = importlib.import_module(info.name)
+        for name, obj in vars(module).items():
+            if inspect.isclass(obj) and issubclass(obj, BaseException) and obj.__module__ == info.name:
+                found[f"{info.name}.{name}"] = obj
+    private = {k for k in found if k.rsplit(".", 1)[1].startswith("_")}  # internal control flow, never raised out
+    strays = sorted(k for k, cls in found.items() if k not in private and not issubclass(cls, EmgsimError))
+    assert len(found) >= 15, sorted(found)
+    assert strays == [], strays

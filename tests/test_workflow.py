@@ -52,6 +52,19 @@ def test_bad_sheet_is_a_clear_error_without_traceback(repo, tiny_raw, tmp_path) 
     assert "Traceback" not in output
 
 
+def test_bad_model_file_is_a_clear_error_before_any_job(repo, tiny_raw, tmp_path) -> None:
+    """config/model.yaml is validated when the workflow starts (issue 15): one line naming the file and the
+    key, no job planned, no traceback."""
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
+    model = workdir / "config" / "model.yaml"
+    model.write_text(model.read_text().replace("max_isometric_force_n: 624.3", "max_isometric_force_n: -624.3"))
+    proc = run_snakemake(repo, workdir, "-n")
+    output = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "model.yaml" in output and "muscles.BIClong.max_isometric_force_n" in output, output[-2000:]
+    assert "Traceback" not in output and "Job stats" not in output
+
+
 def test_screening_outputs(tiny_run) -> None:
     out = tiny_run / "results" / "screening"
     for name in (

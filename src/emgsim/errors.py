@@ -46,8 +46,9 @@ class ModelError(EmgsimError):
     """The musculoskeletal model (paper §2.3) is inconsistent or cannot be built."""
 
 
-class SimulationError(EmgsimError):
-    """A forward-dynamics simulation (paper §2.3, §2.6) failed or produced non-physical results."""
+class SimulationError(EmgsimError, RuntimeError):
+    """A forward-dynamics simulation (paper §2.3, §2.6) failed or produced non-physical results (also a
+    ``RuntimeError``: the integrator failing on valid input is a run-time failure)."""
 
 
 class InputError(EmgsimError):

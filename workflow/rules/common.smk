@@ -3,6 +3,7 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
+from emgsim.biomech.model_config import read_model_config
 from emgsim.config import config_block
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
@@ -18,6 +19,10 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+# config/model.yaml is checked now (schema and consistency, without building the model), so a mistake there
+# is one line naming the file and the key before any job runs, not a failure of every simulation job.
+load_or_exit(read_model_config, Path(config["model"]))
 
 
 # Excitation modes (config excitation_mapping, emgsim.study.calibration): every participant x scenario is

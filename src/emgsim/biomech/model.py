@@ -20,20 +20,14 @@ from types import MappingProxyType
 from typing import Any
 
 import casadi as ca
-import jsonschema
 import numpy as np
 import pinocchio as pin
-import yaml
 from numpy.polynomial import chebyshev as cheb
 
-from emgsim.resources import schema_path
-
-#: JSON Schema of the model file (package data ``emgsim/schemas/model.schema.yaml``).
-SCHEMA_PATH = schema_path("model")
-
-
-class ModelConfigError(ValueError):
-    """Invalid ``model.yaml``: the message names the file and the offending key."""
+# ModelConfigError and SCHEMA_PATH are re-exported: they were defined here before the parse-time checks moved
+from emgsim.biomech.model_config import SCHEMA_PATH as SCHEMA_PATH
+from emgsim.biomech.model_config import ModelConfigError as ModelConfigError
+from emgsim.biomech.model_config import check_model_config, read_model_config
 
 
 @dataclass(frozen=True)
@@ -168,20 +162,7 @@ def load_model(path: Path | str) -> ElbowModel:
         ModelConfigError: the file is missing, is not YAML, or violates the schema (the message names the
             file and the key path), or the joint range / surrogate range is inconsistent.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ModelConfigError(f"{path}: model file not found")
-    try:
-        config = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ModelConfigError(f"{path}: not valid YAML ({exc})") from exc
-    schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
-    if errors:
-        err = errors[0]
-        key = ".".join(str(p) for p in err.absolute_path) or "<top level>"
-        raise ModelConfigError(f"{path}: key '{key}': {err.message}")
+    config = read_model_config(path)
     return model_from_config(config, source=str(path))
 
 
@@ -198,45 +179,25 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
     Raises:
         ModelConfigError: inconsistent ranges or a zero axis.
     """
+    check_model_config(config, source=source)
     elbow = config["elbow"]
     lo_deg, hi_deg = (float(v) for v in elbow["range_deg"])
-    if not lo_deg < hi_deg:
-        raise ModelConfigError(f"{source}: key 'elbow.range_deg': lower {lo_deg} must be < upper {hi_deg}")
     axis = np.asarray(elbow["axis"], dtype=float)
-    norm = float(np.linalg.norm(axis))
-    if norm < 1e-12:
-        raise ModelConfigError(f"{source}: key 'elbow.axis': must be a non-zero vector")
-    axis = axis / norm
+    axis = axis / float(np.linalg.norm(axis))
     shoulder = np.asarray(config["humerus"].get("shoulder_in_base_m", [0.0, 0.0, 0.0]), dtype=float)
     radius = np.asarray(config["forearm"].get("radius_in_ulna_m", [0.0, 0.0, 0.0]), dtype=float)
     defaults = config["muscle_defaults"]
     parameters: dict[str, MuscleParameters] = {}
     for name, m in config["muscles"].items():
         points = []
-        for i, point in enumerate(m["path"]):
+        for point in m["path"]:
             loc = np.asarray(point["location_m"], dtype=float)
             frame = point["frame"]
             if frame == "base":
-                if "shoulder_in_base_m" not in config["humerus"]:
-                    raise ModelConfigError(
-                        f"{source}: key 'muscles.{name}.path.{i}.frame': 'base' needs "
-                        "humerus.shoulder_in_base_m"
-                    )
                 loc, frame = loc - shoulder, "humerus"
             elif frame == "radius":
-                if "radius_in_ulna_m" not in config["forearm"]:
-                    raise ModelConfigError(
-                        f"{source}: key 'muscles.{name}.path.{i}.frame': 'radius' needs "
-                        "forearm.radius_in_ulna_m"
-                    )
                 loc, frame = loc + radius, "forearm"
             points.append(PathPoint(frame=frame, location_m=_vec3(loc)))
-        frames = {p.frame for p in points}
-        if frames != {"humerus", "forearm"}:
-            raise ModelConfigError(
-                f"{source}: key 'muscles.{name}.path': the path must have points on both the humerus and the "
-                f"forearm to cross the elbow (got frames {sorted(frames)})"
-            )
         parameters[name] = MuscleParameters(
             name=name,
             max_isometric_force_n=float(m["max_isometric_force_n"]),
@@ -255,11 +216,6 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         )
     sur = config["surrogate"]
     fit_lo, fit_hi = (float(v) for v in sur["fit_range_deg"])
-    if not (fit_lo <= lo_deg and fit_hi >= hi_deg):
-        raise ModelConfigError(
-            f"{source}: key 'surrogate.fit_range_deg': [{fit_lo}, {fit_hi}] must contain the joint range "
-            f"[{lo_deg}, {hi_deg}]"
-        )
     passive = elbow["passive"]
     model = ElbowModel(
         muscles=tuple(config["muscles"].keys()),

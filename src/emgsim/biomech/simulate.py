@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
+from emgsim import errors
 from emgsim.biomech import muscle as mus
 from emgsim.biomech.model import (
     ElbowModel,
@@ -36,7 +37,7 @@ from emgsim.biomech.model import (
 )
 
 
-class SimulationError(RuntimeError):
+class SimulationError(errors.SimulationError):
     """A forward simulation failed; the message names the input and the simulated time of failure."""
 
 

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from emgsim.errors import EmgsimError
+
 log = logging.getLogger("emgsim")
 
 # SIMM motion-file header lines of the form ``keyword value``.
@@ -25,7 +27,7 @@ _SIMM_KEYS = ("name", "datarows", "datacolumns", "range", "otherdata")
 _COUNT_KEYS = {"nRows": "rows", "datarows": "rows", "nColumns": "columns", "datacolumns": "columns"}
 
 
-class StoFormatError(ValueError):
+class StoFormatError(EmgsimError):
     """A ``.sto`` file or table does not have the expected structure (message names the file)."""
 
 

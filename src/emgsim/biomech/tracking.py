@@ -49,13 +49,14 @@ from scipy.optimize import brentq
 
 from emgsim.biomech.model import ElbowModel
 from emgsim.biomech.simulate import SimulationOptions, implicit_ode, initial_state, simulate
+from emgsim.errors import SimulationError
 
 
-class TrackingError(RuntimeError):
+class TrackingError(SimulationError):
     """The tracking problem is ill-posed or IPOPT did not converge; the message names the problem."""
 
 
-class ReplayError(RuntimeError):
+class ReplayError(SimulationError):
     """An open-loop replay of a tracking solution does not reproduce the collocation angle."""
 
 

@@ -175,8 +175,9 @@ def paper_comparison_step(
     smap = scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES))
     claims_list = paper_claims.load_claims(claims_file)
     by_mode = {}
+    left_out: dict[str, dict[tuple[str, str], str]] = {}
     for mode, path in outcomes_parquet.items():
-        outcomes, scores, _ = applicable_results(read_parquet(path)[0], scores_tsv[mode])
+        outcomes, scores, left_out[mode] = applicable_results(read_parquet(path)[0], scores_tsv[mode])
         require_representative(outcomes, rep, mode=mode, source=path)
         by_mode[mode] = paper_claims.compare_claims(
             outcomes,
@@ -195,6 +196,15 @@ def paper_comparison_step(
             f"the flag `screening.allow_flagged: true`. Failing criteria: {rep_info['failing_criteria']} "
             "(see results/screening/selection.md).\n"
         )
+    for mode, excluded in left_out.items():
+        mine = {key: reason for key, reason in excluded.items() if key[0] == rep}
+        if mine:
+            text += (
+                f"\n**Not applicable ({mode} mode).** Scenarios that cannot act on {rep}'s recorded muscles "
+                "are not scored; claims about them are reported as missing data:"
+                + excluded_note(mine).removeprefix(" Not applicable, left out:")
+                + "\n"
+            )
     write_text(text, out_md)
 
 

@@ -96,7 +96,7 @@ class ScenarioError(ConfigError):
     """A scenario file or scenario is invalid; ``str(err)`` names the file, the scenario and the field."""
 
 
-class OperatorParameterError(ValueError):
+class OperatorParameterError(ConfigError):
     """An operator parameter is invalid in a way the schema cannot express.
 
     Attributes:

@@ -65,6 +65,7 @@ from emgsim.biomech.tracking import (
     solve_tracking,
     tracking_options_from_config,
 )
+from emgsim.errors import ConfigError, EmgsimError
 from emgsim.resources import schema_path
 from emgsim.study.excitation import ExcitationMapping, inverse_shape_nonlinearity
 from emgsim.synth.cohort import (
@@ -84,11 +85,11 @@ SCHEMA_PATH = schema_path("twin")
 GROUPS: dict[str, tuple[str, ...]] = {"flexors": FLEXORS, "triceps": EXTENSORS}
 
 
-class TwinGenerationError(RuntimeError):
+class TwinGenerationError(EmgsimError, RuntimeError):
     """The digital-twin cohort cannot be generated as configured (names the participant, trial or cycle)."""
 
 
-class TwinConfigError(ValueError):
+class TwinConfigError(ConfigError):
     """``config/twin.yaml`` is invalid (names the file and the field)."""
 
 
