@@ -12,6 +12,11 @@ scenarios: config/scenarios.yaml
 model: config/model.yaml
 # Folder the sheet's trial paths are relative to (the repository root).
 raw_root: "."   # relative to the working directory (the repository root by default)
+# Folder of the published numbers the study is compared with: the paper's Tables 3-4, the literature Tables
+# 1-2 and the paper's claims (table3.csv, table4.csv, literature_tables.yaml, claims.yaml). null = the copy
+# bundled with emgsim (src/emgsim/data/reference, see its README); e.g. a folder with an erratum's values.
+# Every rule that reads one declares it as an input, and the provenance manifest hashes it.
+reference_data: null
 
 io:
   # Longest run of missing samples (empty field / NaN) that is linearly interpolated, in samples

@@ -21,18 +21,44 @@ from __future__ import annotations
 import copy
 from collections.abc import Mapping
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import jsonschema
 import yaml
 
 from emgsim.errors import ConfigError
-from emgsim.resources import schema_path
+from emgsim.resources import reference_path, schema_path
 
 
 @lru_cache(maxsize=8)
 def _schema(name: str) -> dict[str, Any]:
     return yaml.safe_load(schema_path(name).read_text(encoding="utf-8"))
+
+
+#: The published reference files a study run reads (config ``reference_data``).
+STUDY_REFERENCE_FILES: tuple[str, ...] = ("table3.csv", "table4.csv", "literature_tables.yaml", "claims.yaml")
+
+
+def reference_file(config: Mapping[str, Any], name: str) -> Path:
+    """The study's copy of a published reference file: ``config["reference_data"]/name``, or the bundled one.
+
+    Args:
+        config: the study config (``reference_data``: a folder, or ``None`` / absent for the bundled data).
+        name: one of :data:`STUDY_REFERENCE_FILES`.
+
+    Raises:
+        ConfigError: an unknown name, or the configured folder lacks the file.
+    """
+    if name not in STUDY_REFERENCE_FILES:
+        raise ConfigError(f"reference file {name!r} unknown; expected one of {list(STUDY_REFERENCE_FILES)}")
+    folder = config.get("reference_data")
+    if folder is None:
+        return reference_path(name)
+    path = Path(folder) / name
+    if not path.is_file():
+        raise ConfigError(f"config.yaml reference_data: {path} not found (the folder must hold {name})")
+    return path
 
 
 def schema(name: str) -> dict[str, Any]:

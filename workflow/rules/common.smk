@@ -4,13 +4,12 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 from emgsim.biomech.model_config import read_model_config
-from emgsim.config import config_block
+from emgsim.config import STUDY_REFERENCE_FILES, config_block, reference_file
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
 from emgsim.study.screening import measurement_settings
 from emgsim.pipeline.preprocess import participants_table
 from emgsim.pipeline.runner import load_or_exit
-from emgsim.resources import reference_path
 import sys
 
 # load_participants validates the sheet against the bundled participants schema (plus semantic
@@ -19,6 +18,13 @@ participants = load_or_exit(
     participants_table, Path(config["participants"]), root=Path(config["raw_root"])
 )
 PARTICIPANTS = list(participants["participant_id"])
+
+# The published reference files the study reads (config reference_data, default the bundled copy): every rule
+# that reads one declares it as an input, so editing one re-runs exactly its dependants.
+REFERENCE = {
+    name: str(load_or_exit(reference_file, config, name))
+    for name in STUDY_REFERENCE_FILES
+}
 
 # config/model.yaml is checked now (schema and consistency, without building the model), so a mistake there
 # is one line naming the file and the key before any job runs, not a failure of every simulation job.
@@ -429,8 +435,8 @@ def notebook_data(wildcards):
     return common + [
         f"results/outcomes/{mode}/mqi_weight_sensitivity.tsv",
         f"results/outcomes/{mode}/mqi_ranking_stability.tsv",
-        str(reference_path("table3.csv")),
-        str(reference_path("table4.csv")),
+        REFERENCE["table3.csv"],
+        REFERENCE["table4.csv"],
     ]
 
 

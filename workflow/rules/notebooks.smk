@@ -18,5 +18,7 @@ rule notebooks:
         timeout_s=NOTEBOOK_CELL_TIMEOUT_S,
         # the excitation mode the notebooks show (excitation_mapping.mode; paper if nobody is calibrated)
         mode=SHOWN_MODE,
+        # the published reference data the audit notebook reads (config reference_data; "" = bundled)
+        reference_dir=config.get("reference_data") or "",
     script:
         "../scripts/run.py"

@@ -6,6 +6,8 @@ rule outcomes:
     input:
         simulations=lambda wc: all_simulations(wc.mode),
         scenarios=config["scenarios"],
+        # the paper's Table 4: the weights of the mqi_table4 column
+        table4=REFERENCE["table4.csv"],
     output:
         outcomes="results/outcomes/{mode}/outcomes.parquet",
         outcomes_tsv="results/outcomes/{mode}/outcomes.tsv",

@@ -20,6 +20,10 @@ rule paper_tables:
         scores="results/outcomes/{mode}/mqi.tsv",
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
+        # the published numbers our tables are shown beside (a change re-runs the job)
+        table3=REFERENCE["table3.csv"],
+        table4=REFERENCE["table4.csv"],
+        literature=REFERENCE["literature_tables.yaml"],
     output:
         paper_table_outputs(),
         # the representative dataset, its screening flag, config hash and code version
@@ -35,8 +39,8 @@ rule paper_audit:
         # our elbow model: the gravity moment and inertia of the peak-flexion check
         model=config["model"],
         # the published numbers the audit recomputes (a change re-runs the job)
-        table3=str(reference_path("table3.csv")),
-        table4=str(reference_path("table4.csv")),
+        table3=REFERENCE["table3.csv"],
+        table4=REFERENCE["table4.csv"],
     output:
         "results/paper/audit.md",
     log:
@@ -57,9 +61,9 @@ rule paper_comparison:
         representative="results/screening/representative.txt",
         scenarios=config["scenarios"],
         # the claims and the published numbers they are compared with (a change re-runs the job)
-        claims=str(reference_path("claims.yaml")),
-        table3=str(reference_path("table3.csv")),
-        table4=str(reference_path("table4.csv")),
+        claims=REFERENCE["claims.yaml"],
+        table3=REFERENCE["table3.csv"],
+        table4=REFERENCE["table4.csv"],
     output:
         md="results/paper/comparison.md",
         tsv=report(
@@ -88,6 +92,8 @@ rule paper_figures:
         outcomes="results/outcomes/{mode}/outcomes.parquet",
         scores="results/outcomes/{mode}/mqi.tsv",
         sensitivity="results/outcomes/{mode}/mqi_weight_sensitivity.tsv",
+        # the paper's MQI values drawn beside ours (Figure 13)
+        table4=REFERENCE["table4.csv"],
     output:
         paper_figure_outputs(),
     log:

@@ -22,4 +22,5 @@ def notebooks(
         results_dir=executed.parents[1],  # results/notebooks/<name>.ipynb -> results/
         timeout_s=float(params.timeout_s),
         mode=str(params.mode),
+        reference_dir=params.reference_dir or None,
     )

@@ -35,13 +35,15 @@ def outcomes_step(
     sensitivity_tsv: Path,
     ranking_tsv: Path,
     mode: str = "paper",
+    table4_csv: Path | None = None,
 ) -> None:
     """Outcome measures of every participant x scenario, MQI components and MQI, weight sensitivity.
 
     ``simulations`` maps (participant, scenario) to its simulation parquet. Writes the tidy outcomes table
     (parquet + TSV), the MQI scores per participant x family x scenario (with the configured weights as
     ``mqi`` and the Table 4-implied weights as ``mqi_table4``), and the Dirichlet weight-sensitivity summary.
-    ``mode``: the excitation mode of the simulations (recorded in the metadata).
+    ``mode``: the excitation mode of the simulations (recorded in the metadata). ``table4_csv``: the paper's
+    Table 4 (the ``mqi_table4`` weights; default the bundled copy).
     """
     from emgsim import reference
     from emgsim.datafiles import read_parquet
@@ -86,7 +88,7 @@ def outcomes_step(
         kinematic_method=c["kinematic_method"],
         stability_method=c["stability_method"],
     )
-    table4 = reference.load_table4()
+    table4 = reference.load_table4(table4_csv)
     scores["mqi"] = mq.mqi(scores, weights=mq.resolve_weights(c["weights"], table4=table4))
     scores["mqi_table4"] = mq.mqi(scores, weights=mq.resolve_weights("table4", table4=table4))
     s = c["sensitivity"]
@@ -134,4 +136,5 @@ def outcomes(
         sensitivity_tsv=Path(outputs.sensitivity),
         ranking_tsv=Path(outputs.ranking),
         mode=wildcards.mode,
+        table4_csv=Path(inputs.table4),
     )

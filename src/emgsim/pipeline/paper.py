@@ -43,6 +43,18 @@ def dataset_metadata(
     )
 
 
+def reference_files(config: Mapping[str, Any], given: Mapping[str, Path] | None) -> dict[str, Path]:
+    """Published reference file -> path: the rule's declared inputs (``given``), else config
+    ``reference_data`` (:func:`emgsim.config.reference_file`)."""
+    from emgsim.config import STUDY_REFERENCE_FILES, reference_file
+
+    given = dict(given or {})
+    return {
+        name: Path(given[name]) if name in given else reference_file(config, name)
+        for name in STUDY_REFERENCE_FILES
+    }
+
+
 def applicable_results(
     outcomes: pd.DataFrame, scores_tsv: Path
 ) -> tuple[pd.DataFrame, pd.DataFrame, dict[tuple[str, str], str]]:
@@ -84,6 +96,7 @@ def paper_tables_step(
     scenarios_file: Path,
     out_dir: Path,
     mode: str,
+    reference_inputs: Mapping[str, Path] | None = None,
 ) -> list[Path]:
     """The paper's Tables 1–4 (and cohort mean ± SD versions) of one excitation mode beside the published
     values (§3).
@@ -97,6 +110,7 @@ def paper_tables_step(
     from emgsim.study.scenarios import load_scenarios
     from emgsim.study.screening import read_representative
 
+    ref = reference_files(config, reference_inputs)
     outcomes, scores, excluded = applicable_results(read_parquet(outcomes_parquet)[0], scores_tsv)
     rep_info = read_representative(representative)
     rep = rep_info["participant_id"]
@@ -106,9 +120,9 @@ def paper_tables_step(
         outcomes,
         scores,
         participant_id=rep,
-        table3=reference.load_table3(),
-        table4=reference.load_table4(),
-        literature=reference.load_literature_tables(),
+        table3=reference.load_table3(ref["table3.csv"]),
+        table4=reference.load_table4(ref["table4.csv"]),
+        literature=reference.load_literature_tables(ref["literature_tables.yaml"]),
         scenario_map=scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES)),
     )
     return table_report.write_table_files(
@@ -119,7 +133,13 @@ def paper_tables_step(
     )
 
 
-def paper_audit_step(*, config: Mapping[str, Any], model_file: Path, out: Path) -> None:
+def paper_audit_step(
+    *,
+    config: Mapping[str, Any],
+    model_file: Path,
+    out: Path,
+    reference_inputs: Mapping[str, Path] | None = None,
+) -> None:
     """``results/paper/audit.md``: the paper's Table 4 recomputed from its own numbers (§2.7), and its healthy
     peak moment against the rigid-body bound of our elbow model (``model_file``) at its peak flexion."""
     from emgsim import reference
@@ -128,7 +148,8 @@ def paper_audit_step(*, config: Mapping[str, Any], model_file: Path, out: Path) 
     from emgsim.report import audit as audit_report
 
     s = config["mqi"]["sensitivity"]
-    table3, table4 = reference.load_table3(), reference.load_table4()
+    ref = reference_files(config, reference_inputs)
+    table3, table4 = reference.load_table3(ref["table3.csv"]), reference.load_table4(ref["table4.csv"])
     peak_flexion = audit_report.peak_flexion_moment_check(
         table3,
         table4,
@@ -155,6 +176,7 @@ def paper_comparison_step(
     out_md: Path,
     out_tsv: Path,
     claims_file: Path | None = None,
+    reference_inputs: Mapping[str, Path] | None = None,
 ) -> None:
     """``results/paper/comparison.md``: every claim of the paper's Results beside our value in each
     excitation mode (``outcomes_parquet`` and ``scores_tsv`` map mode -> that mode's outcomes and MQI).
@@ -162,6 +184,7 @@ def paper_comparison_step(
     ``claims_file``: the claims (default ``emgsim/data/reference/claims.yaml``; read by
     :func:`emgsim.report.claims.load_claims`).
     """
+    from emgsim import reference
     from emgsim.datafiles import read_parquet
     from emgsim.report import claims as paper_claims
     from emgsim.study.scenarios import load_scenarios
@@ -173,7 +196,12 @@ def paper_comparison_step(
         paper_claims.ClaimTolerances.from_mapping, config["claims"], where="config.yaml claims"
     )
     smap = scenario_map(load_scenarios(scenarios_file, muscles=MUSCLES))
-    claims_list = paper_claims.load_claims(claims_file)
+    ref = reference_files(config, reference_inputs)
+    claims_list = paper_claims.load_claims(
+        claims_file or ref["claims.yaml"],
+        table3=reference.load_table3(ref["table3.csv"]),
+        table4=reference.load_table4(ref["table4.csv"]),
+    )
     by_mode = {}
     left_out: dict[str, dict[tuple[str, str], str]] = {}
     for mode, path in outcomes_parquet.items():
@@ -221,6 +249,8 @@ def paper_figures_step(
     out_dir: Path,
     formats: tuple[str, ...],
     mode: str,
+    config: Mapping[str, Any] | None = None,
+    reference_inputs: Mapping[str, Path] | None = None,
 ) -> None:
     """The paper's Figures 1–13 of one excitation mode for the representative participant, plus cohort
     mean ± SD variants; every figure is labelled with the mode in its lower right corner.
@@ -250,7 +280,7 @@ def paper_figures_step(
     require_representative(outcomes, rep, mode=mode, source=outcomes_parquet)
     wide = outcomes_wide(outcomes)
     wide = wide[wide["participant_id"] == rep]
-    table4 = reference.load_table4()
+    table4 = reference.load_table4(reference_files(config or {}, reference_inputs)["table4.csv"])
     paper_mqi = {
         (f, scenario_map(scenarios).get(c, c)): v
         for f, c, v in table4[["family", "condition", "mqi"]].itertuples(index=False)
@@ -312,6 +342,20 @@ def paper_figures_step(
             fg.save_figure(fig, out_dir / f"{name}.{fmt}", close=fmt == formats[-1])
 
 
+#: Rule input name -> published reference file (the paper rules declare the ones they read).
+REFERENCE_INPUTS: dict[str, str] = {
+    "table3": "table3.csv",
+    "table4": "table4.csv",
+    "literature": "literature_tables.yaml",
+    "claims": "claims.yaml",
+}
+
+
+def _reference_inputs(inputs: Named) -> dict[str, Path]:
+    """The reference files among a rule's declared inputs (:data:`REFERENCE_INPUTS`)."""
+    return {f: Path(getattr(inputs, k)) for k, f in REFERENCE_INPUTS.items() if getattr(inputs, k, None)}
+
+
 def paper_tables(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
@@ -324,6 +368,7 @@ def paper_tables(
         scenarios_file=Path(inputs.scenarios),
         out_dir=Path(outputs[0]).parent,
         mode=wildcards.mode,
+        reference_inputs=_reference_inputs(inputs),
     )
 
 
@@ -331,7 +376,12 @@ def paper_audit(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
     """Rule ``paper_audit``: :func:`paper_audit_step`."""
-    paper_audit_step(config=config, model_file=Path(inputs.model), out=Path(outputs[0]))
+    paper_audit_step(
+        config=config,
+        model_file=Path(inputs.model),
+        out=Path(outputs[0]),
+        reference_inputs=_reference_inputs(inputs),
+    )
 
 
 def paper_comparison(
@@ -347,6 +397,7 @@ def paper_comparison(
         out_md=Path(outputs.md),
         out_tsv=Path(outputs.tsv),
         claims_file=Path(inputs.claims),
+        reference_inputs=_reference_inputs(inputs),
     )
 
 
@@ -367,4 +418,6 @@ def paper_figures(
         out_dir=Path(outputs[0]).parent,
         formats=tuple(params.formats),
         mode=wildcards.mode,
+        config=config,
+        reference_inputs=_reference_inputs(inputs),
     )

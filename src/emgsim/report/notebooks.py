@@ -53,6 +53,9 @@ __all__ = [
 RESULTS_ENV = "EMGSIM_RESULTS_DIR"
 #: Environment variable of the excitation mode the notebooks show (``paper`` or ``calibrated``).
 MODE_ENV = "EMGSIM_MODE"
+#: Environment variable with the folder of the published reference data (config ``reference_data``), unset
+#: for the copy bundled with emgsim.
+REFERENCE_ENV = "EMGSIM_REFERENCE_DIR"
 #: Kernel spec recorded in every executed notebook (fixed: it must not depend on the machine).
 KERNELSPEC: dict[str, str] = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
 #: MIME type of a widget view output and key of the widget state in the notebook metadata (nbformat).
@@ -136,15 +139,20 @@ def _notebook_text(nb: Mapping[str, Any]) -> str:
     return text if text.endswith("\n") else text + "\n"
 
 
-def _kernel_env(results_dir: Path, ipython_dir: Path, mode: str) -> dict[str, str]:
-    """The kernel's environment: ours plus the results folder, the excitation mode, a fixed hash seed and an
-    empty IPython dir."""
+def _kernel_env(
+    results_dir: Path, ipython_dir: Path, mode: str, reference_dir: Path | None = None
+) -> dict[str, str]:
+    """The kernel's environment: ours plus the results folder, the excitation mode, the reference-data
+    folder (if configured), a fixed hash seed and an empty IPython dir."""
     package_root = str(Path(emgsim.__file__).resolve().parents[1])
     env = dict(os.environ)
     path = env.get("PYTHONPATH", "")
     env["PYTHONPATH"] = package_root + (os.pathsep + path if path else "")
     env[RESULTS_ENV] = str(results_dir)
     env[MODE_ENV] = mode
+    env.pop(REFERENCE_ENV, None)
+    if reference_dir is not None:
+        env[REFERENCE_ENV] = str(Path(reference_dir).resolve())
     env["PYTHONHASHSEED"] = "0"
     env["IPYTHONDIR"] = str(ipython_dir)
     env.pop("MPLBACKEND", None)  # the notebooks select the inline backend themselves
@@ -168,6 +176,7 @@ def execute_notebook(
     timeout_s: float,
     mode: str = "calibrated",
     cwd: Path | str | None = None,
+    reference_dir: Path | str | None = None,
 ) -> Path:
     """Execute a notebook headless on a results folder and write the reproducible executed copy.
 
@@ -179,6 +188,8 @@ def execute_notebook(
         timeout_s: longest run time of one cell (s, > 0).
         mode: the excitation mode the notebook shows (passed as ``EMGSIM_MODE``).
         cwd: working directory of the kernel; default the folder of ``src``.
+        reference_dir: folder of the published reference data (config ``reference_data``, passed as
+            ``EMGSIM_REFERENCE_DIR``); ``None`` = the bundled copy.
 
     The kernel's own stderr (start-up warnings, a crash) goes to ``sys.stderr`` when that is a file (the
     rule's log, ``emgsim.pipeline.runner.run_step``).
@@ -234,7 +245,12 @@ def execute_notebook(
             client.execute(
                 cleanup_kc=True,
                 cwd=str(work_dir),
-                env=_kernel_env(results_dir, Path(tmp) / "ipython", mode),
+                env=_kernel_env(
+                    results_dir,
+                    Path(tmp) / "ipython",
+                    mode,
+                    None if reference_dir is None else Path(reference_dir),
+                ),
                 stderr=_file_stream(sys.stderr),
             )
         except CellTimeoutError as exc:

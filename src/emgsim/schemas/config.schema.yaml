@@ -18,6 +18,12 @@ properties:
   raw_root:
     type: string
     description: folder the sheet's trial paths are relative to
+  reference_data:
+    type: ["string", "null"]
+    default: null
+    description: >
+      folder holding the published reference data the study compares with (table3.csv, table4.csv,
+      literature_tables.yaml, claims.yaml); null = the copy bundled with emgsim (emgsim/data/reference)
   io:
     type: object
     default: {}
