@@ -17,6 +17,16 @@ io:
   # Longest run of missing samples (empty field / NaN) that is linearly interpolated, in samples
   # (10 samples = 5 ms at 2000 Hz: a few dropped wireless packets). A longer gap is an error. Our choice.
   max_gap_samples: 10
+  # Plausibility of what the participants sheet says about units: a trial is rejected (naming the file,
+  # channel and sample) when a value cannot come from an elbow or from surface EMG in mV.
+  # Elbow flexion angle after conversion to degrees (angle_unit / angle_calibration / angle_sign), deg:
+  # anatomical range about -10 (hyperextension) to 150 deg of flexion, widened to [-30, 180] for goniometer
+  # offsets; an unconverted raw-count goniometer (e.g. 2000-4000 counts) fails. Our choice.
+  angle_plausible_deg: [-30.0, 180.0]
+  # Largest |EMG| after emg_scale_to_mv, mV: surface EMG rarely exceeds ~5 mV (De Luca 1997, J Appl Biomech
+  # 13:135); 20 mV leaves a 4x margin, while microvolts or ADC counts passed as mV are >= 100x too large.
+  # Our choice (the committed cohort peaks at about 2.7 mV).
+  emg_plausible_max_mv: 20.0
 
 preprocess:                   # paper §2.2
   bandpass_low_hz: 20.0       # band-pass lower cut-off (Hz), paper §2.2

@@ -87,8 +87,8 @@ def sheet_row(**overrides: str) -> dict[str, str]:
 def write_sheet(root: Path, rows: list[dict[str, str]], *, name: str = "participants.tsv") -> Path:
     path = root / "config" / name
     path.parent.mkdir(parents=True, exist_ok=True)
-    columns = list(rows[0])
-    lines = ["\t".join(columns)] + ["\t".join(r[c] for c in columns) for r in rows]
+    columns = list(dict.fromkeys(c for r in rows for c in r))  # every row's columns, first row's order first
+    lines = ["\t".join(columns)] + ["\t".join(r.get(c, "") for c in columns) for r in rows]
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -520,6 +520,86 @@ def sheet_root(tmp_path: Path) -> Path:
         ({"participant_id": "P 01"}, ("column 'participant_id'",)),
         ({"age_years": "twenty"}, ("column 'age_years'", "expected an integer", "'twenty'")),
         ({"age_years": "-3"}, ("column 'age_years'", "minimum")),
+        (
+            {"format": "mat", "delimiter": ";"},
+            ("column 'delimiter'", "must be empty unless format is delimited"),
+        ),
+        (
+            {"format": "c3d", "channel_rates": "ANG=50"},
+            ("column 'channel_rates'", "not supported for format c3d"),
+        ),
+        ({"channel_rates": "ANG=fast"}, ("column 'channel_rates'", "'fast'", "auto")),
+        ({"channel_rates": "ANG=0"}, ("column 'channel_rates'", "> 0")),
+        ({"channel_rates": "ANG=50;ANG=60"}, ("column 'channel_rates'", "twice")),
+        ({"channel_rates": "ANG=4000"}, ("column 'channel_rates'", "above sampling_rate_hz=2000")),
+        ({"channel_rates": "EMG1=1000"}, ("column 'channel_rates'", "EMG of BIClong", "1000 Hz")),
+        ({"channel_rates": "EMG2=auto"}, ("column 'channel_rates'", "EMG of TRIlong", "auto")),
+        (
+            {
+                "format": "delimited",
+                "delimiter": ";",
+                "columns": ",".join(HEADER),
+                "channel_rates": "Aux=200",
+            },
+            ("column 'channel_rates'", "'Aux' is not one of the columns"),
+        ),
+        ({"angle_unit": "raw"}, ("column 'angle_calibration'", "raw needs angle_calibration")),
+        ({"angle_calibration": "2048=0,3186=100"}, ("column 'angle_unit'", "only for angle_unit raw")),
+        (
+            {"angle_unit": "rad", "angle_calibration": "2048=0,3186=100"},
+            ("column 'angle_unit'", "only for angle_unit raw"),
+        ),
+        (
+            {
+                "angle_unit": "raw",
+                "angle_calibration": "2048=0,3186=100",
+                "angle_channel": "",
+                "segmentation": "emg",
+            },
+            ("column 'angle_channel'", "angle_calibration needs angle_channel"),
+        ),
+        (
+            {"angle_unit": "raw", "angle_calibration": "2048=0"},
+            ("column 'angle_calibration'", "does not match"),
+        ),
+        (
+            {"angle_unit": "raw", "angle_calibration": "a=0,b=1"},
+            ("column 'angle_calibration'", "'a' is not a number"),
+        ),
+        (
+            {"angle_unit": "raw", "angle_calibration": "2048=0,2048=90"},
+            ("column 'angle_calibration'", "different"),
+        ),
+        (
+            {"angle_unit": "raw", "angle_calibration": "scale=0,offset_deg=3"},
+            ("column 'angle_calibration'", "0"),
+        ),
+        (
+            {"angle_unit": "raw", "angle_calibration": "scale=1,offset=3"},
+            ("column 'angle_calibration'", "expected"),
+        ),
+        ({"start_angle_deg": "20"}, ("column 'start_angle_deg'", "without a goniometer")),
+        (
+            {"angle_channel": "", "segmentation": "emg", "start_angle_deg": "200"},
+            ("column 'start_angle_deg'",),
+        ),
+        (
+            {"angle_channel": "", "segmentation": "emg", "start_angle_deg": "-31"},
+            ("column 'start_angle_deg'",),
+        ),
+        (
+            {"hand_load_kg": "2"},
+            ("column 'hand_load_distance_m'", "hand_load_kg > 0 needs hand_load_distance_m"),
+        ),
+        ({"hand_load_kg": "-1"}, ("column 'hand_load_kg'", "minimum")),
+        ({"hand_load_kg": "60", "hand_load_distance_m": "0.3"}, ("column 'hand_load_kg'", "maximum")),
+        ({"hand_load_distance_m": "0.3"}, ("column 'hand_load_kg'", "only for a hand load")),
+        (
+            {"hand_load_kg": "0", "hand_load_distance_m": "0.3"},
+            ("column 'hand_load_kg'", "only for a hand load"),
+        ),
+        ({"hand_load_kg": "2", "hand_load_distance_m": "0"}, ("column 'hand_load_distance_m'",)),
+        ({"hand_load_kg": "2", "hand_load_distance_m": "1.5"}, ("column 'hand_load_distance_m'", "maximum")),
         ({"sampling_rate_hz": "0"}, ("column 'sampling_rate_hz'", "less than or equal to the minimum")),
         ({"sampling_rate_hz": "-2000"}, ("column 'sampling_rate_hz'",)),
         ({"sampling_rate_hz": ""}, ("column 'sampling_rate_hz'", "required")),
@@ -645,12 +725,17 @@ def test_schema_documents_every_design_column():
         "delimiter",
         "columns",
         "sampling_rate_hz",
+        "channel_rates",
         "channels",
         "emg_scale_to_mv",
         "angle_channel",
         "angle_unit",
+        "angle_calibration",
         "angle_sign",
         "segmentation",
+        "start_angle_deg",
+        "hand_load_kg",
+        "hand_load_distance_m",
     ]
     assert list(schema["properties"]) == design_columns
     for name, prop in schema["properties"].items():

@@ -141,8 +141,10 @@ def _fill_channel(
     file: Path,
     max_gap_samples: int,
     first_line: int | None,
+    end_hint: str = "",
 ) -> tuple[np.ndarray, ChannelGaps]:
-    """Check and fill the gaps of one channel; ``first_line`` is the text line of sample 0 (or None)."""
+    """Check and fill the gaps of one channel; ``first_line`` is the text line of sample 0 (or None);
+    ``end_hint`` is appended to the message of a gap of 2 or more samples at the end of the trial."""
 
     def at(sample: int) -> dict[str, Any]:
         line = None if first_line is None else first_line + sample
@@ -159,9 +161,10 @@ def _fill_channel(
     for start, length in gaps:
         if start == 0 or start + length == n:
             side = "start" if start == 0 else "end"
+            hint = end_hint if side == "end" and length >= 2 else ""
             raise InputError(
                 f"{length} missing sample(s) at the {side} of the trial cannot be interpolated "
-                f"(a recorded sample is needed on both sides); trim the recording",
+                f"(a recorded sample is needed on both sides); trim the recording{hint}",
                 **at(start),
             )
         if length > max_gap_samples:

@@ -1,6 +1,6 @@
-"""Raw trial readers (paper §2.2): text tables and C3D files into :class:`Recording` objects.
+"""Raw trial readers (paper §2.2): text tables, C3D and MAT files into :class:`Recording` objects.
 
-Supported trial formats (sheet column ``format``):
+Supported trial formats (sheet column ``format``, :data:`~emgsim.emg.sheet.FORMATS`):
 
 ``csv`` / ``tsv``
     A header line with channel names, then one sample per line, comma / tab separated.
@@ -10,13 +10,28 @@ Supported trial formats (sheet column ``format``):
 ``c3d``
     The analog channels of a C3D file (read with ``ezc3d``); channel labels are the names and the file's
     ``ANALOG:RATE`` must equal the sheet's ``sampling_rate_hz``.
+``mat``
+    A MATLAB MAT-file, v4 to v7 (read with ``scipy.io.loadmat``, ``squeeze_me`` and ``simplify_cells``); the
+    channel names are top-level variables or ``struct.field`` paths (e.g. ``data.Biceps``), each a 1-D
+    numeric vector. A v7.3 (HDF5) file is rejected with advice to re-save it with ``save(f, '-v7')``.
 
 Text files may use LF, CRLF or CR line endings and may start with a UTF-8 byte-order mark; blank lines at the
-very end are ignored. Data fields are not quoted (the header may be). Missing samples are the fields listed
-in :data:`~emgsim.emg.sheet.MISSING_TOKENS` or NaN values in a C3D file; short gaps are interpolated
-(:mod:`emgsim.emg.gaps`). Infinite values are an error, not a gap. Columns of the file that no channel refers
-to are not parsed and not kept. Each recording holds the EMG of the recorded muscles in millivolts and the
-elbow angle in degrees (flexion positive).
+very end are ignored, and rows at the very end whose every field is empty are trimmed and counted
+(:attr:`Recording.trailing_empty_rows`). Data fields are not quoted (the header may be). Missing samples are
+the fields listed in :data:`~emgsim.emg.sheet.MISSING_TOKENS` or NaN values in a C3D or MAT file; short gaps
+are interpolated (:mod:`emgsim.emg.gaps`). Infinite values are an error, not a gap. Columns of the file that
+no channel refers to are not parsed and not kept.
+
+Channels logged slower than the EMG (sheet column ``channel_rates``, e.g. a 50 Hz goniometer beside 1000 Hz
+EMG) hold values only in their first rows of a text table (or a shorter vector in a MAT file): the count of
+those values must be the one the rate implies (+/- 1 sample) and everything after them empty; the angle is
+then put on the EMG clock by a not-a-knot cubic spline (:class:`scipy.interpolate.CubicSpline`, slow sample
+``k`` at ``k / rate``, EMG sample ``i`` at ``i / sampling_rate_hz``) and EMG samples after the last slow
+sample are trimmed and counted (:attr:`Recording.trimmed_end_samples`). Gaps of a slow channel are found and
+interpolated at its own rate (sample indices of that rate). Each recording holds the EMG of the recorded
+muscles in millivolts and the elbow angle in degrees (flexion positive); optional plausibility limits
+(:func:`reader_options`, config ``io``) reject an angle or an EMG amplitude that betrays a wrong unit in the
+participants sheet.
 """
 
 from __future__ import annotations
@@ -35,11 +50,52 @@ import pandas as pd
 
 from emgsim import MUSCLES
 from emgsim.emg.gaps import ANGLE, ChannelGaps, GapReport, _fill_channel
-from emgsim.emg.sheet import MISSING_TOKENS, ParticipantSpec, participant_spec
+from emgsim.emg.sheet import AUTO_RATE, MISSING_TOKENS, ParticipantSpec, participant_spec
 from emgsim.errors import ConfigError, InputError
 
 _HEADER_DELIMITERS = {"csv": ",", "tsv": "\t"}
 _RAD_TO_DEG = 180.0 / math.pi
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+#: How a slow angle channel is put on the EMG clock (recorded in :class:`SlowChannel`).
+SPLINE_METHOD = "cubic spline (scipy.interpolate.CubicSpline, not-a-knot)"
+
+
+@dataclass(frozen=True)
+class SlowChannel:
+    """A channel of the sheet's ``channel_rates``: logged at its own rate beside the EMG.
+
+    Attributes:
+        channel: Channel name in the file.
+        signal: :data:`~emgsim.emg.gaps.ANGLE` for the goniometer, ``None`` for a declared channel no signal
+            uses (then only its length is checked).
+        rate_hz: Its sampling rate in Hz, as declared or inferred.
+        rate_inferred: ``True`` when the sheet said ``auto`` (rate = ``sampling_rate_hz * n_samples /
+            n_rows``, rounded to a whole Hz).
+        n_samples: Its samples: the values before its trailing empty block.
+        n_empty_after: Empty fields (NaN) after them, i.e. the length of its trailing empty block.
+        resampling: How it was put on the EMG clock (:data:`SPLINE_METHOD`), or ``"none"`` when it was not
+            (unused, or already at ``sampling_rate_hz``).
+    """
+
+    channel: str
+    signal: str | None
+    rate_hz: float
+    rate_inferred: bool
+    n_samples: int
+    n_empty_after: int
+    resampling: str
+
+    def to_record(self) -> dict[str, object]:
+        """A JSON-ready row (for ``report.json``)."""
+        return {
+            "channel": self.channel,
+            "signal": self.signal,
+            "rate_hz": self.rate_hz,
+            "rate_source": "inferred (auto)" if self.rate_inferred else "participants sheet",
+            "n_samples": self.n_samples,
+            "n_empty_after": self.n_empty_after,
+            "resampling": self.resampling,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,9 +111,15 @@ class Recording:
         path: The file that was read.
         sampling_rate_hz: Sampling rate in Hz.
         emg_mv: Recorded muscle (model name, in model order) -> EMG in millivolts.
-        angle_deg: Elbow flexion angle in degrees (flexion positive), or ``None`` if not recorded.
+        angle_deg: Elbow flexion angle in degrees (flexion positive), or ``None`` if not recorded; on the EMG
+            clock (resampled when the goniometer was logged at its own rate).
         absent_muscles: Model muscles without a channel (driven with zero activation, paper §2.1).
-        gaps: Missing samples found / interpolated per signal.
+        trailing_empty_rows: Rows at the end of a text table whose every field was empty, trimmed (0 for C3D
+            and MAT files).
+        trimmed_end_samples: EMG samples after the last sample of a slower channel in use (the goniometer of
+            ``channel_rates``), trimmed because no angle exists for them (0 without slow channels).
+        slow_channels: Channel -> :class:`SlowChannel`, for every channel of the sheet's ``channel_rates``.
+        gaps: Missing samples found / interpolated per signal (a slow channel's at its own rate).
     """
 
     participant_id: str
@@ -67,6 +129,9 @@ class Recording:
     emg_mv: Mapping[str, np.ndarray]
     angle_deg: np.ndarray | None
     absent_muscles: tuple[str, ...]
+    trailing_empty_rows: int
+    trimmed_end_samples: int
+    slow_channels: Mapping[str, SlowChannel]
     gaps: GapReport = field(repr=False)
 
     @property
@@ -115,6 +180,21 @@ def _check_field_counts(body: bytes, *, delimiter: str, n_fields: int, file: Pat
             line=first_line + i,
         )
     return n_lines
+
+
+def _trim_trailing_empty_rows(body: bytes, *, delimiter: str, n_fields: int) -> tuple[bytes, int]:
+    """Remove the rows at the end of ``body`` whose every field is empty (or blank); returns the rest and the
+    number removed. A row counts only with the right number of fields (else it is a field-count error)."""
+    sep = delimiter.encode()
+    end, count = len(body), 0
+    while end > 0:
+        start = body.rfind(b"\n", 0, end - 1) + 1
+        line = body[start : end - 1]
+        if line.count(sep) != n_fields - 1 or line.replace(sep, b"").strip(b" \t"):
+            break
+        count += 1
+        end = start
+    return body[:end], count
 
 
 def _is_number_text(cell: str) -> bool:
@@ -175,7 +255,7 @@ def _locate_bad_cell(
 
 def _read_text_table(
     path: Path, *, delimiter: str, names: Sequence[str] | None, wanted: Sequence[str]
-) -> tuple[dict[str, np.ndarray], int]:
+) -> tuple[dict[str, np.ndarray], int, int]:
     """Read the ``wanted`` columns of a delimited text file as float64 (NaN = missing).
 
     Args:
@@ -185,7 +265,8 @@ def _read_text_table(
         wanted: Column names to parse.
 
     Returns:
-        Name -> values, and the 1-based line number of the first data line.
+        Name -> values, the 1-based line number of the first data line, and the number of trailing empty
+        rows trimmed.
     """
     raw = _normalised_bytes(path)
     if names is None:
@@ -209,6 +290,9 @@ def _read_text_table(
             )
     if not body:
         raise InputError("file has no data lines", file=path)
+    body, trailing_empty_rows = _trim_trailing_empty_rows(body, delimiter=delimiter, n_fields=len(names))
+    if not body:
+        raise InputError(f"file has no data lines, only {trailing_empty_rows} empty row(s)", file=path)
     _check_field_counts(body, delimiter=delimiter, n_fields=len(names), file=path, first_line=first_line)
     usecols = [list(names).index(name) for name in wanted]
     try:
@@ -235,9 +319,10 @@ def _read_text_table(
             first_line=first_line,
             parser_message=str(exc),
         ) from None
-    return {
+    values = {
         name: table[index].to_numpy(dtype=np.float64) for name, index in zip(wanted, usecols, strict=True)
-    }, first_line
+    }
+    return values, first_line, trailing_empty_rows
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -306,6 +391,104 @@ def _read_c3d(
                 column=channel,
             )
     return {name: data[labels.index(name)].copy() for name in wanted}
+
+
+# ----------------------------------------------------------------------------------------------------------
+# MATLAB MAT-files
+# ----------------------------------------------------------------------------------------------------------
+_V73_ADVICE = (
+    "is a MATLAB v7.3 MAT-file (HDF5-based), which emgsim cannot read (it needs h5py, not installed); "
+    "re-save it in MATLAB as a v7 file, e.g. save(f, '-v7') or save(f, 'data', '-v7') (v7 holds vectors "
+    "of up to 2 GB), or export the channels as a csv table (format csv)"
+)
+
+
+def _mat_describe(value: object) -> str:
+    """A short description of a loaded MAT variable, for error messages and the list of variables."""
+    if isinstance(value, dict):
+        return f"struct with fields {', '.join(map(str, value)) or '(none)'}"
+    if isinstance(value, str):
+        return "text"
+    if isinstance(value, list):
+        return f"cell array or struct array of {len(value)} elements"
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "iuf":
+            if value.ndim == 0:
+                return "numeric scalar"
+            if value.ndim == 1:
+                return f"{value.size} values"
+            return f"{'x'.join(map(str, value.shape))} array"
+        if value.dtype.kind == "c":
+            return f"complex {'x'.join(map(str, value.shape))} array"
+        if value.dtype.kind == "b":
+            return f"logical {'x'.join(map(str, value.shape))} array"
+        return f"{value.dtype} array"
+    if isinstance(value, bool):
+        return "logical scalar"
+    if isinstance(value, numbers.Number):
+        return "numeric scalar"
+    return f"MATLAB object of type {type(value).__name__} (e.g. a table or timetable)"
+
+
+def _mat_variables(variables: Mapping[str, object], prefix: str = "") -> list[str]:
+    """Every variable and struct field as ``path (description)``, depth first."""
+    found: list[str] = []
+    for name, value in variables.items():
+        path = f"{prefix}{name}"
+        if isinstance(value, dict) and value:
+            found.extend(_mat_variables(value, prefix=f"{path}."))
+        else:
+            found.append(f"{path} ({_mat_describe(value)})")
+    return found
+
+
+def _mat_lookup(variables: Mapping[str, object], name: str) -> tuple[bool, object]:
+    """``(True, value)`` of the variable or ``struct.field`` path ``name``, ``(False, None)`` if absent."""
+    node: object = variables
+    for part in name.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return False, None
+        node = node[part]
+    return True, node
+
+
+def _read_mat(path: Path, *, wanted: Sequence[str]) -> dict[str, np.ndarray]:
+    """Read the ``wanted`` variables / ``struct.field`` paths of a MAT-file (v4-v7) as float64 vectors."""
+    import scipy.io
+
+    with path.open("rb") as handle:
+        head = handle.read(520)
+    if head.startswith(_HDF5_SIGNATURE) or head[512:520] == _HDF5_SIGNATURE or head[:10] == b"MATLAB 7.3":
+        raise InputError(_V73_ADVICE, file=path)
+    try:
+        contents = scipy.io.loadmat(str(path), squeeze_me=True, simplify_cells=True)
+    except NotImplementedError:  # scipy: "Please use HDF reader for matlab v7.3 files"
+        raise InputError(_V73_ADVICE, file=path) from None
+    except Exception as exc:  # scipy raises ValueError, TypeError, IndexError ... on a damaged file
+        raise InputError(f"cannot be read as a MATLAB MAT-file (v4 to v7): {exc}", file=path) from None
+    variables = {k: v for k, v in contents.items() if not k.startswith("__")}
+    out: dict[str, np.ndarray] = {}
+    for name in wanted:
+        present, value = _mat_lookup(variables, name)
+        if not present:
+            listing = "; ".join(_mat_variables(variables)) or "no variables"
+            raise InputError(
+                f"variable {name!r} not found (a top-level variable or a struct.field path is expected); "
+                f"the file holds: {listing}",
+                file=path,
+                column=name,
+            )
+        if not (isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.ndim == 1):
+            raise InputError(
+                f"variable {name!r} is a {_mat_describe(value)}; expected a 1-D numeric vector (one channel "
+                f"per variable or struct field)",
+                file=path,
+                column=name,
+            )
+        if value.size == 0:
+            raise InputError(f"variable {name!r} is empty", file=path, column=name)
+        out[name] = np.asarray(value, dtype=np.float64).copy()
+    return out
 
 
 def write_c3d(
@@ -407,85 +590,409 @@ def _check_max_gap(max_gap_samples: int) -> None:
         raise ConfigError(f"max_gap_samples must be an integer >= 0, got {max_gap_samples!r}")
 
 
+def _check_limits(
+    angle_plausible_deg: Sequence[float] | None, emg_plausible_max_mv: float | None
+) -> tuple[tuple[float, float] | None, float | None]:
+    """Validate the plausibility limits (``None``: not checked)."""
+    angle_limits = None
+    if angle_plausible_deg is not None:
+        bounds = list(angle_plausible_deg)
+        if not (
+            len(bounds) == 2
+            and all(
+                isinstance(b, numbers.Real) and not isinstance(b, bool) and math.isfinite(b) for b in bounds
+            )
+            and bounds[0] < bounds[1]
+        ):
+            raise ConfigError(
+                f"angle_plausible_deg must be two finite numbers [low, high] with low < high, got "
+                f"{angle_plausible_deg!r}"
+            )
+        angle_limits = (float(bounds[0]), float(bounds[1]))
+    if emg_plausible_max_mv is not None and not (
+        isinstance(emg_plausible_max_mv, numbers.Real)
+        and not isinstance(emg_plausible_max_mv, bool)
+        and math.isfinite(emg_plausible_max_mv)
+        and emg_plausible_max_mv > 0
+    ):
+        raise ConfigError(f"emg_plausible_max_mv must be a finite number > 0, got {emg_plausible_max_mv!r}")
+    return angle_limits, None if emg_plausible_max_mv is None else float(emg_plausible_max_mv)
+
+
+def reader_options(io: Mapping[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of :func:`read_trial` / :func:`read_participant` from the config's ``io`` block.
+
+    Args:
+        io: ``config_block(config, "io")`` (every default filled in from the config schema).
+
+    Returns:
+        ``max_gap_samples``, ``angle_plausible_deg`` and ``emg_plausible_max_mv``.
+    """
+    return {
+        "max_gap_samples": int(io["max_gap_samples"]),
+        "angle_plausible_deg": tuple(float(v) for v in io["angle_plausible_deg"]),
+        "emg_plausible_max_mv": float(io["emg_plausible_max_mv"]),
+    }
+
+
+def _line_of(first_line: int | None, sample: int) -> int | None:
+    return None if first_line is None else first_line + sample
+
+
+def _slow_prefix(
+    values: np.ndarray,
+    *,
+    channel: str,
+    declared_hz: float | None,
+    spec: ParticipantSpec,
+    n_rows: int,
+    file: Path,
+    first_line: int | None,
+) -> tuple[np.ndarray, float]:
+    """The values of a slower channel before its trailing empty block, checked against the rate; and the
+    rate (inferred for ``auto``)."""
+    fs = spec.sampling_rate_hz
+    present = ~np.isnan(values)
+    if not present.any():
+        raise InputError(
+            "is listed in channel_rates but holds no values (every field is empty or NaN)",
+            file=file,
+            channel=channel,
+        )
+    n_found = int(np.flatnonzero(present)[-1]) + 1
+    if declared_hz is None:
+        rate = float(round(fs * n_found / n_rows))
+        if rate <= 0:
+            raise InputError(
+                f"channel_rates says {AUTO_RATE}, but {n_found} value(s) beside {n_rows} rows at {fs:g} Hz "
+                f"imply a rate below 0.5 Hz; give the rate in Hz",
+                file=file,
+                channel=channel,
+            )
+    else:
+        rate = declared_hz
+    expected = int(math.floor((n_rows - 1) * rate / fs + 1e-9)) + 1
+    how = "inferred" if declared_hz is None else "declared"
+    what = f"at the {how} {rate:g} Hz beside {n_rows} rows at sampling_rate_hz={fs:g} Hz"
+    if abs(n_found - expected) <= 1:
+        return values[:n_found], rate
+    if n_found > expected + 1:
+        window = np.flatnonzero(~present[expected - 1 : expected + 2])
+        if window.size:  # the empty block starts where the rate says the channel ends: stray values after it
+            block = expected - 1 + int(window[0])
+            stray = block + int(np.flatnonzero(present[block:])[0])
+            raise InputError(
+                f"value {float(values[stray]):g} after the channel's empty block: {what} the channel holds "
+                f"{expected} +/- 1 values in its first rows (its empty block starts at sample {block}) and "
+                f"must be empty after them",
+                file=file,
+                channel=channel,
+                sample=stray,
+                line=_line_of(first_line, stray),
+            )
+    implied = fs * n_found / n_rows
+    raise InputError(
+        f"has {n_found} values before its trailing empty block, but {what} it should have {expected} +/- 1; "
+        f"{n_found} values imply about {implied:.4g} Hz: check channel_rates (and sampling_rate_hz)",
+        file=file,
+        channel=channel,
+    )
+
+
+def _to_emg_clock(values: np.ndarray, *, rate_hz: float, sampling_rate_hz: float, n_keep: int) -> np.ndarray:
+    """A smooth slow signal (samples at ``k / rate_hz``) at ``i / sampling_rate_hz``, ``i < n_keep``."""
+    from scipy.interpolate import CubicSpline  # imported here: only mixed-rate trials need it
+
+    t_slow = np.arange(values.size) / rate_hz
+    t = np.minimum(np.arange(n_keep) / sampling_rate_hz, t_slow[-1])  # never extrapolate by rounding
+    return np.asarray(CubicSpline(t_slow, values)(t), dtype=np.float64)
+
+
+def _angle_to_deg(values: np.ndarray, spec: ParticipantSpec, *, file: Path) -> np.ndarray:
+    """Recorded angle values in degrees with flexion positive (unit or calibration, then ``angle_sign``)."""
+    if spec.angle_unit == "rad":
+        in_deg = values * _RAD_TO_DEG
+    elif spec.angle_unit == "raw":
+        if spec.angle_calibration is None:
+            raise InputError(
+                "angle_unit raw needs angle_calibration", file=file, participant=spec.participant_id
+            )
+        in_deg = spec.angle_calibration.to_deg(values)
+    else:
+        in_deg = values
+    return in_deg * float(spec.angle_sign)
+
+
+def _check_angle(
+    deg: np.ndarray,
+    raw: np.ndarray,
+    *,
+    limits: tuple[float, float],
+    spec: ParticipantSpec,
+    channel: str,
+    rate_hz: float,
+    file: Path,
+    first_line: int | None,
+) -> None:
+    """The angle in degrees must lie within ``limits`` (elbow anatomy): else a wrong unit in the sheet."""
+    low, high = limits
+    outside = np.flatnonzero((deg < low) | (deg > high))
+    if not outside.size:
+        return
+    i = int(outside[0])
+    unit = f"angle_unit {spec.angle_unit}"
+    if spec.angle_calibration is not None:
+        cal = spec.angle_calibration
+        unit += (
+            f", angle_calibration {cal.text!r} (deg = {cal.scale_deg_per_unit:.6g} x value "
+            f"{cal.offset_deg:+.6g})"
+        )
+    hints = []
+    if spec.angle_unit != "raw" and float(np.max(np.abs(raw))) > 2 * max(abs(low), abs(high)):
+        hints.append(
+            "values this large look like raw ADC counts or volts: "
+            "set angle_unit raw and give angle_calibration"
+        )
+    if low <= -float(np.max(deg)) and -float(np.min(deg)) <= high:
+        hints.append("the angle would be plausible with the opposite sign: is angle_sign wrong?")
+    at_rate = (
+        "" if rate_hz == spec.sampling_rate_hz else f"; sample {i} of the channel's {rate_hz:g} Hz samples"
+    )
+    raise InputError(
+        f"elbow angle {deg[i]:.6g} deg (file value {raw[i]:.6g}; {unit}, angle_sign {spec.angle_sign}"
+        f"{at_rate}) is outside io.angle_plausible_deg [{low:g}, {high:g}]; {outside.size} of "
+        f"{deg.size} samples are outside, the angle ranges {np.min(deg):.6g} to {np.max(deg):.6g} deg. "
+        f"Check angle_unit, angle_calibration and angle_sign in the participants sheet"
+        + "".join(f"; {h}" for h in hints),
+        file=file,
+        channel=channel,
+        sample=i,
+        line=_line_of(first_line, i),
+    )
+
+
+def _check_emg(
+    mv: np.ndarray,
+    *,
+    limit_mv: float,
+    spec: ParticipantSpec,
+    channel: str,
+    file: Path,
+    first_line: int | None,
+) -> None:
+    """The EMG in mV must stay within +/- ``limit_mv``: else ``emg_scale_to_mv`` is wrong."""
+    magnitude = np.abs(mv)
+    i = int(np.argmax(magnitude))
+    if magnitude[i] <= limit_mv:
+        return
+    n_above = int(np.count_nonzero(magnitude > limit_mv))
+    raise InputError(
+        f"|EMG| reaches {magnitude[i]:.6g} mV (file value {mv[i] / spec.emg_scale_to_mv:.6g} x "
+        f"emg_scale_to_mv {spec.emg_scale_to_mv:g}), above io.emg_plausible_max_mv={limit_mv:g} mV in "
+        f"{n_above} of {mv.size} samples; surface EMG rarely exceeds ~5 mV (De Luca 1997). Check "
+        f"emg_scale_to_mv in the participants sheet: a file in microvolts needs 0.001, ADC counts need the "
+        f"millivolts per count",
+        file=file,
+        channel=channel,
+        sample=i,
+        line=_line_of(first_line, i),
+    )
+
+
+def _read_columns(
+    spec: ParticipantSpec, path: Path, wanted: Sequence[str]
+) -> tuple[dict[str, np.ndarray], int | None, int]:
+    """The ``wanted`` channels of a trial file, the text line of sample 0 and the trailing empty rows."""
+    if spec.format == "c3d":
+        angle = None if spec.angle_channel is None else (spec.angle_channel, spec.angle_unit)
+        return _read_c3d(path, sampling_rate_hz=spec.sampling_rate_hz, wanted=wanted, angle=angle), None, 0
+    if spec.format == "mat":
+        return _read_mat(path, wanted=wanted), None, 0
+    if spec.format == "delimited":
+        assert spec.delimiter is not None and spec.columns is not None  # guaranteed by participant_spec
+        return _read_text_table(path, delimiter=spec.delimiter, names=spec.columns, wanted=wanted)
+    return _read_text_table(path, delimiter=_HEADER_DELIMITERS[spec.format], names=None, wanted=wanted)
+
+
+def _rate_hint(values: np.ndarray, channel: str, spec: ParticipantSpec) -> str:
+    """Advice for a non-EMG channel ending in a long empty block: it may be a slower channel."""
+    if (
+        spec.format not in ("csv", "tsv", "delimited", "mat")
+        or channel in spec.channels.values()
+        or values.size < 4
+        or not np.isnan(values[-2:]).all()
+    ):
+        return ""
+    return (
+        f"; if {channel!r} was logged at a lower rate than sampling_rate_hz (values only in its first rows), "
+        f"declare its rate in the sheet's channel_rates, e.g. '{channel}=50'"
+    )
+
+
 def read_trial(
     row: Mapping[str, object] | ParticipantSpec,
     path: Path,
     *,
     max_gap_samples: int,
     muscles: Sequence[str] = MUSCLES,
+    angle_plausible_deg: Sequence[float] | None = None,
+    emg_plausible_max_mv: float | None = None,
 ) -> Recording:
     """Read one raw trial file of a participant.
 
     Args:
         row: The participant's sheet row (text cells; validated here) or its :class:`ParticipantSpec`.
         path: The trial file.
-        max_gap_samples: Longest run of missing samples (samples) that is linearly interpolated.
+        max_gap_samples: Longest run of missing samples (samples of the channel's own rate) that is linearly
+            interpolated.
         muscles: Model muscles; those without a channel are reported in ``absent_muscles``.
+        angle_plausible_deg: ``[low, high]``: every angle sample after the conversion to degrees must lie in
+            it (config ``io.angle_plausible_deg``); ``None``: not checked.
+        emg_plausible_max_mv: Largest plausible ``|EMG|`` in mV after ``emg_scale_to_mv`` (config
+            ``io.emg_plausible_max_mv``); ``None``: not checked. :func:`reader_options` gives all three
+            settings from the config.
 
     Returns:
-        The recording: EMG multiplied by ``emg_scale_to_mv`` (mV), the angle converted to degrees and
-        multiplied by ``angle_sign`` (flexion positive), gaps filled and reported.
+        The recording: EMG multiplied by ``emg_scale_to_mv`` (mV), the angle converted to degrees (unit or
+        calibration) and multiplied by ``angle_sign`` (flexion positive), slower channels checked and put on
+        the EMG clock, gaps filled; trimmed rows and samples counted.
 
     Raises:
-        InputError: missing file, wrong field count, text in a numeric column, missing channel, gap too long
-            or at the trial's edge, C3D rate mismatch, ... naming the file and the line/channel/sample.
-        ConfigError: ``max_gap_samples`` is not an integer >= 0.
+        InputError: missing file, wrong field count, text in a numeric column, missing channel or variable,
+            gap too long or at the trial's edge, a slow channel whose length disagrees with its rate or with
+            values after its empty block, an implausible angle or EMG amplitude, C3D rate mismatch, MAT v7.3,
+            ... naming the file and the line/channel/sample.
+        ConfigError: ``max_gap_samples`` is not an integer >= 0, or a plausibility limit is invalid.
     """
     _check_max_gap(max_gap_samples)
+    angle_limits, emg_limit = _check_limits(angle_plausible_deg, emg_plausible_max_mv)
     spec = _as_spec(row, muscles=muscles)
     path = Path(path)
     if not path.is_file():
         raise InputError(f"trial file not found (participant {spec.participant_id})", file=path)
-    wanted = list(spec.channels.values()) + ([spec.angle_channel] if spec.angle_channel else [])
-    first_line: int | None
-    if spec.format == "c3d":
-        angle = None if spec.angle_channel is None else (spec.angle_channel, spec.angle_unit)
-        columns = _read_c3d(path, sampling_rate_hz=spec.sampling_rate_hz, wanted=wanted, angle=angle)
-        first_line = None
-    elif spec.format == "delimited":
-        assert spec.delimiter is not None and spec.columns is not None  # guaranteed by participant_spec
-        columns, first_line = _read_text_table(
-            path, delimiter=spec.delimiter, names=spec.columns, wanted=wanted
+    if spec.format == "c3d" and spec.channel_rates:
+        raise InputError(
+            "channel_rates is not supported for format c3d (its analog channels share one ANALOG:RATE)",
+            file=path,
+            participant=spec.participant_id,
+            column="channel_rates",
         )
-    else:
-        columns, first_line = _read_text_table(
-            path, delimiter=_HEADER_DELIMITERS[spec.format], names=None, wanted=wanted
-        )
+    used = list(spec.channels.values()) + ([spec.angle_channel] if spec.angle_channel else [])
+    wanted = list(dict.fromkeys(used + list(spec.channel_rates)))
+    columns, first_line, trailing_empty_rows = _read_columns(spec, path, wanted)
+    fs = spec.sampling_rate_hz
 
-    if next(iter(columns.values())).size < 2:
+    lengths = {channel: columns[channel].size for channel in spec.channels.values()}
+    if len(set(lengths.values())) > 1:
+        listing = ", ".join(f"{channel} {n}" for channel, n in lengths.items())
+        raise InputError(
+            f"the EMG channels have different lengths ({listing} samples); every EMG channel is at "
+            f"sampling_rate_hz={fs:g} Hz and must have the same number of samples",
+            file=path,
+        )
+    n_rows = next(iter(lengths.values()))
+    if n_rows < 2:
         raise InputError("trial has fewer than 2 samples", file=path)
-    gap_channels: dict[str, ChannelGaps] = {}
-    emg_mv: dict[str, np.ndarray] = {}
-    for muscle, channel in spec.channels.items():
-        filled, gaps = _fill_channel(
-            columns[channel],
+
+    # Slower channels (sheet channel_rates): check their length, remember their samples.
+    slow: dict[str, tuple[np.ndarray, float]] = {}
+    slow_channels: dict[str, SlowChannel] = {}
+    n_keep = n_rows
+    for channel, declared in spec.channel_rates.items():
+        values = columns[channel]
+        signal = ANGLE if channel == spec.angle_channel else None
+        if declared is not None and math.isclose(declared, fs, rel_tol=1e-9):
+            prefix, rate = values, fs
+        else:
+            prefix, rate = _slow_prefix(
+                values,
+                channel=channel,
+                declared_hz=declared,
+                spec=spec,
+                n_rows=n_rows,
+                file=path,
+                first_line=first_line,
+            )
+        at_clock = math.isclose(rate, fs, rel_tol=1e-9)
+        if signal is not None and not at_clock:
+            slow[channel] = (prefix, rate)
+            if prefix.size < 2:
+                raise InputError(
+                    f"slow channel has {prefix.size} sample; at least 2 are needed",
+                    file=path,
+                    channel=channel,
+                )
+            n_keep = min(n_keep, int(math.floor((prefix.size - 1) * fs / rate + 1e-9)) + 1)
+        slow_channels[channel] = SlowChannel(
+            channel=channel,
+            signal=signal,
+            rate_hz=rate,
+            rate_inferred=declared is None,
+            n_samples=int(prefix.size),
+            n_empty_after=int(values.size - prefix.size),
+            resampling=SPLINE_METHOD if signal is not None and not at_clock else "none",
+        )
+    if spec.angle_channel is not None and spec.angle_channel not in slow:
+        size = columns[spec.angle_channel].size
+        if size != n_rows:
+            raise InputError(
+                f"has {size} samples but the EMG channels have {n_rows}; channels of different lengths need "
+                f"their rate in the sheet's channel_rates (e.g. '{spec.angle_channel}=50')",
+                file=path,
+                channel=spec.angle_channel,
+            )
+
+    def fill(values: np.ndarray, channel: str) -> tuple[np.ndarray, ChannelGaps]:
+        return _fill_channel(
+            values,
             channel=channel,
             file=path,
             max_gap_samples=max_gap_samples,
             first_line=first_line,
+            end_hint=_rate_hint(values, channel, spec),
         )
-        emg_mv[muscle] = _read_only(filled * spec.emg_scale_to_mv)
+
+    gap_channels: dict[str, ChannelGaps] = {}
+    emg_mv: dict[str, np.ndarray] = {}
+    for muscle, channel in spec.channels.items():
+        filled, gaps = fill(columns[channel][:n_keep], channel)
+        mv = filled * spec.emg_scale_to_mv
+        if emg_limit is not None:
+            _check_emg(mv, limit_mv=emg_limit, spec=spec, channel=channel, file=path, first_line=first_line)
+        emg_mv[muscle] = _read_only(mv)
         gap_channels[muscle] = gaps
     angle_deg = None
     if spec.angle_channel is not None:
-        filled, gaps = _fill_channel(
-            columns[spec.angle_channel],
-            channel=spec.angle_channel,
-            file=path,
-            max_gap_samples=max_gap_samples,
-            first_line=first_line,
-        )
-        in_deg = filled * _RAD_TO_DEG if spec.angle_unit == "rad" else filled
-        angle_deg = _read_only(in_deg * float(spec.angle_sign))
+        channel = spec.angle_channel
+        raw, rate = slow.get(channel, (columns[channel][:n_keep], fs))
+        filled, gaps = fill(raw, channel)
+        deg = _angle_to_deg(filled, spec, file=path)
+        if angle_limits is not None:
+            _check_angle(
+                deg,
+                filled,
+                limits=angle_limits,
+                spec=spec,
+                channel=channel,
+                rate_hz=rate,
+                file=path,
+                first_line=first_line,
+            )
+        if channel in slow:
+            deg = _to_emg_clock(deg, rate_hz=rate, sampling_rate_hz=fs, n_keep=n_keep)
+        angle_deg = _read_only(deg)
         gap_channels[ANGLE] = gaps
     return Recording(
         participant_id=spec.participant_id,
         trial=path.stem,
         path=path,
-        sampling_rate_hz=spec.sampling_rate_hz,
+        sampling_rate_hz=fs,
         emg_mv=emg_mv,
         angle_deg=angle_deg,
         absent_muscles=tuple(m for m in muscles if m not in spec.channels),
+        trailing_empty_rows=int(trailing_empty_rows),
+        trimmed_end_samples=int(n_rows - n_keep),
+        slow_channels=slow_channels,
         gaps=GapReport(max_gap_samples=int(max_gap_samples), channels=gap_channels),
     )
 
@@ -502,6 +1009,8 @@ def read_participant(
     root: Path,
     max_gap_samples: int,
     muscles: Sequence[str] = MUSCLES,
+    angle_plausible_deg: Sequence[float] | None = None,
+    emg_plausible_max_mv: float | None = None,
 ) -> list[Recording]:
     """Read every trial of one participant, in the order of the sheet's ``trials`` column.
 
@@ -510,6 +1019,8 @@ def read_participant(
         root: Directory the trial paths are relative to (the repository root).
         max_gap_samples: Longest run of missing samples (samples) that is linearly interpolated.
         muscles: Model muscles.
+        angle_plausible_deg: Plausible angle range in degrees, or ``None`` (see :func:`read_trial`).
+        emg_plausible_max_mv: Largest plausible ``|EMG|`` in mV, or ``None`` (see :func:`read_trial`).
 
     Returns:
         One :class:`Recording` per trial.
@@ -519,6 +1030,13 @@ def read_participant(
     """
     spec = _as_spec(row, muscles=muscles)
     return [
-        read_trial(spec, Path(root) / trial, max_gap_samples=max_gap_samples, muscles=muscles)
+        read_trial(
+            spec,
+            Path(root) / trial,
+            max_gap_samples=max_gap_samples,
+            muscles=muscles,
+            angle_plausible_deg=angle_plausible_deg,
+            emg_plausible_max_mv=emg_plausible_max_mv,
+        )
         for trial in spec.trials
     ]

@@ -27,16 +27,39 @@ from emgsim.resources import schema_path
 #: JSON Schema of one participants-sheet row (package data ``emgsim/schemas/participants.schema.yaml``).
 SCHEMA_PATH: Path = schema_path("participants")
 #: Trial file formats (column ``format``).
-FORMATS: tuple[str, ...] = ("csv", "tsv", "delimited", "c3d")
+FORMATS: tuple[str, ...] = ("csv", "tsv", "delimited", "c3d", "mat")
 #: Names allowed in the ``delimiter`` column and the character each stands for.
 DELIMITERS: Mapping[str, str] = {";": ";", ",": ",", "tab": "\t", "space": " "}
 #: Text fields that mean "missing sample" (matched exactly, case-sensitive).
 MISSING_TOKENS: tuple[str, ...] = ("", "NaN", "nan", "NAN", "-nan", "-NaN", "NA")
+#: Units of the angle channel (column ``angle_unit``); ``raw`` needs ``angle_calibration``.
+ANGLE_UNITS: tuple[str, ...] = ("deg", "rad", "raw")
+#: The ``channel_rates`` value asking for the rate to be inferred from the channel's length.
+AUTO_RATE: str = "auto"
 
 
 # ----------------------------------------------------------------------------------------------------------
 # Data classes
 # ----------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class AngleCalibration:
+    """Linear conversion of a raw goniometer value (ADC counts, volts) to degrees: ``deg = s * value + o``.
+
+    Attributes:
+        scale_deg_per_unit: ``s``, degrees per raw unit (non-zero).
+        offset_deg: ``o``, the angle in degrees at raw value 0.
+        text: The ``angle_calibration`` cell it was parsed from.
+    """
+
+    scale_deg_per_unit: float
+    offset_deg: float
+    text: str
+
+    def to_deg(self, values: Any) -> Any:
+        """Raw values (array or number) in degrees, before ``angle_sign``."""
+        return self.scale_deg_per_unit * values + self.offset_deg
+
+
 @dataclass(frozen=True)
 class ParticipantSpec:
     """One validated row of the participants sheet (see docs/DESIGN.md for the columns).
@@ -44,34 +67,49 @@ class ParticipantSpec:
     Attributes:
         participant_id: Participant identifier, e.g. ``"P01"``.
         sex: ``"M"``, ``"F"``, ``"X"`` or ``"NA"``.
-        age_years: Age in years.
+        age_years: Age in years, or ``None`` when unknown (empty cell).
         trials: Trial files as written in the sheet (relative to the repository root).
         format: One of :data:`FORMATS`.
         delimiter: Field delimiter character for ``delimited`` (e.g. ``"\\t"``), else ``None``.
         columns: All column names in file order for ``delimited``, else ``None``.
-        sampling_rate_hz: Sampling rate in Hz.
+        sampling_rate_hz: Sampling rate in Hz of the EMG (the EMG clock every signal is put on).
+        channel_rates: File channel -> its own sampling rate in Hz (``None``: ``auto``, inferred from the
+            channel's length), for the channels of column ``channel_rates``; the others are at
+            ``sampling_rate_hz``. Never a muscle's channel at another rate than ``sampling_rate_hz``.
         channels: Model muscle -> file channel, for the recorded muscles only.
         emg_scale_to_mv: Factor from raw EMG units to millivolts.
         angle_channel: Goniometer channel, or ``None`` when no angle was recorded.
-        angle_unit: ``"deg"`` or ``"rad"``.
-        angle_sign: ``1`` or ``-1``; multiplying by it makes elbow flexion positive.
+        angle_unit: ``"deg"``, ``"rad"`` or ``"raw"``.
+        angle_calibration: Raw value -> degrees, exactly when ``angle_unit`` is ``"raw"``, else ``None``.
+        angle_sign: ``1`` or ``-1``; multiplying by it (after the conversion to degrees) makes elbow flexion
+            positive.
         segmentation: ``"angle"`` or ``"emg"``.
+        start_angle_deg: Elbow angle (deg) a simulation starts from for a participant without a goniometer,
+            or ``None``.
+        hand_load_kg: Mass held in the hand (kg), 0 without a load.
+        hand_load_distance_m: Distance of the hand load from the elbow along the forearm (m); given exactly
+            when ``hand_load_kg > 0``, else ``None``.
     """
 
     participant_id: str
     sex: str
-    age_years: int
+    age_years: int | None
     trials: tuple[str, ...]
     format: str
     delimiter: str | None
     columns: tuple[str, ...] | None
     sampling_rate_hz: float
+    channel_rates: Mapping[str, float | None]
     channels: Mapping[str, str]
     emg_scale_to_mv: float
     angle_channel: str | None
     angle_unit: str
+    angle_calibration: AngleCalibration | None
     angle_sign: int
     segmentation: str
+    start_angle_deg: float | None
+    hand_load_kg: float
+    hand_load_distance_m: float | None
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -122,6 +160,105 @@ def parse_channels(text: str) -> dict[str, str]:
     return mapping
 
 
+def parse_channel_rates(text: str) -> dict[str, float | None]:
+    """Parse a ``channel_rates`` cell, ``channel=rate`` pairs separated by ``;`` (rate in Hz, or ``auto``).
+
+    Whitespace around names and rates is ignored. Whether the channels exist and the rates fit the sampling
+    rate is not checked here (see :func:`participant_spec`).
+
+    Args:
+        text: e.g. ``"Goniometer=50;Aux=200"``.
+
+    Returns:
+        Channel -> rate in Hz, ``None`` for ``auto`` (inferred by the reader), in the order written.
+
+    Raises:
+        ValueError: a pair without exactly one ``=``, an empty name, a channel given twice, a rate that is
+            neither a finite number > 0 nor ``auto``.
+
+    Example:
+        >>> parse_channel_rates("Goniometer=50; Aux = 200;Trigger=auto")
+        {'Goniometer': 50.0, 'Aux': 200.0, 'Trigger': None}
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise ValueError(f"expected ';'-separated channel=rate pairs, got {text!r}")
+    rates: dict[str, float | None] = {}
+    for pair in text.split(";"):
+        parts = pair.split("=")
+        if len(parts) != 2 or not parts[0].strip() or not parts[1].strip():
+            raise ValueError(f"expected channel=rate (rate in Hz or {AUTO_RATE!r}), got {pair!r} in {text!r}")
+        channel, rate_text = parts[0].strip(), parts[1].strip()
+        if channel in rates:
+            raise ValueError(f"channel {channel!r} is given twice in {text!r}")
+        if rate_text == AUTO_RATE:
+            rates[channel] = None
+            continue
+        try:
+            rate = float(rate_text)
+        except ValueError:
+            rate = math.nan
+        if not (math.isfinite(rate) and rate > 0):
+            raise ValueError(
+                f"rate of channel {channel!r} must be a number of Hz > 0 or {AUTO_RATE!r}, got {rate_text!r}"
+            )
+        rates[channel] = rate
+    return rates
+
+
+def parse_angle_calibration(text: str) -> AngleCalibration:
+    """Parse an ``angle_calibration`` cell: ``scale=<s>,offset_deg=<o>`` or ``<v1>=<deg1>,<v2>=<deg2>``.
+
+    The first form gives ``deg = s * value + o`` directly; the second gives two raw values (e.g. ADC counts)
+    read at two known angles (degrees), from which ``s`` and ``o`` follow. Whitespace is ignored.
+
+    Args:
+        text: e.g. ``"scale=0.0879,offset_deg=-180"`` or ``"2048=0,3186=100"``.
+
+    Returns:
+        The calibration.
+
+    Raises:
+        ValueError: neither form, a number that is not finite, a zero scale, two equal raw values or two
+            equal angles.
+
+    Example:
+        >>> c = parse_angle_calibration("2048=0, 3186=100")
+        >>> round(c.scale_deg_per_unit, 6), round(c.offset_deg, 3), float(c.to_deg(2617.0))
+        (0.087873, -179.965, 50.0)
+        >>> parse_angle_calibration("scale=0.5,offset_deg=-10").to_deg(100.0)
+        40.0
+    """
+    expected = "expected 'scale=<s>,offset_deg=<o>' or '<value1>=<deg1>,<value2>=<deg2>'"
+    pairs = [pair.split("=") for pair in str(text).split(",")]
+    if len(pairs) != 2 or any(len(p) != 2 or not p[0].strip() or not p[1].strip() for p in pairs):
+        raise ValueError(f"{expected}, got {text!r}")
+    named = {p[0].strip(): p[1].strip() for p in pairs}
+
+    def number(cell: str) -> float:
+        try:
+            value = float(cell)
+        except ValueError:
+            raise ValueError(f"{expected}; {cell!r} is not a number (in {text!r})") from None
+        if not math.isfinite(value):
+            raise ValueError(f"{expected}; {cell!r} is not a finite number (in {text!r})")
+        return value
+
+    if set(named) == {"scale", "offset_deg"}:
+        scale, offset = number(named["scale"]), number(named["offset_deg"])
+        if scale == 0:
+            raise ValueError(f"scale must not be 0 (every raw value would be the same angle), got {text!r}")
+        return AngleCalibration(scale_deg_per_unit=scale, offset_deg=offset, text=str(text).strip())
+    if any(p[0].strip() in ("scale", "offset_deg") for p in pairs):
+        raise ValueError(f"{expected}, got {text!r}")
+    (v1, d1), (v2, d2) = ((number(p[0]), number(p[1])) for p in pairs)
+    if v1 == v2 or d1 == d2:
+        raise ValueError(
+            f"the two calibration points need different raw values and different angles, got {text!r}"
+        )
+    scale = (d2 - d1) / (v2 - v1)
+    return AngleCalibration(scale_deg_per_unit=scale, offset_deg=d1 - scale * v1, text=str(text).strip())
+
+
 def _coerce(value: str, json_type: str) -> object:
     """Convert a text cell to the JSON type of its schema property (raises ValueError)."""
     if json_type == "integer":
@@ -159,6 +296,15 @@ def _cell_text(raw: object) -> str:
     return str(raw).strip()
 
 
+def _forbidden_columns(rule: Mapping[str, Any]) -> list[str]:
+    """The columns a ``then: {not: ...}`` rule forbids (``required`` directly or in ``anyOf``)."""
+    negated = rule.get("then", {}).get("not", {})
+    names = list(negated.get("required", []))
+    for alternative in negated.get("anyOf", []):
+        names.extend(alternative.get("required", []))
+    return names
+
+
 def _schema_error(error: jsonschema.ValidationError, schema: Mapping[str, Any], *, where: dict) -> InputError:
     """Translate a jsonschema error into an InputError naming the column and the expectation."""
     column = str(error.path[0]) if error.path else None
@@ -170,7 +316,8 @@ def _schema_error(error: jsonschema.ValidationError, schema: Mapping[str, Any], 
         column = missing[0] if missing else None
         problem = f"empty or missing, but {rule}" if rule else "required, but empty or missing"
     elif rule is not None:
-        offending = [name for name in ("delimiter", "columns") if name in error.instance]
+        forbidden = _forbidden_columns(schema["allOf"][error.schema_path[1]])
+        offending = [name for name in forbidden if name in error.instance]
         column = column or (offending[0] if offending else None)
         problem = f"violates the rule: {rule}"
     else:
@@ -188,11 +335,12 @@ def participant_spec(
 ) -> ParticipantSpec:
     """Validate one participants-sheet row (text cells) and return it typed.
 
-    Checks the schema (types, enums, bounds, required and format-specific columns) and the semantics:
-    muscle names in ``channels`` are model muscles, the angle channel is not also an EMG channel, for
-    ``delimited`` every channel is one of ``columns`` and the column names are unique, trial labels (file
-    stems) are unique. Empty optional cells take the schema defaults. File existence is checked by
-    :func:`load_participants` and the readers.
+    Checks the schema (types, enums, bounds, required and format-specific columns, the rules between
+    columns) and the semantics: muscle names in ``channels`` are model muscles, the angle channel is not also
+    an EMG channel, ``channel_rates`` gives no EMG channel a rate other than ``sampling_rate_hz`` and no rate
+    above it, ``angle_calibration`` parses, for ``delimited`` every channel is one of ``columns`` and the
+    column names are unique, trial labels (file stems) are unique. Empty optional cells take the schema
+    defaults. File existence is checked by :func:`load_participants` and the readers.
 
     Args:
         row: Column -> cell text (a dict or a pandas Series); ``None``/NaN cells count as empty.
@@ -246,6 +394,39 @@ def participant_spec(
             f"channel {angle_channel!r} is also an EMG channel in 'channels'", column="angle_channel", **where
         )
 
+    sampling_rate_hz = float(rec["sampling_rate_hz"])  # type: ignore[arg-type]
+    channel_rates: dict[str, float | None] = {}
+    if "channel_rates" in rec:
+        try:
+            channel_rates = parse_channel_rates(str(rec["channel_rates"]))
+        except ValueError as exc:
+            raise InputError(str(exc), column="channel_rates", **where) from None
+    muscle_of = {channel: muscle for muscle, channel in channels.items()}
+    for channel, rate in channel_rates.items():
+        if channel in muscle_of and (rate is None or not math.isclose(rate, sampling_rate_hz, rel_tol=1e-9)):
+            declared = f"as {AUTO_RATE!r}" if rate is None else f"at {rate:g} Hz"
+            raise InputError(
+                f"channel {channel!r} is the EMG of {muscle_of[channel]}, declared {declared}; EMG "
+                f"channels are the recording's clock and must be at sampling_rate_hz={sampling_rate_hz:g} Hz "
+                f"(give the EMG's rate in sampling_rate_hz and only slower channels, such as a goniometer, "
+                f"here)",
+                column="channel_rates",
+                **where,
+            )
+        if rate is not None and rate > sampling_rate_hz * (1 + 1e-9):
+            raise InputError(
+                f"channel {channel!r} is declared at {rate:g} Hz, above sampling_rate_hz="
+                f"{sampling_rate_hz:g} Hz; only channels slower than the EMG clock are supported",
+                column="channel_rates",
+                **where,
+            )
+    angle_calibration = None
+    if "angle_calibration" in rec:
+        try:
+            angle_calibration = parse_angle_calibration(str(rec["angle_calibration"]))
+        except ValueError as exc:
+            raise InputError(str(exc), column="angle_calibration", **where) from None
+
     fmt = str(rec["format"])
     delimiter = columns = None
     if fmt == "delimited":
@@ -258,15 +439,16 @@ def participant_spec(
                 column="columns",
                 **where,
             )
-        needed = list(channels.values()) + ([angle_channel] if angle_channel else [])
-        not_listed = [c for c in needed if c not in columns]
-        if not_listed:
-            column = "angle_channel" if not_listed[0] == angle_channel else "channels"
-            raise InputError(
-                f"channel {not_listed[0]!r} is not one of the columns {', '.join(columns)}",
-                column=column,
-                **where,
-            )
+        needed = [(c, "channels") for c in channels.values()]
+        needed += [(str(angle_channel), "angle_channel")] if angle_channel else []
+        needed += [(c, "channel_rates") for c in channel_rates]
+        for channel, column in needed:
+            if channel not in columns:
+                raise InputError(
+                    f"channel {channel!r} is not one of the columns {', '.join(columns)}",
+                    column=column,
+                    **where,
+                )
 
     trials = tuple(t.strip() for t in str(rec["trials"]).split(";"))
     absolute = [t for t in trials if Path(t).is_absolute()]
@@ -290,19 +472,32 @@ def participant_spec(
     return ParticipantSpec(
         participant_id=str(rec["participant_id"]),
         sex=str(rec["sex"]),
-        age_years=int(rec["age_years"]),  # type: ignore[arg-type]
+        age_years=_optional_int(rec.get("age_years")),
         trials=trials,
         format=fmt,
         delimiter=delimiter,
         columns=columns,
-        sampling_rate_hz=float(rec["sampling_rate_hz"]),  # type: ignore[arg-type]
+        sampling_rate_hz=sampling_rate_hz,
+        channel_rates=channel_rates,
         channels=ordered,
         emg_scale_to_mv=float(rec["emg_scale_to_mv"]),  # type: ignore[arg-type]
         angle_channel=None if angle_channel is None else str(angle_channel),
         angle_unit=str(rec["angle_unit"]),
+        angle_calibration=angle_calibration,
         angle_sign=int(rec["angle_sign"]),  # type: ignore[arg-type]
         segmentation=str(rec["segmentation"]),
+        start_angle_deg=_optional_float(rec.get("start_angle_deg")),
+        hand_load_kg=float(rec["hand_load_kg"]),  # type: ignore[arg-type]
+        hand_load_distance_m=_optional_float(rec.get("hand_load_distance_m")),
     )
+
+
+def _optional_int(value: object) -> int | None:
+    return None if value is None else int(value)  # type: ignore[call-overload]
+
+
+def _optional_float(value: object) -> float | None:
+    return None if value is None else float(value)  # type: ignore[arg-type]
 
 
 def _read_sheet_text(path: Path) -> pd.DataFrame:
@@ -361,8 +556,9 @@ def load_participants(
     Returns:
         One row per participant, indexed by ``participant_id`` (also kept as a column), every column of the
         schema in schema order, all cells text (``dtype=str``), empty optional cells replaced by the schema
-        default (``emg_scale_to_mv`` "1", ``angle_unit`` "deg", ``angle_sign`` "1", ``segmentation`` "angle")
-        or left empty (``delimiter``, ``columns``, ``angle_channel``).
+        default (``emg_scale_to_mv`` "1", ``angle_unit`` "deg", ``angle_sign`` "1", ``segmentation`` "angle",
+        ``hand_load_kg`` "0") or left empty (``age_years``, ``delimiter``, ``columns``, ``channel_rates``,
+        ``angle_channel``, ``angle_calibration``, ``start_angle_deg``, ``hand_load_distance_m``).
 
     Raises:
         InputError: naming the sheet, the row (participant id), the column and what was expected.

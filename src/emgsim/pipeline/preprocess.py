@@ -46,7 +46,8 @@ def read_cycles(path: Path) -> pd.DataFrame:
 
 
 def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> dict[str, Any]:
-    """The body of ``report.json``: normalisers, absent muscles, per trial its samples, gaps and cycles."""
+    """The body of ``report.json``: normalisers, absent muscles, per trial its samples, the trailing empty
+    rows and end samples trimmed, its slower channels (``channel_rates``), gaps and cycles."""
     return {
         "participant_id": result.participant_id,
         "absent_muscles": list(result.absent_muscles),
@@ -58,6 +59,9 @@ def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
                 "file": str(Path(r.path).as_posix()),
                 "sampling_rate_hz": r.sampling_rate_hz,
                 "n_samples": len(next(iter(r.emg_mv.values()))),
+                "trailing_empty_rows": r.trailing_empty_rows,
+                "trimmed_end_samples": r.trimmed_end_samples,
+                "slow_channels": [c.to_record() for c in r.slow_channels.values()],
                 "gaps": r.gaps.to_records(),
                 "n_cycles": int((result.cycles["trial"] == r.trial).sum()),
             }
@@ -76,6 +80,24 @@ def _log_summary(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
             r.gaps.interpolated_samples,
             int((result.cycles["trial"] == r.trial).sum()),
         )
+        if r.trailing_empty_rows or r.trimmed_end_samples:
+            log.info(
+                "%s: %d trailing empty row(s) trimmed, %d EMG sample(s) after the last slow-channel sample "
+                "trimmed",
+                r.path,
+                r.trailing_empty_rows,
+                r.trimmed_end_samples,
+            )
+        for c in r.slow_channels.values():
+            log.info(
+                "%s: channel %s at %g Hz (%s), %d samples, resampling: %s",
+                r.path,
+                c.channel,
+                c.rate_hz,
+                "inferred" if c.rate_inferred else "sheet",
+                c.n_samples,
+                c.resampling,
+            )
     log.info(
         "normalisers (mV): %s; absent muscles: %s; negative envelope samples: %s",
         result.normalisers_mv,
@@ -104,7 +126,7 @@ def preprocess_step(
     from emgsim.report.figures import qc_preprocessing, save_figure
 
     recordings = readers.read_participant(
-        row, root=root, max_gap_samples=int(config["io"]["max_gap_samples"]), muscles=MUSCLES
+        row, root=root, muscles=MUSCLES, **readers.reader_options(config_block(config, "io"))
     )
     spec = filter_spec(config)
     result = pp.preprocess_participant(

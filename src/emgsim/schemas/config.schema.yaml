@@ -27,7 +27,24 @@ properties:
         type: integer
         minimum: 0
         default: 10
-        description: longest run of missing samples that is linearly interpolated (samples)
+        description: longest run of missing samples that is linearly interpolated (samples of the channel's own rate)
+      angle_plausible_deg:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        default: [-30.0, 180.0]
+        description: >
+          [low, high] - every elbow angle sample after the conversion to degrees (angle_unit, angle_calibration,
+          angle_sign) must lie within it, else the trial is rejected as a unit or calibration mistake in the
+          participants sheet (deg); elbow anatomy, with a margin for hyperextension and goniometer offsets
+      emg_plausible_max_mv:
+        type: number
+        exclusiveMinimum: 0
+        default: 20.0
+        description: >
+          largest plausible |EMG| after emg_scale_to_mv (mV); a larger value rejects the trial as a wrong
+          emg_scale_to_mv (microvolts or ADC counts passed as mV). Surface EMG rarely exceeds ~5 mV (De Luca 1997)
   preprocess:
     type: object
     default: {}

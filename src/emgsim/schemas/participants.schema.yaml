@@ -18,7 +18,8 @@ properties:
     enum: ["M", "F", "X", "NA"]
   age_years:
     type: integer
-    description: Age in whole years at the time of recording (paper §2.2 - 22 +/- 1 years).
+    description: >
+      Age in whole years at the time of recording (paper §2.2 - 22 +/- 1 years); leave empty when unknown.
     minimum: 0
     maximum: 130
   trials:
@@ -32,8 +33,10 @@ properties:
     type: string
     description: >
       File format of every trial of this participant - csv (header line, comma), tsv (header line, tab),
-      delimited (no header line; give delimiter and columns), c3d (analog channels, read with ezc3d).
-    enum: ["csv", "tsv", "delimited", "c3d"]
+      delimited (no header line; give delimiter and columns), c3d (analog channels, read with ezc3d), mat
+      (MATLAB MAT-file v4-v7, read with scipy.io.loadmat; channels name top-level variables or struct.field
+      paths holding 1-D numeric vectors; v7.3/HDF5 files are not supported).
+    enum: ["csv", "tsv", "delimited", "c3d", "mat"]
   delimiter:
     type: string
     description: >
@@ -53,6 +56,17 @@ properties:
       the file's ANALOG:RATE. Whether it is high enough for the 20-450 Hz band-pass is checked by preprocessing.
     exclusiveMinimum: 0
     maximum: 1000000
+  channel_rates:
+    type: string
+    description: >
+      ';'-separated channel=rate pairs (rate in Hz) for channels logged slower than sampling_rate_hz beside the
+      EMG, e.g. Goniometer=50;Aux=200 - in a text table such a column holds values only in its first rows and
+      is empty after them; in a mat file its vector is shorter. The reader checks the count against the rate
+      (+/- 1 sample), puts the angle on the EMG clock (cubic spline) and trims EMG samples after the last slow
+      sample (counted in report.json). rate auto infers sampling_rate_hz * n_values / n_rows, rounded to a
+      whole Hz (an explicit opt-in; the inferred rate is recorded). Channels not listed are at
+      sampling_rate_hz; EMG channels must be. Not supported for c3d.
+    pattern: "^[^;=]+=[^;=]+(;[^;=]+=[^;=]+)*$"
   channels:
     type: string
     description: >
@@ -73,9 +87,18 @@ properties:
     minLength: 1
   angle_unit:
     type: string
-    description: Unit of the angle channel - deg (degrees) or rad (radians); converted to degrees on reading.
-    enum: ["deg", "rad"]
+    description: >
+      Unit of the angle channel - deg (degrees), rad (radians) or raw (e.g. ADC counts or volts; needs
+      angle_calibration); converted to degrees on reading.
+    enum: ["deg", "rad", "raw"]
     default: "deg"
+  angle_calibration:
+    type: string
+    description: >
+      Only for angle_unit raw - the linear conversion to degrees, either scale=<s>,offset_deg=<o>
+      (deg = s * value + o) or two points <value1>=<deg1>,<value2>=<deg2> (raw values read at two known
+      angles, e.g. 2048=0,3186=100). angle_sign is applied after it.
+    pattern: "^[^,=]+=[^,=]+,[^,=]+=[^,=]+$"
   angle_sign:
     type: integer
     description: >
@@ -90,11 +113,30 @@ properties:
       (from flexor bursts, for participants without an angle channel).
     enum: ["angle", "emg"]
     default: "angle"
+  start_angle_deg:
+    type: number
+    description: >
+      Only for a participant without a goniometer (empty angle_channel) - the elbow flexion angle in degrees
+      a simulation starts from (0 = full extension; -30 to 180, the anatomical range).
+    minimum: -30
+    maximum: 180
+  hand_load_kg:
+    type: number
+    description: Mass held in the hand during the trials in kg (0 - no load; at most 50).
+    minimum: 0
+    maximum: 50
+    default: 0
+  hand_load_distance_m:
+    type: number
+    description: >
+      Distance in metres of the hand load's centre from the elbow joint along the forearm (> 0, at most 1);
+      required when hand_load_kg > 0 and an error without a load.
+    exclusiveMinimum: 0
+    maximum: 1
 
 required:
   - participant_id
   - sex
-  - age_years
   - trials
   - format
   - sampling_rate_hz
@@ -115,7 +157,7 @@ allOf:
     if:
       properties:
         format:
-          enum: ["csv", "tsv", "c3d"]
+          enum: ["csv", "tsv", "c3d", "mat"]
       required: [format]
     then:
       not:
@@ -129,3 +171,55 @@ allOf:
           const: angle
     then:
       required: [angle_channel]
+  - description: channel_rates is not supported for format c3d (the analog channels of a C3D file share one ANALOG:RATE)
+    if:
+      properties:
+        format:
+          const: c3d
+      required: [format]
+    then:
+      not:
+        required: [channel_rates]
+  - description: angle_unit raw needs angle_calibration (how the raw values map to degrees)
+    if:
+      properties:
+        angle_unit:
+          const: raw
+      required: [angle_unit]
+    then:
+      required: [angle_calibration]
+  - description: angle_calibration is only for angle_unit raw (deg and rad are converted without it)
+    if:
+      required: [angle_calibration]
+    then:
+      properties:
+        angle_unit:
+          const: raw
+      required: [angle_unit]
+  - description: angle_calibration needs angle_channel (the channel it converts)
+    if:
+      required: [angle_calibration]
+    then:
+      required: [angle_channel]
+  - description: start_angle_deg is only for a participant without a goniometer; leave it empty when angle_channel is given
+    if:
+      required: [angle_channel]
+    then:
+      not:
+        required: [start_angle_deg]
+  - description: hand_load_kg > 0 needs hand_load_distance_m (the load's distance from the elbow)
+    if:
+      properties:
+        hand_load_kg:
+          exclusiveMinimum: 0
+      required: [hand_load_kg]
+    then:
+      required: [hand_load_distance_m]
+  - description: hand_load_distance_m is only for a hand load; give hand_load_kg > 0 or leave hand_load_distance_m empty
+    if:
+      required: [hand_load_distance_m]
+    then:
+      properties:
+        hand_load_kg:
+          exclusiveMinimum: 0
+      required: [hand_load_kg]

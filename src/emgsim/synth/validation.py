@@ -51,8 +51,8 @@ def preprocess_cohort(config: Mapping, *, root: Path) -> dict[str, tuple]:
         recs = readers.read_participant(
             row,
             root=root / config["raw_root"],
-            max_gap_samples=int(config["io"]["max_gap_samples"]),
             muscles=MUSCLES,
+            **readers.reader_options(config_block(config, "io")),
         )
         results[row["participant_id"]] = (
             recs,
