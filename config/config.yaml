@@ -38,6 +38,14 @@ segmentation:                 # cycle = movement onset to completion of one flex
   onset_threshold_deg: 1.0    # onset/completion: angle within this of the trough (deg), our choice
   min_cycle_s: 1.0            # shortest plausible cycle (s); self-paced cycles last ~2.5-3 s
   emg_threshold: 0.3          # EMG segmentation: burst threshold, fraction of the flexor envelope range
+  # Cycle plausibility (issue 14): a segmented cycle outside these bounds is flagged in cycles.tsv
+  # (plausible, implausible_reason), warned about in report.json and the log, fails the trial's screening
+  # criterion implausible_cycle_frac and is never the typical (simulated) cycle.
+  cycle_duration_s: [1.0, 6.0]  # plausible duration (s): self-paced flexion-extension cycles last ~2.5-3 s
+                              # (paper §2.2); the bounds are our choice (factor ~2.5 either side); the
+                              # committed cohort's 104 cycles last 2.02-2.82 s
+  max_cycle_deviation: 0.35   # max |duration - trial median| / trial median (-), our choice: pacing varies by
+                              # a few per cent; the committed cohort deviates <= 0.088
 
 outcomes:                     # outcome measures, paper §2.5 and §2.8 (formulas ours: docs/notes/outcomes.md)
   # Low-pass cut-off (Hz) defining the smooth trend of the net moment; the residual above it feeds the
@@ -130,6 +138,10 @@ screening:                    # dataset screening and choice of the representati
   # healthy simulation is pinned at a limit (docs/notes/calibration.md), so `mode: paper` needs true here.
   allow_flagged: false
   rest_guard_s: 0.3           # rest = samples farther than this from every cycle (s): bursts precede onset
+  # The rest-based criteria (baseline, SNR) need this much rest (s), else they are not_evaluated (never passed,
+  # reported with the reason), e.g. when the cycles cover the trial. Our choice: 1 s of band-passed EMG
+  # (~860 degrees of freedom in 20-450 Hz) gives the rest RMS to ~2 % (0.2 dB); clean cohort 3.3-4.5 s per trial
+  rest_required_s: 1.0
   baseline:                   # "stable baseline activity after detrending", §3.1
     baseline_lowpass_hz: 1.0  # slow baseline = zero-lag low-pass of the linearly detrended raw EMG (Hz)
     max_baseline_drift_ratio: 0.5  # max rest-baseline RMS / active band-passed RMS (-); clean <= 0.24
@@ -148,7 +160,16 @@ screening:                    # dataset screening and choice of the representati
     max_mains_power_frac: 0.05        # max line power above floor / 20-450 Hz power (-); clean <= 0.02
   spectral_segment_s: 2.0     # Welch segment length of the spectral criteria (s): 0.5 Hz resolution
   snr:
-    min_snr_db: 6.0           # min active/rest RMS ratio of the band-passed EMG (dB) = factor 2; clean >= 10.9
+    min_snr_db: 6.0           # min active/rest RMS ratio of the band-passed EMG (dB) = factor 2; clean >= 8.8
+    # A rest that is not quiet (the arm holds a load: muscle activity at rest) makes the SNR measure the load,
+    # not the noise: not_evaluated when BOTH the median rest envelope exceeds loaded_rest_level_frac of the
+    # trial's envelope peak AND the rest EMG's median frequency is within loaded_rest_mdf_tolerance of the
+    # active EMG's (muscle, not broadband sensor noise or hum, which still fail the SNR). Our choices
+    # (docs/notes/screening.md): clean cohort rest level 0.07-0.13, rest/active median frequency 0.93-1.07; a
+    # 0.2 mV tonic flexor load at rest gives 0.22-0.29 and 0.93-1.07; white noise raising the rest to 0.2 gives
+    # a ratio of 1.3
+    loaded_rest_level_frac: 0.2
+    loaded_rest_mdf_tolerance: 0.2
   timing:                     # "consistent activation timing across repeated ... cycles", §3.1
     burst_threshold_frac: 0.3 # burst onset/offset at 30 % of the cycle's envelope range (-): below the
                               # triceps' secondary (braking) burst, so its offset is not bimodal
@@ -160,6 +181,10 @@ screening:                    # dataset screening and choice of the representati
     n_phase_points: 101       # points of the time-normalised cycle (0-100 %), §2.5
     min_angle_correlation: 0.95  # min correlation of a cycle's angle with the trial mean (-); clean >= 0.995
     max_duration_cv: 0.15     # max coefficient of variation of cycle durations (-); clean <= 0.051
+    # max share of a trial's cycles flagged implausible in cycles.tsv (segmentation.cycle_duration_s and
+    # max_cycle_deviation) (-). Our choice: 0, every implausible cycle fails its trial (flagged, never used
+    # silently); clean cohort 0 (all 104 cycles plausible)
+    max_implausible_cycle_frac: 0.0
   consistency:                # dynamic consistency: can the EMG explain the recorded motion? Our criterion,
                               # after §3.1's "smooth, physiologically plausible forward dynamic behaviour"
                               # (emgsim.study.consistency; needs the angle, else not_applicable). Per cycle,

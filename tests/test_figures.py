@@ -749,3 +749,70 @@ def test_activation_figures_of_the_configured_scenarios():
                 for m in MUSCLES:
                     np.testing.assert_allclose(y[m][outside], healthy[m][outside], atol=1e-12)
                 assert np.ptp(y["TRIlong"] - healthy["TRIlong"]) > 0.0
+
+
+# ---- preprocessing QC: every cycle boundary visible ----------------------------------------------------
+
+
+def _qc_trial(bounds_s: list[tuple[float, float]], plausible: list[bool], *, fs: float = 200.0):
+    from emgsim.emg.preprocess import TrialEnvelopes
+
+    n = int(20 * fs)
+    t = np.arange(n) / fs
+    env = 0.1 + 0.05 * np.sin(2 * np.pi * 0.4 * t) ** 2
+    cycles = pd.DataFrame(
+        {
+            "cycle": range(1, len(bounds_s) + 1),
+            "start_sample": [int(round(a * fs)) for a, _ in bounds_s],
+            "end_sample": [int(round(b * fs)) for _, b in bounds_s],
+        }
+    )
+    cycles["start_s"] = cycles["start_sample"] / fs
+    cycles["end_s"] = cycles["end_sample"] / fs
+    cycles["duration_s"] = cycles["end_s"] - cycles["start_s"]
+    cycles["plausible"] = plausible
+    trial = TrialEnvelopes(
+        trial="t1",
+        sampling_rate_hz=fs,
+        envelopes_mv={"BIClong": env, "TRIlong": env},
+        normalised={"BIClong": env / env.max(), "TRIlong": env / env.max()},
+        angle_deg=10 + 70 * np.sin(np.pi * t / 2.5) ** 2,
+        cycles=cycles,
+    )
+    raw = {m: np.random.default_rng(0).standard_normal(n) for m in ("BIClong", "TRIlong")}
+    return raw, trial
+
+
+def test_qc_figure_draws_every_cycle_boundary_even_where_adjacent_cycles_meet() -> None:
+    from emgsim.emg.preprocess import FilterSpec
+
+    fs = 2000.0
+    # EMG segmentation: each cycle ends one sample before the next begins (one shared boundary each)
+    starts = [2.0, 4.5, 7.0, 9.5]
+    bounds = [(a, b - 1 / fs) for a, b in zip(starts, [*starts[1:], 12.0], strict=True)]
+    raw, trial = _qc_trial(bounds, [True, True, False, True], fs=fs)
+    spec = FilterSpec(20.0, 450.0, 4, 5.0, 4, "per_pass")
+    fig = fg.qc_preprocessing(raw_emg_mv=raw, trial=trial, spec=spec, muscles=MUSCLES, title="QC")
+    bottom = [ax for ax in fig.axes if ax.get_xlabel() == "time (s)"]
+    assert len(bottom) == 2  # one per recorded muscle
+    for ax in bottom:
+        onsets = [ln for ln in ax.lines if ln.get_gid() == fg.QC_CYCLE_GIDS["onset"]]
+        offsets = [ln for ln in ax.lines if ln.get_gid() == fg.QC_CYCLE_GIDS["offset"]]
+        spans = [p for p in ax.patches if p.get_gid() == fg.QC_CYCLE_GIDS["span"]]
+        assert len(onsets) == len(offsets) == len(spans) == len(bounds)
+        np.testing.assert_allclose([ln.get_xdata()[0] for ln in onsets], trial.cycles["start_s"])
+        np.testing.assert_allclose([ln.get_xdata()[0] for ln in offsets], trial.cycles["end_s"])
+        # distinct: colour and style differ, and they cover different heights, so a shared boundary shows both
+        assert onsets[0].get_linestyle() != offsets[0].get_linestyle()
+        assert onsets[0].get_color() != offsets[0].get_color()
+        assert max(onsets[0].get_ydata()) < max(offsets[0].get_ydata())
+        assert min(onsets[0].get_ydata()) < min(offsets[0].get_ydata())
+        # adjacent spans alternate in shade; the implausible cycle is marked
+        colours = [mcolors.to_hex(p.get_facecolor()) for p in spans]
+        assert all(a != b for a, b in zip(colours, colours[1:], strict=False))
+        assert colours[2] == mcolors.to_hex(fg.QC_IMPLAUSIBLE_COLOUR)
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert legend == ["cycle (shades alternate)", "onset", "offset", "implausible cycle (1)"]
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

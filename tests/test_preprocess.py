@@ -169,3 +169,66 @@ def test_activations_table_follows_the_contract(cohort_results, study_config) ->
         for _, cyc in act.groupby(["trial", "cycle"]):
             np.testing.assert_allclose(np.diff(cyc["time_s"]), dt, atol=1e-12)
             assert cyc["phase_pct"].iloc[0] == 0.0 and 99.0 < cyc["phase_pct"].iloc[-1] <= 100.0
+
+
+# --- cycle plausibility (issue 14) ------------------------------------------------------------------------
+
+
+def _durations(*durations: float) -> pd.DataFrame:
+    return pd.DataFrame({"cycle": range(1, len(durations) + 1), "duration_s": durations})
+
+
+def test_three_regular_cycles_and_one_12_s_cycle_flag_exactly_that_one() -> None:
+    angle, bounds = _angle_train([2.5, 2.8, 2.6, 12.0])
+    cycles = pp.segment_cycles_from_angle(angle, sampling_rate_hz=FS, spec=SEGMENTATION)
+    assert len(cycles) == 4  # the segmentation finds all four; plausibility is a separate, recorded judgement
+    flagged = pp.flag_implausible_cycles(cycles, spec=SEGMENTATION)
+    assert flagged["plausible"].tolist() == [True, True, True, False]
+    assert flagged["implausible_reason"].iloc[:3].tolist() == ["", "", ""]
+    reason = flagged["implausible_reason"].iloc[3]
+    assert "outside [1, 6] s" in reason and "from the trial median" in reason
+    # nothing is dropped and the segmentation's columns are untouched
+    pd.testing.assert_frame_equal(flagged[list(cycles.columns)], cycles)
+
+
+def test_irregular_cycle_within_the_duration_range_is_flagged_by_its_deviation() -> None:
+    # median 2.7 s: 3.5 s deviates 29.6 % (kept), 4.0 s 48 % (> 35 %: irregular)
+    flagged = pp.flag_implausible_cycles(_durations(2.5, 2.6, 2.7, 3.5, 4.0), spec=SEGMENTATION)
+    assert flagged["plausible"].tolist() == [True, True, True, True, False]
+    reason = flagged["implausible_reason"].iloc[4]
+    assert "deviates 48 % from the trial median 2.7 s (max 35 %)" in reason and "outside" not in reason
+
+
+def test_the_median_is_over_the_cycles_within_the_duration_range() -> None:
+    # four absurd "cycles" (a recording that is not a cyclic task) must not make the three real ones irregular
+    flagged = pp.flag_implausible_cycles(_durations(2.5, 2.6, 2.4, 15.0, 14.0, 13.0, 12.5), spec=SEGMENTATION)
+    assert flagged["plausible"].tolist() == [True, True, True, False, False, False, False]
+    # none within the range: every cycle is flagged for its duration alone
+    none = pp.flag_implausible_cycles(_durations(0.4, 8.0, 15.0), spec=SEGMENTATION)
+    assert not none["plausible"].any()
+    assert all("outside" in r and "median" not in r for r in none["implausible_reason"])
+
+
+def test_segmentation_spec_rejects_bad_plausibility_bounds() -> None:
+    with pytest.raises(pp.PreprocessingError, match="cycle_duration_s"):
+        dataclasses.replace(SEGMENTATION, cycle_duration_s=(6.0, 1.0))
+    with pytest.raises(pp.PreprocessingError, match="max_cycle_deviation"):
+        dataclasses.replace(SEGMENTATION, max_cycle_deviation=0.0)
+
+
+def test_every_cycle_of_the_committed_cohort_is_plausible(cohort_results) -> None:
+    cycles = pd.concat([r.cycles for _, r in cohort_results.values()], ignore_index=True)
+    assert len(cycles) == 104 and cycles["plausible"].all()
+    assert (cycles["implausible_reason"] == "").all()
+    # the measured ranges quoted in config/config.yaml and docs/notes/screening.md
+    assert 2.0 < cycles["duration_s"].min() and cycles["duration_s"].max() < 2.9
+    for (_, _trial), c in cycles.groupby(["participant_id", "trial"]):
+        d = c["duration_s"].to_numpy()
+        assert np.max(np.abs(d - np.median(d)) / np.median(d)) < 0.09
+
+
+def test_module_docstring_examples_run() -> None:
+    import doctest
+
+    result = doctest.testmod(pp, optionflags=doctest.ELLIPSIS)
+    assert result.attempted >= 2 and result.failed == 0

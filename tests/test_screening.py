@@ -6,10 +6,12 @@ import dataclasses
 import doctest
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import signal
 
 from emgsim import MUSCLES
 from emgsim.config import config_block
@@ -190,6 +192,200 @@ def test_forward_dynamics_failed_integration(table, error, why) -> None:
 
 
 # ----------------------------------------------------------------------------------------------------------
+# Per-trial criteria on constructed recordings: cycle plausibility, the goniometer's rail, the SNR's rest
+# ----------------------------------------------------------------------------------------------------------
+SPEC = sc.spec_from_config(config_block({}, "screening"), joint_range_deg=None)
+SEGMENTATION = pp.SegmentationSpec.from_config(config_block({}, "segmentation"))
+
+
+def _carrier(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Unit-RMS 30-250 Hz band-limited Gaussian noise (the interference pattern of surface EMG)."""
+    sos = signal.butter(2, (30.0, 250.0), btype="bandpass", fs=FS, output="sos")
+    x = signal.sosfiltfilt(sos, rng.standard_normal(n))
+    return x / np.std(x)
+
+
+def _burst(phase: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    z = (phase - lo) / (hi - lo)
+    return np.where((z >= 0) & (z <= 1), np.sin(np.pi * np.clip(z, 0, 1)) ** 2, 0.0)
+
+
+def _constructed_trial(
+    durations: list[float],
+    *,
+    rest_s: float = 2.0,
+    pause_s: float = 0.5,
+    load_mv: float = 0.0,
+    white_noise_mv: float = 0.0,
+    rail_deg: float | None = None,
+    angle: bool = True,
+    seed: int = 0,
+) -> tuple[SimpleNamespace, pd.DataFrame, pd.DataFrame]:
+    """A recording with cycles of the given durations, its true cycles (flagged) and its activations.
+
+    Angle: 10 deg + 70 deg sin^2 over each cycle plus 0.3 deg goniometer noise, clipped at ``rail_deg``.
+    EMG (mV): a 30-250 Hz carrier times (0.02 tonic + a 1 mV burst per cycle: flexors 10-50 %, triceps
+    50-85 % of the cycle) plus 4 uV white sensor noise; ``load_mv`` adds flexor activity outside the cycles
+    (a held load), ``white_noise_mv`` white noise everywhere (a bad electrode contact).
+    """
+    rng = np.random.default_rng(seed)
+    starts, t = [], rest_s
+    for d in durations:
+        starts.append(t)
+        t += d + pause_s
+    n = int(round((t - pause_s + rest_s) * FS))
+    time = np.arange(n) / FS
+    q = np.full(n, 10.0)
+    drive = {"flexor": np.zeros(n), "TRIlong": np.zeros(n)}
+    inside_any = np.zeros(n, dtype=bool)
+    rows = []
+    for k, (t0, d) in enumerate(zip(starts, durations, strict=True)):
+        s0, s1 = int(round(t0 * FS)), int(round((t0 + d) * FS)) - 1
+        phase = (time - t0) / d
+        inside = (phase >= 0) & (phase <= 1)
+        inside_any |= inside
+        q[inside] = 10.0 + 70.0 * np.sin(np.pi * phase[inside]) ** 2
+        drive["flexor"] += _burst(phase, 0.10, 0.50)
+        drive["TRIlong"] += _burst(phase, 0.50, 0.85)
+        rows.append((k + 1, s0, s1, (s0 + s1) // 2))
+    cycles = pd.DataFrame(rows, columns=["cycle", "start_sample", "end_sample", "peak_sample"])
+    cycles["start_s"] = cycles["start_sample"] / FS
+    cycles["end_s"] = cycles["end_sample"] / FS
+    cycles["duration_s"] = cycles["end_s"] - cycles["start_s"]
+    cycles = pp.flag_implausible_cycles(cycles, spec=SEGMENTATION)
+    held = np.where(inside_any, 0.0, load_mv)
+    emg = {}
+    for m in MUSCLES:
+        level = drive["TRIlong" if m == "TRIlong" else "flexor"] + 0.02 + (0.0 if m == "TRIlong" else held)
+        emg[m] = level * _carrier(rng, n) + (0.004 + white_noise_mv) * rng.standard_normal(n)
+    q = q + 0.3 * rng.standard_normal(n)
+    if rail_deg is not None:
+        q = np.minimum(q, rail_deg)
+    recording = SimpleNamespace(
+        participant_id="X01",
+        trial="t01",
+        sampling_rate_hz=FS,
+        emg_mv=emg,
+        angle_deg=q if angle else None,
+        n_samples=n,
+    )
+    act = []
+    for c in cycles.itertuples(index=False):
+        part = pp.resample_cycle(
+            {"angle_deg": q} if angle else {},
+            start_sample=c.start_sample,
+            end_sample=c.end_sample,
+            sampling_rate_hz=FS,
+            dt_s=0.005,
+        )
+        part.insert(0, "cycle", c.cycle)
+        part.insert(0, "trial", "t01")
+        act.append(part)
+    return recording, cycles, pd.concat(act, ignore_index=True)
+
+
+def _measured(recording, cycles, activations, spec: sc.ScreeningSpec = SPEC) -> pd.DataFrame:
+    rows = sc.screen_trial(recording, activations, cycles, spec=spec, filters=FILTERS, muscles=MUSCLES)
+    return pd.DataFrame(rows).set_index(["criterion", "muscle"])
+
+
+def test_a_trial_with_one_12_s_cycle_fails_cycle_plausibility_on_that_cycle() -> None:
+    table = _measured(*_constructed_trial([2.5, 2.7, 2.6, 12.0]))
+    row = table.loc[("implausible_cycle_frac", "")]
+    assert row["value"] == 0.25 and row["status"] == "fail" and row["family"] == "movement"
+    assert row["threshold"] == SPEC.max_implausible_cycle_frac
+    assert row["note"].startswith("1 of 4 cycles implausible") and "cycle 4: duration 12" in row["note"]
+    regular = _measured(*_constructed_trial([2.5, 2.7, 2.6, 2.8])).loc[("implausible_cycle_frac", "")]
+    assert (regular["value"], regular["status"], regular["note"]) == (0.0, "pass", "")
+
+
+def test_a_trial_without_a_plausible_cycle_fails_with_a_clear_note() -> None:
+    row = _measured(*_constructed_trial([8.0, 12.0, 15.0])).loc[("implausible_cycle_frac", "")]
+    assert row["value"] == 1.0 and row["status"] == "fail"
+    assert row["note"].startswith("no plausible cycle: all 3 cycles implausible")
+
+
+def test_the_cycles_table_must_carry_the_plausibility_flags() -> None:
+    recording, cycles, act = _constructed_trial([2.5, 2.7])
+    with pytest.raises(ValueError, match="plausible.*rerun preprocessing"):
+        sc.measure_trial(
+            recording, act, cycles.drop(columns=["plausible"]), spec=SPEC, filters=FILTERS, muscles=MUSCLES
+        )
+
+
+def test_a_goniometer_pinned_at_its_rail_fails_the_saturation_criterion() -> None:
+    durations = [2.5, 2.7, 2.6, 2.8]
+    clean = _measured(*_constructed_trial(durations)).loc[("angle_saturation_fraction", "")]
+    assert (clean["value"], clean["status"], clean["family"]) == (0.0, "pass", "saturation")
+    rail = 70.0  # the ADC rail, 10 deg below the 80 deg peaks
+    recording, cycles, act = _constructed_trial(durations, rail_deg=rail)
+    row = _measured(recording, cycles, act).loc[("angle_saturation_fraction", "")]
+    assert row["status"] == "fail" and row["threshold"] == SPEC.max_saturation_fraction  # the EMG's threshold
+    # independent expectation: the share of time the clean angle (10 + 70 sin^2) lies above the rail,
+    # (1 - (2/pi) arcsin(sqrt(60/70))) of every cycle; noise only frays the edges of the flat runs
+    inside = sum(durations) * FS / recording.n_samples
+    expected = inside * (1 - 2 / np.pi * np.arcsin(np.sqrt((rail - 10.0) / 70.0)))
+    assert row["value"] == pytest.approx(expected, rel=0.05)
+    # the EMG channels and the movement criteria are not affected
+    table = _measured(recording, cycles, act)
+    assert set(table.loc["saturation_fraction", "status"]) == {"pass"}
+    assert table.loc[("angle_corr_min", ""), "status"] == "pass"
+
+
+def test_without_an_angle_the_goniometer_saturation_does_not_apply() -> None:
+    row = _measured(*_constructed_trial([2.5, 2.7], angle=False)).loc[("angle_saturation_fraction", "")]
+    assert row["status"] == "not_applicable" and row["note"] == "no elbow angle recorded"
+
+
+def test_snr_of_a_quiet_rest_is_evaluated() -> None:
+    table = _measured(*_constructed_trial([2.5, 2.7, 2.6]))
+    assert set(table.loc["snr_db", "status"]) == {"pass"}
+    assert set(table.loc["baseline_drift_ratio", "status"]) == {"pass"}
+
+
+def test_snr_is_not_evaluable_when_the_arm_starts_loaded() -> None:
+    recording, cycles, act = _constructed_trial([2.5, 2.7, 2.6], load_mv=0.5)
+    table = _measured(recording, cycles, act)
+    for m in ("BIClong", "BRA", "BRD"):  # the loaded flexors
+        row = table.loc[("snr_db", m)]
+        assert row["status"] == "not_evaluated" and math.isnan(row["value"]), row
+        assert "rest not quiet" in row["note"] and "of the trial's peak" in row["note"]
+        # the number it replaces would fail the recording for its load, not for its noise
+        active, rest = quality.segment_masks(recording.n_samples, cycles, sampling_rate_hz=FS, guard_s=0.3)
+        x = recording.emg_mv[m]
+        assert (
+            quality.snr_db(x, sampling_rate_hz=FS, active=active, rest=rest, filters=FILTERS)
+            < SPEC.min_snr_db
+        )
+    assert table.loc[("snr_db", "TRIlong"), "status"] == "pass"  # the unloaded extensor's rest is quiet
+    assert set(table.loc["baseline_drift_ratio", "status"]) == {"pass"}  # the baseline is still measured
+    assert not (table["status"] == "fail").any()
+
+
+def test_a_noisy_rest_still_fails_the_snr() -> None:
+    """Broadband sensor noise raises the rest as much as a load would, but it is not muscle activity: the SNR
+    is evaluated (and fails) instead of being waved through as not evaluable."""
+    table = _measured(*_constructed_trial([2.5, 2.7, 2.6], white_noise_mv=0.6))
+    assert set(table.loc["snr_db", "status"]) == {"fail"}
+    assert (table.loc["snr_db", "value"] < SPEC.min_snr_db).all()
+
+
+@pytest.mark.parametrize("rest_s, evaluable", [(0.0, False), (0.7, False), (0.95, True)])
+def test_snr_and_baseline_need_the_configured_rest(rest_s: float, evaluable: bool) -> None:
+    """Back-to-back cycles: rest exists only before the first and after the last cycle, each side
+    ``rest_s - rest_guard_s`` long; 0.7 s gives 0.8 s < 1 s (not evaluable), 0.95 s gives 1.3 s."""
+    table = _measured(*_constructed_trial([2.5, 2.7, 2.6], rest_s=rest_s, pause_s=0.0))
+    for criterion in ("snr_db", "baseline_drift_ratio"):
+        status = set(table.loc[criterion, "status"])
+        if evaluable:
+            assert status == {"pass"}, table.loc[criterion]
+        else:
+            assert status == {"not_evaluated"}
+            notes = table.loc[criterion, "note"]
+            assert all("s of rest" in n and "1 s required" in n for n in notes), notes.tolist()
+
+
+# ----------------------------------------------------------------------------------------------------------
 # The cohort and defect-injected copies
 # ----------------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
@@ -276,6 +472,27 @@ def _motion_burst(rec: readers.Recording) -> readers.Recording:
     return _with_emg(rec, "BRD", x)
 
 
+def _clipped_goniometer(rec: readers.Recording) -> readers.Recording:
+    q = np.asarray(rec.angle_deg)
+    rail = float(q.min() + 0.85 * np.ptp(q))  # the goniometer's ADC rail below the highest flexions
+    return dataclasses.replace(rec, angle_deg=np.minimum(q, rail))
+
+
+def _loaded_rest(rec: readers.Recording, cycles: pd.DataFrame) -> readers.Recording:
+    """The arm holds a load before the first and after the last cycle: tonic flexor EMG there (30-250 Hz
+    carrier, 0.15-0.25 mV RMS), faded in and out over ~0.2 s."""
+    rng = np.random.default_rng(11)
+    n, fs = rec.n_samples, rec.sampling_rate_hz
+    hold = np.zeros(n)
+    hold[: int(cycles["start_sample"].min())] = 1.0
+    hold[int(cycles["end_sample"].max()) :] = 1.0
+    hold = signal.sosfiltfilt(signal.butter(2, 2.0, fs=fs, output="sos"), hold)
+    emg = dict(rec.emg_mv)
+    for m, amp in (("BIClong", 0.25), ("BRA", 0.15), ("BRD", 0.2)):
+        emg[m] = np.asarray(emg[m]) + amp * hold * _carrier(rng, n)
+    return dataclasses.replace(rec, emg_mv=emg)
+
+
 def _drifting_baseline(rec: readers.Recording) -> readers.Recording:
     x = np.array(rec.emg_mv["TRIlong"])
     t = np.arange(x.size) / rec.sampling_rate_hz
@@ -328,6 +545,8 @@ DEFECTS = {
     "mains_hum": ("BIClong", "mains_power_frac", {"mains", "snr"}),
     # irregular movement moves the bursts too: timing jitter is part of the same defect
     "irregular_cycles": ("", "angle_corr_min", {"movement", "timing"}),
+    # a goniometer pinned at its ADC rail: a flat top of the angle, the EMG's saturation threshold
+    "clipped_goniometer": ("", "angle_saturation_fraction", {"saturation"}),
 }
 
 
@@ -341,6 +560,8 @@ def defect_tables(clean_trial, study_config, spec) -> dict[str, pd.DataFrame]:
         "drifting_baseline": _drifting_baseline(clean_trial),
         "mains_hum": _mains_hum(clean_trial),
         "irregular_cycles": _irregular_cycles(clean_trial, cycles),
+        "clipped_goniometer": _clipped_goniometer(clean_trial),
+        "loaded_rest": _loaded_rest(clean_trial, cycles),
     }
     return {name: _screen([rec], study_config, spec) for name, rec in copies.items()}
 
@@ -368,17 +589,48 @@ def test_irregular_cycles_also_fail_duration_consistency(defect_tables) -> None:
     assert cv["status"].iloc[0] == "fail"
 
 
+def test_a_load_held_at_rest_makes_the_flexor_snr_not_evaluable(defect_tables) -> None:
+    table = defect_tables["loaded_rest"]
+    snr = table[table["criterion"] == "snr_db"].set_index("muscle")
+    assert set(snr.loc[["BIClong", "BRA", "BRD"], "status"]) == {"not_evaluated"}
+    assert all("rest not quiet" in note for note in snr.loc[["BIClong", "BRA", "BRD"], "note"])
+    assert snr.loc["TRIlong", "status"] == "pass"
+    assert (table["status"] != "fail").all()
+    # reported as not evaluated, never as passed
+    summary = sc.participant_summary(table)
+    assert "snr_db" in summary["not_evaluated"].iloc[0] and bool(summary["passed"].iloc[0])
+
+
 # ----------------------------------------------------------------------------------------------------------
 # Selection logic
 # ----------------------------------------------------------------------------------------------------------
-def _summary(passed: dict[str, bool]) -> pd.DataFrame:
+def _summary(
+    passed: dict[str, bool],
+    *,
+    angle_range: dict[str, float] | None = None,
+    passing_cycles: dict[str, int] | None = None,
+) -> pd.DataFrame:
+    """A constructed participant summary (every participant's angle moves 70 deg over 20 passing cycles
+    unless given)."""
     return pd.DataFrame(
         {
             "participant_id": list(passed),
             "passed": list(passed.values()),
             "failed_criteria": ["" if ok else "snr_db (2)" for ok in passed.values()],
+            "not_evaluated": "",
+            "angle_range_deg": [(angle_range or {}).get(p, 70.0) for p in passed],
+            "n_passing_cycles": [(passing_cycles or {}).get(p, 20) for p in passed],
         }
     )
+
+
+MIN_RANGE = SEGMENTATION.min_excursion_deg  # 20 deg
+
+
+def _select(summary: pd.DataFrame, distances: dict[str, float], **kwargs) -> sc.Selection:
+    kwargs.setdefault("override", None)
+    kwargs.setdefault("allow_flagged", False)
+    return sc.select_representative(summary, pd.Series(distances), min_angle_range_deg=MIN_RANGE, **kwargs)
 
 
 def test_distance_to_median_is_zero_for_the_median_participant() -> None:
@@ -394,32 +646,115 @@ def test_distance_to_median_is_zero_for_the_median_participant() -> None:
 
 
 def test_median_closest_passing_dataset_is_chosen_not_the_best() -> None:
-    distances = pd.Series({"P1": 0.1, "P2": 0.5, "P3": 2.0})
+    distances = {"P1": 0.1, "P2": 0.5, "P3": 2.0}
     # P1 is closest to the median but fails: the closest passing one (P2) wins
-    chosen = sc.select_representative(
-        _summary({"P1": False, "P2": True, "P3": True}), distances, override=None, allow_flagged=False
-    )
+    chosen = _select(_summary({"P1": False, "P2": True, "P3": True}), distances)
     assert (chosen.participant_id, chosen.reason, chosen.flagged) == ("P2", "median_closest", False)
+    assert (chosen.tied_with, chosen.excluded_no_motion) == ((), ())
 
 
 def test_override_wins() -> None:
-    distances = pd.Series({"P1": 0.1, "P2": 0.5, "P3": 2.0})
-    summary = _summary({"P1": True, "P2": True, "P3": False})
-    chosen = sc.select_representative(summary, distances, override="P3", allow_flagged=False)
+    distances = {"P1": 0.1, "P2": 0.5, "P3": 2.0}
+    summary = _summary({"P1": True, "P2": True, "P3": False}, angle_range={"P3": math.nan})
+    chosen = _select(summary, distances, override="P3")  # wins even without an angle
     assert (chosen.participant_id, chosen.reason, chosen.flagged) == ("P3", "override", True)
     with pytest.raises(ConfigError, match="P9"):
-        sc.select_representative(summary, distances, override="P9", allow_flagged=False)
+        _select(summary, distances, override="P9")
 
 
 def test_all_fail_is_a_clear_error_unless_flagged_data_are_allowed() -> None:
-    distances = pd.Series({"P1": 0.9, "P2": 0.4})
+    distances = {"P1": 0.9, "P2": 0.4}
     summary = _summary({"P1": False, "P2": False})
     with pytest.raises(sc.ScreeningError) as err:
-        sc.select_representative(summary, distances, override=None, allow_flagged=False)
+        _select(summary, distances)
     message = str(err.value)
     assert "P1: snr_db (2)" in message and "P2: snr_db (2)" in message and "allow_flagged" in message
-    chosen = sc.select_representative(summary, distances, override=None, allow_flagged=True)
+    chosen = _select(summary, distances, allow_flagged=True)
     assert (chosen.participant_id, chosen.reason, chosen.flagged) == ("P2", "flagged_median_closest", True)
+
+
+def test_a_participant_whose_angle_does_not_move_cannot_win_a_tie() -> None:
+    """The failure this guards against: with few participants two distances tie, and the tie went to the
+    lower id, a participant whose goniometer read a constant angle."""
+    summary = _summary({"P01": True, "P02": True, "P03": True}, angle_range={"P01": 0.0, "P03": math.nan})
+    chosen = _select(summary, {"P01": 0.5, "P02": 0.5, "P03": 0.1})  # P03 (no angle) is even closer
+    assert chosen.participant_id == "P02"
+    assert chosen.excluded_no_motion == ("P01", "P03") and chosen.tied_with == ()
+    # a range just below segmentation.min_excursion_deg does not move, one at it does
+    summary = _summary({"P01": True, "P02": True}, angle_range={"P01": MIN_RANGE - 0.01, "P02": MIN_RANGE})
+    assert _select(summary, {"P01": 0.1, "P02": 0.9}).participant_id == "P02"
+
+
+def test_ties_go_to_more_passing_cycles_then_to_the_participant_id() -> None:
+    summary = _summary(
+        {"P01": True, "P02": True, "P03": True}, passing_cycles={"P01": 17, "P02": 26, "P03": 26}
+    )
+    # distances equal up to rounding are a tie (sc.TIE_RTOL); P01 would win on distance by 1e-13 alone
+    distances = {"P01": 0.5 - 1e-13, "P02": 0.5, "P03": 0.5 + 1e-13}
+    chosen = _select(summary, distances)
+    assert (chosen.participant_id, chosen.tied_with) == ("P02", ("P01", "P03"))
+    # a clear difference in distance is not a tie
+    chosen = _select(summary, {"P01": 0.49, "P02": 0.5, "P03": 0.5})
+    assert (chosen.participant_id, chosen.tied_with) == ("P01", ())
+
+
+def test_without_any_moving_angle_nobody_is_excluded() -> None:
+    """An EMG-only cohort: no candidate can represent kinematics, so none is left out for it."""
+    summary = _summary({"P01": True, "P02": True}, angle_range={"P01": math.nan, "P02": math.nan})
+    chosen = _select(summary, {"P01": 0.3, "P02": 0.3})
+    assert (chosen.participant_id, chosen.excluded_no_motion, chosen.tied_with) == ("P01", (), ("P02",))
+
+
+def test_two_participants_are_always_equally_far_from_their_median() -> None:
+    """With two participants every robust z-score is +-1/1.4826: the distances tie by construction."""
+    metrics = pd.DataFrame({"a": [1.0, 3.7], "b": [0.2, 0.1]}, index=["P01", "P02"])
+    dist, used, _ = sc.distances_to_median(metrics)
+    assert used == ["a", "b"]
+    assert dist["P01"] == pytest.approx(1 / 1.4826) and dist["P02"] == pytest.approx(1 / 1.4826)
+    summary = _summary({"P01": True, "P02": True}, passing_cycles={"P01": 17, "P02": 18})
+    chosen = sc.select_representative(
+        summary, dist, override=None, allow_flagged=False, min_angle_range_deg=MIN_RANGE
+    )
+    assert (chosen.participant_id, chosen.tied_with) == ("P02", ("P01",))
+
+
+def test_selection_needs_the_kinematic_columns() -> None:
+    summary = _summary({"P01": True}).drop(columns=["angle_range_deg"])
+    with pytest.raises(ValueError, match="angle_range_deg"):
+        _select(summary, {"P01": 0.0})
+
+
+def test_selection_markdown_states_the_tie_and_the_exclusion() -> None:
+    summary = _summary(
+        {"P01": True, "P02": True, "P03": True},
+        angle_range={"P01": 0.0},
+        passing_cycles={"P02": 26, "P03": 17},
+    )
+    distances = {"P01": 0.5, "P02": 0.5, "P03": 0.5}
+    chosen = _select(summary, distances)
+    assert (chosen.participant_id, chosen.tied_with, chosen.excluded_no_motion) == ("P02", ("P03",), ("P01",))
+    metrics = pd.DataFrame({"snr_db": [10.0, 12.0, 14.0]}, index=["P01", "P02", "P03"])
+    text = screening_report.selection_markdown(
+        selection=chosen,
+        summary=summary.assign(n_trials=1, n_evaluated=1, n_failed=0),
+        metrics=metrics,
+        used=["snr_db"],
+        dropped=[],
+        selected_cycles=pd.DataFrame(
+            {
+                "participant_id": ["P02"],
+                "trial": ["t1"],
+                "cycle": [1],
+                "initial_angle_deg": [10.0],
+                "distance_to_median": [0.1],
+            }
+        ),
+        spec=SPEC,
+    )
+    assert "- tie: P03 is as close to the cohort median as P02; broken by the tie rule:" in text
+    assert sc.TIE_RULE in text
+    assert "left out of the automatic choice: P01 (angle range 0 deg: the angle does not move)" in text
+    assert "| angle range (deg) | passing cycles |" in text
 
 
 def test_typical_cycle_is_the_median_one() -> None:
@@ -449,6 +784,13 @@ def test_typical_cycle_is_the_median_one() -> None:
     # restricted to eligible trials: no cycle is an error
     with pytest.raises(ValueError, match="eligible"):
         sc.typical_cycle(act, muscles=MUSCLES, n_points=101, eligible_trials=["t2"])
+    # an implausible cycle is never the typical one, nor part of the median: without cycle 3 the pointwise
+    # median has gain 1.0 (of 0.7, 0.8, 1.2, 1.3) and start angle 8 deg (of 6, 7, 9, 10): cycles 4 and 5 are
+    # equally far in gain, and cycle 4 (9 deg) is closer in start angle than cycle 5 (10 deg)
+    row = sc.typical_cycle(act, muscles=MUSCLES, n_points=101, excluded_cycles=[("t1", 3)])
+    assert (row["trial"], row["cycle"]) == ("t1", 4)
+    with pytest.raises(ValueError, match="no plausible cycle: all 5 cycles"):
+        sc.typical_cycle(act, muscles=MUSCLES, n_points=101, excluded_cycles=[("t1", k) for k in range(1, 6)])
 
 
 def test_initial_angle_is_the_recorded_angle_at_the_onset(clean_trial, study_config) -> None:
@@ -614,3 +956,78 @@ def test_measurement_settings_leave_out_the_thresholds(study_config) -> None:
         name.startswith(("max_", "min_")) or name in ("joint_range_deg", "pin_tolerance_deg")
         for name in thresholds
     )
+
+
+def test_implausible_cycles_are_flagged_reported_and_never_selected(
+    repo, sheet, study_config, preprocessed_pair, tmp_path, caplog
+) -> None:
+    """P02 preprocessed with a longest plausible cycle of 2.5 s: its trial01 cycles last 2.51-2.70 s (none
+    plausible), trial02's 2.40-2.76 s (some). Flagged in cycles.tsv, counted in report.json and the log,
+    failed by implausible_cycle_frac, never the typical cycle; P04 (2.17-2.42 s) is untouched."""
+    import json
+    import logging
+
+    from emgsim.datafiles import read_parquet
+    from emgsim.pipeline.preprocess import preprocess_step, read_cycles
+
+    config = {
+        **study_config,
+        "segmentation": {**study_config["segmentation"], "cycle_duration_s": [1.0, 2.5]},
+    }
+    where = tmp_path / "P02"
+    paths = {
+        k: where / f
+        for k, f in [
+            ("activations", "activations.parquet"),
+            ("cycles", "cycles.tsv"),
+            ("report", "report.json"),
+            ("metrics", "screening_metrics.tsv"),
+        ]
+    }
+    with caplog.at_level(logging.WARNING, logger="emgsim"):
+        preprocess_step(
+            row=sheet.loc["P02"].to_dict(), config=config, root=repo, qc=where / "qc.png", **paths
+        )
+    cycles = read_cycles(paths["cycles"])
+    expected = cycles["duration_s"] > 2.5  # the independent expectation: the duration bound alone
+    assert expected.groupby(cycles["trial"]).all().to_dict() == {"trial01": True, "trial02": False}
+    assert (~cycles["plausible"] == expected).all()
+    assert all("outside [1, 2.5] s" in r for r in cycles.loc[expected, "implausible_reason"])
+    report = json.loads(paths["report"].read_text())
+    assert report["n_implausible_cycles"] == int(expected.sum()) and report["n_cycles"] == len(cycles)
+    assert {t["trial"]: t["n_implausible_cycles"] for t in report["trials"]} == (
+        expected.groupby(cycles["trial"]).sum().to_dict()
+    )
+    warnings = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert any(
+        "trial01" in w and f"{int(expected[cycles.trial == 'trial01'].sum())} of" in w for w in warnings
+    )
+    meta = read_parquet(paths["activations"])[1]
+    bad = {(t, c) for t, c in meta["implausible_cycles"]}
+    assert bad == {(r.trial, r.cycle) for r in cycles[expected].itertuples()}
+
+    preprocessed = {"P02": paths, "P04": preprocessed_pair["P04"]}
+    chosen, out = _run_step(study_config, preprocessed, tmp_path / "screen")
+    table = pd.read_csv(out["table"], sep="\t", keep_default_na=False)
+    rows = table[table["criterion"] == "implausible_cycle_frac"].set_index(["participant_id", "trial"])
+    assert rows.loc[("P02", "trial01"), "status"] == "fail"
+    assert rows.loc[("P02", "trial01"), "note"].startswith("no plausible cycle")
+    assert rows.loc[("P02", "trial02"), "status"] == "fail"
+    assert set(rows.loc["P04", "status"]) == {"pass"}
+    assert chosen.participant_id == "P04"
+    selected = pd.read_csv(out["selected_cycles"], sep="\t", dtype={"trial": str}).set_index("participant_id")
+    assert (selected.loc["P02", "trial"], int(selected.loc["P02", "cycle"])) not in bad
+    summary = pd.read_csv(out["summary"], sep="\t").set_index("participant_id")
+    assert summary.loc["P02", "n_passing_cycles"] == 0 and summary.loc["P04", "n_passing_cycles"] > 0
+    text = out["selection"].read_text()
+    assert (
+        "## Cycle plausibility (`implausible_cycle_frac`)" in text and "| P02 | trial01 | 1 | fail |" in text
+    )
+
+
+def test_stale_activations_without_the_plausibility_list_are_an_error() -> None:
+    from emgsim.pipeline.screening import implausible_cycle_keys
+
+    assert implausible_cycle_keys({"implausible_cycles": [["t1", 3]]}, source="a") == [("t1", 3)]
+    with pytest.raises(ValueError, match="stale preprocessing"):
+        implausible_cycle_keys({}, source="results/preprocessed/P01/activations.parquet")

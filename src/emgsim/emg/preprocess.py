@@ -8,7 +8,8 @@ The chain, each step a small pure function:
 4. low-pass 5 Hz, Butterworth, zero-lag: the linear envelope (:func:`low_pass`)
 5. normalisation of each muscle to its maximum across all trials of the participant (:func:`normalisers`)
 6. cycle segmentation from the elbow angle (:func:`segment_cycles_from_angle`) or from the flexor EMG
-   (:func:`segment_cycles_from_emg`)
+   (:func:`segment_cycles_from_emg`); every cycle outside the plausible duration and regularity bounds is
+   flagged (:func:`flag_implausible_cycles`), never dropped or used silently
 7. time normalisation to 0–100 % and resampling to the simulation time step (:func:`resample_cycle`).
 
 Zero-lag filtering is a forward–backward pass of second-order sections (:func:`scipy.signal.sosfiltfilt`). A
@@ -235,7 +236,7 @@ def normalise(envelope: np.ndarray, normaliser: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SegmentationSpec:
-    """Parameters of the cycle segmentation.
+    """Parameters of the cycle segmentation and of the plausibility check of the segmented cycles.
 
     Attributes:
         angle_lowpass_hz: zero-lag low-pass applied to the angle before detection (Hz).
@@ -243,6 +244,10 @@ class SegmentationSpec:
         onset_threshold_deg: movement onset/completion is where the angle is this far above the trough (deg).
         min_cycle_s: shortest plausible cycle; peaks closer than this are one movement (s).
         emg_threshold: for EMG segmentation, the burst threshold as a fraction of the flexor envelope's range.
+        cycle_duration_s: ``(shortest, longest)`` plausible cycle duration (s); a cycle outside is flagged
+            (:func:`flag_implausible_cycles`).
+        max_cycle_deviation: a cycle whose duration deviates from the trial's median (of the cycles within
+            ``cycle_duration_s``) by more than this share of that median is flagged as irregular (-).
     """
 
     angle_lowpass_hz: float
@@ -250,11 +255,75 @@ class SegmentationSpec:
     onset_threshold_deg: float
     min_cycle_s: float
     emg_threshold: float
+    cycle_duration_s: tuple[float, float]
+    max_cycle_deviation: float
+
+    def __post_init__(self) -> None:
+        lo, hi = self.cycle_duration_s
+        if not 0 < lo < hi:
+            raise PreprocessingError(
+                f"segmentation.cycle_duration_s: expected [shortest, longest] with 0 < shortest < longest, "
+                f"got {list(self.cycle_duration_s)}"
+            )
+        if not self.max_cycle_deviation > 0:
+            raise PreprocessingError(
+                f"segmentation.max_cycle_deviation: expected a positive value, got {self.max_cycle_deviation}"
+            )
 
     @classmethod
     def from_config(cls, block: Mapping[str, Any]) -> SegmentationSpec:
         """From the complete ``segmentation`` block (:func:`emgsim.config.config_block`)."""
-        return cls(**{f.name: float(block[f.name]) for f in fields(cls)})
+        values: dict[str, Any] = {}
+        for f in fields(cls):
+            v = block[f.name]
+            values[f.name] = tuple(float(x) for x in v) if isinstance(v, list | tuple) else float(v)
+        return cls(**values)
+
+
+#: Columns :func:`flag_implausible_cycles` adds to a cycle table (and so to ``cycles.tsv``).
+PLAUSIBILITY_COLUMNS: tuple[str, ...] = ("plausible", "implausible_reason")
+
+
+def flag_implausible_cycles(cycles: pd.DataFrame, *, spec: SegmentationSpec) -> pd.DataFrame:
+    """The cycle table of one trial with a plausibility flag and its reason per cycle.
+
+    A cycle is implausible when its duration lies outside ``spec.cycle_duration_s`` or deviates from the
+    trial's median duration by more than ``spec.max_cycle_deviation`` of it. The median is over the cycles
+    within the duration range (so that a run of absurd "cycles" does not move it); with none there, only the
+    duration bound applies. Nothing is dropped: the caller decides what an implausible cycle may be used for.
+
+    Returns:
+        A copy of ``cycles`` with ``plausible`` (bool) and ``implausible_reason`` (empty when plausible,
+        otherwise every bound it breaks, ``"; "``-separated).
+
+    Example:
+        >>> spec = SegmentationSpec(6.0, 20.0, 1.0, 1.0, 0.3, cycle_duration_s=(1.0, 6.0),
+        ...                         max_cycle_deviation=0.35)
+        >>> t = pd.DataFrame({"cycle": [1, 2, 3, 4], "duration_s": [2.5, 2.6, 12.0, 3.9]})
+        >>> flag_implausible_cycles(t, spec=spec)["plausible"].tolist()
+        [True, True, False, False]
+    """
+    lo, hi = spec.cycle_duration_s
+    out = cycles.copy()
+    d = out["duration_s"].to_numpy(dtype=float)
+    in_range = (d >= lo) & (d <= hi)
+    median = float(np.median(d[in_range])) if in_range.any() else float("nan")
+    reasons = []
+    for k in range(d.size):
+        why = []
+        if not in_range[k]:
+            why.append(f"duration {d[k]:.3g} s outside [{lo:g}, {hi:g}] s")
+        if np.isfinite(median):
+            deviation = abs(d[k] - median) / median
+            if deviation > spec.max_cycle_deviation:
+                why.append(
+                    f"duration {d[k]:.3g} s deviates {100 * deviation:.0f} % from the trial median "
+                    f"{median:.3g} s (max {100 * spec.max_cycle_deviation:g} %)"
+                )
+        reasons.append("; ".join(why))
+    out["plausible"] = np.array([not r for r in reasons], dtype=bool)
+    out["implausible_reason"] = reasons
+    return out
 
 
 def segment_cycles_from_angle(
@@ -381,7 +450,7 @@ class TrialEnvelopes:
     envelopes_mv: dict[str, np.ndarray]  # linear envelopes before normalisation
     normalised: dict[str, np.ndarray]  # divided by the participant's normalisers
     angle_deg: np.ndarray | None
-    cycles: pd.DataFrame
+    cycles: pd.DataFrame  # with the plausibility flags (:func:`flag_implausible_cycles`)
 
 
 @dataclass(frozen=True)
@@ -390,7 +459,7 @@ class ParticipantPreprocessing:
 
     participant_id: str
     activations: pd.DataFrame  # the `activations.parquet` table (docs/DESIGN.md)
-    cycles: pd.DataFrame  # the `cycles.tsv` table
+    cycles: pd.DataFrame  # the `cycles.tsv` table (with the plausibility flags)
     normalisers_mv: dict[str, float]
     absent_muscles: tuple[str, ...]
     trials: tuple[TrialEnvelopes, ...]
@@ -418,7 +487,9 @@ def preprocess_participant(
 
     Returns:
         :class:`ParticipantPreprocessing`; its ``activations`` table has one row per resampled sample of every
-        detected cycle, in the column order ``trial, cycle, time_s, phase_pct, <muscles>, [angle_deg]``.
+        detected cycle, in the column order ``trial, cycle, time_s, phase_pct, <muscles>, [angle_deg]``; its
+        ``cycles`` table flags every cycle outside the plausibility bounds (:func:`flag_implausible_cycles`):
+        such cycles are kept, flagged, never dropped silently.
     """
     if not recordings:
         raise PreprocessingError("no trials to preprocess")
@@ -457,6 +528,7 @@ def preprocess_participant(
             raise PreprocessingError(
                 f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})"
             )
+        cycles = flag_implausible_cycles(cycles, spec=segmentation)
         n_samples = len(next(iter(normed.values())))
         signals = {m: normed.get(m, np.zeros(n_samples)) for m in muscles}
         if rec.angle_deg is not None:

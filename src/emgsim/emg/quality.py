@@ -1,8 +1,10 @@
 """Signal-quality metrics of raw EMG and of cycles (the measurable side of the paper's §3.1 screening).
 
-Pure functions of arrays: baseline drift, saturation (flat tops), low-frequency (motion) power, mains
-interference, SNR between active and rest segments, burst timing jitter across cycles, and the consistency of
-cycle trajectories and durations. :mod:`emgsim.study.screening` turns them into pass/fail criteria.
+Pure functions of arrays: baseline drift, saturation (flat tops, of the EMG and of the goniometer),
+low-frequency (motion) power, mains interference, SNR between active and rest segments (with the rest's level
+and median frequency, which say whether the rest is quiet), burst timing jitter across cycles, and the
+consistency of cycle trajectories and durations. :mod:`emgsim.study.screening` turns them into pass/fail
+criteria.
 
 Example (a criterion on a constructed signal):
     >>> x = np.sin(np.linspace(0.0, 20.0 * np.pi, 2000))
@@ -95,6 +97,40 @@ def snr_db(
     if not (a > 0 and r > 0):
         return math.nan
     return 20.0 * math.log10(a / r)
+
+
+def rest_level_fraction(envelope: np.ndarray, *, rest: np.ndarray) -> float:
+    """Median of the linear envelope over the rest samples / the envelope's maximum over the trial (-).
+
+    A quiet rest (sensor noise, a low tonic co-contraction) sits at a few per cent of the trial's peak; an arm
+    that holds a load at rest keeps its flexors active there. ``nan`` without rest samples or with a flat
+    envelope.
+    """
+    env = np.asarray(envelope, dtype=float)
+    peak = float(np.max(env)) if env.size else math.nan
+    if not (rest.any() and peak > 0):
+        return math.nan
+    return float(np.median(env[rest])) / peak
+
+
+def median_frequency_hz(
+    x: np.ndarray, *, sampling_rate_hz: float, band_hz: tuple[float, float], segment_s: float
+) -> float:
+    """Median frequency (Hz) of ``x`` within ``band_hz``: half of the in-band Welch power lies below it.
+
+    The signature of the signal's source: surface EMG has most of its power at 50-150 Hz, white sensor noise
+    band-passed to 20-450 Hz has its median near the band's centre. ``nan`` for fewer than 2 samples or no
+    in-band power.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 2:
+        return math.nan
+    f, p = _welch(x, sampling_rate_hz=sampling_rate_hz, segment_s=segment_s)
+    sel = (f >= band_hz[0]) & (f <= band_hz[1])
+    cum = np.cumsum(p[sel])
+    if not (cum.size and cum[-1] > 0):
+        return math.nan
+    return float(np.interp(0.5 * cum[-1], cum, f[sel]))
 
 
 def saturation_fraction(x: np.ndarray, *, tolerance_frac: float, min_run_samples: int) -> float:

@@ -41,17 +41,37 @@ def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
 
 
 def read_cycles(path: Path) -> pd.DataFrame:
-    """A ``cycles.tsv`` table (participant and trial ids as text)."""
-    return pd.read_csv(path, sep="\t", dtype={"participant_id": str, "trial": str})
+    """A ``cycles.tsv`` table (participant and trial ids as text, ``plausible`` bool, an empty
+    ``implausible_reason`` as the empty string)."""
+    return pd.read_csv(
+        path,
+        sep="\t",
+        dtype={"participant_id": str, "trial": str, "plausible": bool, "implausible_reason": str},
+        keep_default_na=False,
+    )
+
+
+def implausible_cycles(cycles: pd.DataFrame) -> list[dict[str, Any]]:
+    """The cycles flagged implausible (``trial``, ``cycle``, ``reason``), in table order."""
+    bad = cycles[~cycles["plausible"].astype(bool)]
+    return [
+        {"trial": str(c.trial), "cycle": int(c.cycle), "reason": str(c.implausible_reason)}
+        for c in bad.itertuples(index=False)
+    ]
 
 
 def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> dict[str, Any]:
-    """The body of ``report.json``: normalisers, absent muscles, per trial its samples, gaps and cycles."""
+    """The body of ``report.json``: normalisers, absent muscles, the implausible cycles (count and list), per
+    trial its samples, gaps, cycles and implausible cycles."""
+    bad = implausible_cycles(result.cycles)
     return {
         "participant_id": result.participant_id,
         "absent_muscles": list(result.absent_muscles),
         "normalisers_mv": result.normalisers_mv,
         "negative_envelope_samples": result.negative_envelope_samples,
+        "n_cycles": len(result.cycles),
+        "n_implausible_cycles": len(bad),
+        "implausible_cycles": bad,
         "trials": [
             {
                 "trial": r.trial,
@@ -60,6 +80,7 @@ def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
                 "n_samples": len(next(iter(r.emg_mv.values()))),
                 "gaps": r.gaps.to_records(),
                 "n_cycles": int((result.cycles["trial"] == r.trial).sum()),
+                "n_implausible_cycles": sum(b["trial"] == r.trial for b in bad),
             }
             for r in recordings
         ],
@@ -82,6 +103,18 @@ def _log_summary(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
         list(result.absent_muscles) or "none",
         result.negative_envelope_samples,
     )
+    for r in recordings:
+        trial = result.cycles[result.cycles["trial"] == r.trial]
+        bad = implausible_cycles(trial)
+        if bad:
+            log.warning(
+                "%s: %d of %d cycles implausible (flagged in cycles.tsv; they fail the screening criterion "
+                "implausible_cycle_frac and are never the typical cycle): %s",
+                r.path,
+                len(bad),
+                len(trial),
+                "; ".join(f"cycle {b['cycle']}: {b['reason']}" for b in bad),
+            )
 
 
 def preprocess_step(
@@ -97,7 +130,8 @@ def preprocess_step(
 ) -> pp.ParticipantPreprocessing:
     """Preprocess one participant (paper §2.2) and measure its screening criteria (§3.1).
 
-    Writes the activations (parquet), cycles (TSV), QC figure, report (JSON) and ``metrics``
+    Writes the activations (parquet; its metadata list the implausible cycles), cycles (TSV, with each cycle's
+    plausibility flag and reason), QC figure, report (JSON, with the implausible cycles) and ``metrics``
     (``screening_metrics.tsv``: :func:`emgsim.study.screening.measure_participant` on the raw recordings and
     on the activations and cycles as written, i.e. exactly as a later rule reads them back).
     """
@@ -121,6 +155,8 @@ def preprocess_step(
         participant_id=result.participant_id,
         absent_muscles=list(result.absent_muscles),
         normalisers_mv=result.normalisers_mv,
+        # the screening rules read no cycles.tsv: they take the flags from here (never the typical cycle)
+        implausible_cycles=[[b["trial"], b["cycle"]] for b in implausible_cycles(result.cycles)],
     )
     write_parquet(result.activations, activations, metadata=meta)
     write_tsv(result.cycles, cycles)

@@ -17,6 +17,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.config import config_block
 from emgsim.datafiles import read_parquet, write_text, write_tsv
+from emgsim.errors import EmgsimError
 from emgsim.pipeline.common import provenance_metadata
 from emgsim.pipeline.runner import Named
 from emgsim.study import screening as sc
@@ -62,6 +63,20 @@ def _consistency(
     return {"moment_correlations": correlations}
 
 
+def implausible_cycle_keys(meta: Mapping[str, Any], *, source: Path | str) -> list[tuple[str, int]]:
+    """The ``(trial, cycle)`` keys flagged implausible, from the metadata of ``activations.parquet``
+    (written by :func:`emgsim.pipeline.preprocess.preprocess_step`).
+
+    Raises:
+        EmgsimError: the metadata lack the list (preprocessed by an older version: rerun preprocessing).
+    """
+    if "implausible_cycles" not in meta:
+        raise EmgsimError(
+            f"{source}: the metadata lack 'implausible_cycles' (stale preprocessing: rerun rule preprocess)"
+        )
+    return [(str(t), int(c)) for t, c in meta["implausible_cycles"]]
+
+
 def _screen_cohort(
     preprocessed: Mapping[str, Mapping[str, Path]],
     *,
@@ -69,19 +84,22 @@ def _screen_cohort(
     simulations: Mapping[str, Path] | None,
     baseline_modes: Mapping[str, str] | None = None,
     model: ElbowModel | None = None,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """``screening.tsv`` of every participant (sorted), and each one's typical cycle (selected_cycles.tsv).
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """``screening.tsv`` of every participant (sorted), each one's typical cycle (selected_cycles.tsv), and
+    the :data:`emgsim.study.screening.SELECTION_COLUMNS` per participant (indexed by participant).
 
     ``baseline_modes``: participant -> excitation mode of its baseline simulation, named in the notes of the
-    forward-dynamics criteria. With ``model``, the dynamic-consistency criterion too.
+    forward-dynamics criteria. With ``model``, the dynamic-consistency criterion too. The typical cycle is
+    never one of the cycles flagged implausible.
     """
-    parts, cycle_rows = [], []
+    parts, cycle_rows, selection_rows = [], [], []
     for pid in sorted(preprocessed):
         paths = preprocessed[pid]
         simulation, error = None, None
         if simulations is not None:
             simulation, error = _baseline_simulation(simulations.get(pid), pid)
         activations, meta = read_parquet(paths["activations"])
+        implausible = implausible_cycle_keys(meta, source=paths["activations"])
         screened = sc.screen_metrics(
             sc.read_metrics(paths["metrics"]),
             participant_id=pid,
@@ -97,15 +115,30 @@ def _screen_cohort(
                 for n in screened.loc[fd, "note"].fillna("").astype(str)
             ]
         parts.append(screened)
-        row = sc.typical_cycle(
-            activations,
-            muscles=MUSCLES,
-            n_points=spec.n_phase_points,
-            eligible_trials=sc.passing_trials(screened, pid) or None,
-        )
+        passing = sc.passing_trials(screened, pid)
+        try:
+            row = sc.typical_cycle(
+                activations,
+                muscles=MUSCLES,
+                n_points=spec.n_phase_points,
+                eligible_trials=passing or None,
+                excluded_cycles=implausible,
+            )
+        except EmgsimError as err:
+            raise EmgsimError(f"participant {pid!r}: {err}") from None
         cycle_rows.append({"participant_id": pid, **row})
+        selection_rows.append(
+            {
+                "participant_id": pid,
+                "angle_range_deg": sc.angle_range_deg(activations),
+                "n_passing_cycles": sc.passing_cycle_count(
+                    activations, trials=passing, excluded_cycles=implausible
+                ),
+            }
+        )
     cycles = pd.DataFrame(cycle_rows, columns=list(sc.SELECTED_CYCLE_COLUMNS))
-    return pd.concat(parts, ignore_index=True), cycles
+    selection = pd.DataFrame(selection_rows, columns=["participant_id", *sc.SELECTION_COLUMNS])
+    return pd.concat(parts, ignore_index=True), cycles, selection.set_index("participant_id")
 
 
 def screening_step(
@@ -158,7 +191,7 @@ def screening_step(
     scfg = config_block(config, "screening")
     model = load_model(Path(config["model"]))
     spec = sc.spec_from_config(scfg, joint_range_deg=model.range_deg)
-    long, cyc_table = _screen_cohort(
+    long, cyc_table, selection_info = _screen_cohort(
         preprocessed,
         spec=spec,
         simulations=simulations,
@@ -168,9 +201,16 @@ def screening_step(
     metrics = sc.participant_metrics(long)
     distances, used, dropped = sc.distances_to_median(metrics)
     summ = sc.participant_summary(long)
+    for column in sc.SELECTION_COLUMNS:
+        summ[column] = summ["participant_id"].map(selection_info[column])
     summ["distance_to_cohort_median"] = summ["participant_id"].map(distances)
     chosen = sc.select_representative(
-        summ, distances, override=scfg["representative"], allow_flagged=bool(scfg["allow_flagged"])
+        summ,
+        distances,
+        override=scfg["representative"],
+        allow_flagged=bool(scfg["allow_flagged"]),
+        # the smallest flexion that counts as a cycle: a range below it is an angle that does not move
+        min_angle_range_deg=float(config_block(config, "segmentation")["min_excursion_deg"]),
     )
     summ["selected"] = summ["participant_id"] == chosen.participant_id
     summ["flagged"] = summ["selected"] & chosen.flagged

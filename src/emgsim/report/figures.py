@@ -60,6 +60,28 @@ def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> Non
         plt.close(fig)
 
 
+#: Artist ids (``Artist.get_gid``) of the cycle marks of :func:`qc_preprocessing`: one of each per cycle and
+#: axes of the bottom row.
+QC_CYCLE_GIDS = {"span": "cycle_span", "onset": "cycle_onset", "offset": "cycle_offset"}
+#: Shades of the cycle spans, alternating so that adjacent cycles stay apart; implausible cycles in red.
+QC_SPAN_COLOURS = ("0.88", "0.95")
+QC_IMPLAUSIBLE_COLOUR = "#f4c7c3"
+QC_ONSET_STYLE = {"color": "#2ca02c", "ls": "-", "lw": 1.0, "ymin": 0.0, "ymax": 0.55}
+QC_OFFSET_STYLE = {"color": "0.2", "ls": "--", "lw": 1.0, "ymin": 0.45, "ymax": 1.0}
+
+
+def _mark_cycles(ax: Axes, cycles: pd.DataFrame) -> None:
+    """Every cycle of ``cycles`` on ``ax``: a shaded span (alternating shades, implausible ones red) and its
+    onset (solid, lower part of the axes) and offset (dashed, upper part) lines. Adjacent cycles share a
+    boundary sample, so the two lines coincide there but stay visible: they cover different heights."""
+    plausible = cycles["plausible"] if "plausible" in cycles.columns else pd.Series(True, index=cycles.index)
+    for k, (c, ok) in enumerate(zip(cycles.itertuples(index=False), plausible, strict=True)):
+        colour = QC_SPAN_COLOURS[k % 2] if bool(ok) else QC_IMPLAUSIBLE_COLOUR
+        ax.axvspan(c.start_s, c.end_s, color=colour, zorder=0, gid=QC_CYCLE_GIDS["span"])
+        ax.axvline(c.start_s, zorder=1, gid=QC_CYCLE_GIDS["onset"], **QC_ONSET_STYLE)
+        ax.axvline(c.end_s, zorder=1, gid=QC_CYCLE_GIDS["offset"], **QC_OFFSET_STYLE)
+
+
 def qc_preprocessing(
     *,
     raw_emg_mv: dict[str, np.ndarray],
@@ -71,7 +93,9 @@ def qc_preprocessing(
     """QC figure of one trial: raw, band-passed, envelope and normalised EMG per muscle, with cycle bounds.
 
     One column per recorded muscle; rows: raw EMG (mV), band-passed EMG (mV), linear envelope (mV), normalised
-    activation with the detected cycle boundaries and (if recorded) the elbow angle on a twin axis.
+    activation with every detected cycle (:func:`_mark_cycles`: a shaded span per cycle, alternating shades,
+    implausible cycles red; onsets solid green, offsets dashed dark, so that a boundary two adjacent cycles
+    share shows both) and (if recorded) the elbow angle on a twin axis.
     """
     recorded = [m for m in muscles if m in raw_emg_mv]
     fs = trial.sampling_rate_hz
@@ -87,8 +111,7 @@ def qc_preprocessing(
         )
         axes[2, j].plot(t, trial.envelopes_mv[m], lw=0.8, color=colour)
         axes[3, j].plot(t, trial.normalised[m], lw=0.8, color=colour)
-        for c in trial.cycles.itertuples(index=False):
-            axes[3, j].axvspan(c.start_s, c.end_s, color="0.9", zorder=0)
+        _mark_cycles(axes[3, j], trial.cycles)
         if trial.angle_deg is not None:
             twin = axes[3, j].twinx()
             twin.plot(t, trial.angle_deg, lw=0.6, color="0.4")
@@ -98,8 +121,17 @@ def qc_preprocessing(
     axes[1, 0].set_ylabel(f"band-pass {spec.bandpass_low_hz:g}-{spec.bandpass_high_hz:g} Hz (mV)")
     axes[2, 0].set_ylabel(f"envelope {spec.envelope_cutoff_hz:g} Hz (mV)")
     axes[3, 0].set_ylabel("normalised (-), cycles shaded")
+    handles = [
+        Patch(color=QC_SPAN_COLOURS[0], label="cycle (shades alternate)"),
+        Line2D([], [], color=QC_ONSET_STYLE["color"], ls=QC_ONSET_STYLE["ls"], label="onset"),
+        Line2D([], [], color=QC_OFFSET_STYLE["color"], ls=QC_OFFSET_STYLE["ls"], label="offset"),
+    ]
+    n_bad = int((~trial.cycles["plausible"].astype(bool)).sum()) if "plausible" in trial.cycles else 0
+    if n_bad:
+        handles.append(Patch(color=QC_IMPLAUSIBLE_COLOUR, label=f"implausible cycle ({n_bad})"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=7, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.03, 1.0, 1.0))
     return fig
 
 

@@ -10,11 +10,25 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from emgsim.study.screening import CRITERIA, ScreeningSpec, Selection, _threshold, distances_to_median
+from emgsim.study.screening import (
+    ALL_TRIALS,
+    CRITERIA,
+    TIE_RULE,
+    ScreeningSpec,
+    Selection,
+    _threshold,
+    distances_to_median,
+)
 
 
 def _fmt(x: float) -> str:
     return "n/a" if not math.isfinite(x) else f"{x:.4g}"
+
+
+def _no_motion(angle_range_deg: float) -> str:
+    if not math.isfinite(angle_range_deg):
+        return "no elbow angle recorded"
+    return f"angle range {_fmt(angle_range_deg)} deg: the angle does not move"
 
 
 def selection_markdown(
@@ -30,8 +44,8 @@ def selection_markdown(
 ) -> str:
     """``selection.md``: which dataset was chosen and why, with the numbers.
 
-    ``table`` (``screening.tsv``) adds the dynamic-consistency rows with their notes (per-cycle range, or why
-    the criterion does not apply).
+    ``table`` (``screening.tsv``) adds the cycle-plausibility rows, the per-trial criteria that could not be
+    evaluated on the data, and the dynamic-consistency rows, each with its note.
     """
     pid = selection.participant_id
     cyc = selected_cycles.set_index("participant_id").loc[pid]
@@ -56,6 +70,19 @@ def selection_markdown(
         f"over {len(used)} metrics: {', '.join(used) or 'none'})",
         f"- flagged: {'yes (' + selection.failing_criteria + ')' if selection.flagged else 'no'}",
     ]
+    if selection.tied_with:
+        lines.append(
+            f"- tie: {', '.join(selection.tied_with)} {'is' if len(selection.tied_with) == 1 else 'are'} "
+            f"as close to the cohort median as {pid}; broken by the tie rule: {TIE_RULE}"
+        )
+    if selection.excluded_no_motion:
+        ranges = summary.set_index("participant_id")["angle_range_deg"].astype(float)
+        why = [f"{p} ({_no_motion(float(ranges[p]))})" for p in selection.excluded_no_motion]
+        lines.append(
+            f"- left out of the automatic choice: {', '.join(why)}; without a moving elbow angle a "
+            "dataset cannot represent the paper's kinematic claims, and another candidate has one (an angle "
+            "moves when its range over the cycles reaches segmentation.min_excursion_deg)"
+        )
     if dropped:
         lines.append(
             f"- metrics without spread across the cohort (not used for ranking): {', '.join(dropped)}"
@@ -64,22 +91,29 @@ def selection_markdown(
     if not_eval:
         lines.append(
             f"- not evaluated (never counted as passed): {', '.join(not_eval)}; the forward-dynamics check "
-            "runs once the baseline simulation exists, the dynamic-consistency check in rule `screening`"
+            "runs once the baseline simulation exists, the dynamic-consistency check in rule `screening`; "
+            "per-trial criteria the data do not allow are listed with their reason below"
         )
+    kinematics = all(c in summary.columns for c in ("angle_range_deg", "n_passing_cycles"))
+    extra_head, extra_rule = (" angle range (deg) | passing cycles |", "---|---|") if kinematics else ("", "")
     lines += [
         "",
         "## Participants",
         "",
-        "| participant | trials | evaluated | failed | failing criteria (rows) | distance to median "
-        "| chosen |",
-        "|---|---|---|---|---|---|---|",
+        "| participant | trials | evaluated | failed | failing criteria (rows) |"
+        + extra_head
+        + " distance to "
+        "median | chosen |",
+        "|---|---|---|---|---|" + extra_rule + "---|---|",
     ]
     dist, _, _ = distances_to_median(metrics)
-    for r in summary.itertuples(index=False):
+    for r in summary.to_dict("records"):
+        extra = f" {_fmt(float(r['angle_range_deg']))} | {int(r['n_passing_cycles'])} |" if kinematics else ""
+        distance = _fmt(float(dist.get(r["participant_id"], math.nan)))
         lines.append(
-            f"| {r.participant_id} | {r.n_trials} | {r.n_evaluated} | {r.n_failed} "
-            f"| {r.failed_criteria or '-'} | {_fmt(float(dist.get(r.participant_id, math.nan)))} "
-            f"| {'**yes**' if r.participant_id == pid else ''} |"
+            f"| {r['participant_id']} | {r['n_trials']} | {r['n_evaluated']} | {r['n_failed']} "
+            f"| {r['failed_criteria'] or '-'} |{extra} {distance} "
+            f"| {'**yes**' if r['participant_id'] == pid else ''} |"
         )
     lines += [
         "",
@@ -95,6 +129,7 @@ def selection_markdown(
         vals = " | ".join(_fmt(float(v)) for v in metrics[c])
         lines.append(f"| {c} | {thr} | {vals} | {_fmt(float(metrics[c].median()))} |")
     if table is not None:
+        lines += _plausibility_section(table) + _not_evaluable_section(table)
         rows = table[table["criterion"] == "moment_corr"].sort_values("participant_id")
         if not rows.empty:
             lines += [
@@ -113,6 +148,53 @@ def selection_markdown(
                 for r in rows.itertuples(index=False)
             ]
     return "\n".join(lines) + "\n"
+
+
+def _plausibility_section(table: pd.DataFrame) -> list[str]:
+    """The cycle-plausibility rows of ``screening.tsv``: the trials with an implausible cycle (or that none
+    has)."""
+    rows = table[table["criterion"] == "implausible_cycle_frac"]
+    if rows.empty:
+        return []
+    lines = [
+        "",
+        "## Cycle plausibility (`implausible_cycle_frac`)",
+        "",
+        "A cycle is implausible when its duration lies outside `segmentation.cycle_duration_s` or deviates "
+        "from its trial's median by more than `segmentation.max_cycle_deviation` (flagged in `cycles.tsv`); "
+        "it is never the typical cycle, and a trial fails when the share of its cycles that are implausible "
+        f"exceeds {_fmt(float(rows['threshold'].iloc[0]))} "
+        "(`screening.movement.max_implausible_cycle_frac`).",
+        "",
+    ]
+    flagged = rows[(rows["value"] > 0) | (rows["status"] != "pass")].sort_values(["participant_id", "trial"])
+    if flagged.empty:
+        return lines + [f"Every cycle of all {len(rows)} trials is plausible."]
+    lines += ["| participant | trial | share implausible | status | note |", "|---|---|---|---|---|"]
+    lines += [
+        f"| {r.participant_id} | {r.trial} | {_fmt(float(r.value))} | {r.status} | {r.note or '-'} |"
+        for r in flagged.itertuples(index=False)
+    ]
+    return lines
+
+
+def _not_evaluable_section(table: pd.DataFrame) -> list[str]:
+    """Per-trial rows the data do not allow (``not_evaluated`` with a reason, e.g. no quiet rest for the
+    SNR)."""
+    rows = table[(table["status"] == "not_evaluated") & (table["trial"] != ALL_TRIALS)]
+    if rows.empty:
+        return []
+    rows = rows.sort_values(["participant_id", "trial", "criterion", "muscle"])
+    return [
+        "",
+        "## Per-trial criteria not evaluable on the data (never counted as passed)",
+        "",
+        "| participant | trial | muscle | criterion | reason |",
+        "|---|---|---|---|---|",
+    ] + [
+        f"| {r.participant_id} | {r.trial} | {r.muscle or '-'} | {r.criterion} | {r.note or '-'} |"
+        for r in rows.itertuples(index=False)
+    ]
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -56,6 +56,15 @@ properties:
       min_cycle_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: shortest plausible cycle (s)}
       emg_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.3,
                       description: EMG segmentation burst threshold, fraction of the flexor envelope range}
+      cycle_duration_s:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [1.0, 6.0]
+        description: "[shortest, longest] plausible cycle duration (s); a cycle outside is flagged implausible in cycles.tsv"
+      max_cycle_deviation: {type: number, exclusiveMinimum: 0, default: 0.35,
+                            description: "a cycle deviating from the trial's median duration by more than this share of it is flagged irregular (-)"}
   outcomes:
     type: object
     default: {}
@@ -216,6 +225,7 @@ properties:
         description: participant id forced as the representative (override); null = automatic
       allow_flagged: {type: boolean, default: false, description: continue with flagged data when no dataset passes}
       rest_guard_s: {type: number, exclusiveMinimum: 0, default: 0.3, description: rest excludes samples this close to a cycle (s)}
+      rest_required_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: "the rest-based criteria (baseline, SNR) need at least this much rest, else not_evaluated (s)"}
       spectral_segment_s: {type: number, exclusiveMinimum: 0, default: 2.0, description: Welch segment length of the spectral criteria (s)}
       baseline:
         type: object
@@ -271,6 +281,10 @@ properties:
         additionalProperties: false
         properties:
           min_snr_db: {type: number, default: 6.0, description: minimum active/rest RMS ratio (dB)}
+          loaded_rest_level_frac: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2,
+                                   description: "rest not quiet (SNR not_evaluated) when the median rest envelope exceeds this share of the trial's envelope peak (-) ..."}
+          loaded_rest_mdf_tolerance: {type: number, exclusiveMinimum: 0, default: 0.2,
+                                      description: "... and the rest EMG's median frequency lies within this relative distance of the active EMG's (-)"}
       timing:
         type: object
         default: {}
@@ -287,6 +301,8 @@ properties:
           n_phase_points: {type: integer, minimum: 3, default: 101, description: points of the time-normalised cycle}
           min_angle_correlation: {type: number, minimum: -1, maximum: 1, default: 0.95, description: min correlation of a cycle's angle with the trial mean}
           max_duration_cv: {type: number, exclusiveMinimum: 0, default: 0.15, description: max coefficient of variation of cycle durations}
+          max_implausible_cycle_frac: {type: number, minimum: 0, maximum: 1, default: 0.0,
+                                       description: "max share of a trial's cycles flagged implausible in cycles.tsv (segmentation.cycle_duration_s, max_cycle_deviation)"}
       consistency:
         type: object
         default: {}

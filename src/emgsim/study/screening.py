@@ -10,16 +10,22 @@ Criteria (family: value, and when it passes):
 - baseline: ``baseline_drift_ratio``, RMS of the slow baseline (linearly detrended raw EMG, low-passed) in the
   rest segments / RMS of the band-passed EMG in the cycles; passes if <= max.
 - saturation: ``saturation_fraction``, share of samples in runs (>= ``min_run_samples``) at the trial's
-  extreme values (flat tops, clipping); <= max.
+  extreme values (flat tops, clipping); <= max. ``angle_saturation_fraction``: the same measure of the
+  recorded goniometer angle (a goniometer pinned at its ADC rail), same threshold.
 - motion_artefact: ``low_freq_power_frac``, share of raw-signal power in ``motion_band_hz`` (below 20 Hz);
   <= max.
 - mains: ``mains_power_frac``, power of the 50/60 Hz lines and harmonics above the local spectral floor /
   power in the EMG band; <= max.
-- snr: ``snr_db``, 20 log10(active RMS / rest RMS) of the band-passed EMG; >= min.
+- snr: ``snr_db``, 20 log10(active RMS / rest RMS) of the band-passed EMG; >= min. ``not_evaluated`` when
+  the rest is too short (``rest_required_s``; then also ``baseline_drift_ratio``) or not quiet (muscle
+  activity at rest: the arm holds a load), see :func:`rest_shortage` and :func:`loaded_rest`.
 - timing: ``onset_jitter_pct``, ``offset_jitter_pct``, SD across cycles of the main burst's onset / offset
   (% cycle); <= max.
 - movement: ``angle_corr_min``, lowest correlation of a cycle's time-normalised angle with the trial's mean
-  trajectory (>= min); ``duration_cv``, coefficient of variation of the cycle durations (<= max).
+  trajectory (>= min); ``duration_cv``, coefficient of variation of the cycle durations (<= max);
+  ``implausible_cycle_frac``, share of the trial's cycles flagged implausible in ``cycles.tsv`` (duration
+  outside ``segmentation.cycle_duration_s`` or off the trial median by more than
+  ``segmentation.max_cycle_deviation``, :func:`emgsim.emg.preprocess.flag_implausible_cycles`) (<= max).
 - dynamic_consistency: ``moment_corr``, per participant the median over its cycles of the Pearson r between
   the moment inverse dynamics requires along the recorded angle and the moment the normalised EMG would
   produce along it (paper mapping; measured by :func:`emgsim.study.consistency.cycle_correlations`, assessed
@@ -34,7 +40,9 @@ check before a simulation exists) is never counted as passed and is reported as 
 to the data (``not_applicable``: a muscle or the angle not recorded) neither passes nor fails and says why in
 its note. The representative is the passing participant closest to the cohort median of the per-participant
 screening metrics (robust z-scores; dynamic consistency gates but does not rank, see
-:data:`UNRANKED_CRITERIA`), i.e. the typical dataset rather than the best one.
+:data:`UNRANKED_CRITERIA`), i.e. the typical dataset rather than the best one; a participant whose angle does
+not move (or was not recorded) is left out of that choice when another candidate's angle moves, and ties are
+broken by a fixed rule (:func:`select_representative`). Implausible cycles are never the typical cycle.
 
 The metrics themselves are pure signal functions in :mod:`emgsim.emg.quality`; the reader-facing outputs
 (``selection.md``, the heat map) are in :mod:`emgsim.report.screening`.
@@ -43,16 +51,17 @@ The metrics themselves are pure signal functions in :mod:`emgsim.emg.quality`; t
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
+from scipy import signal
 
 from emgsim.datafiles import write_tsv
-from emgsim.emg.preprocess import FilterSpec, linear_envelope
+from emgsim.emg.preprocess import FilterSpec, band_pass, linear_envelope
 from emgsim.emg.quality import (
     angle_correlation_min,
     baseline_drift_ratio,
@@ -60,6 +69,8 @@ from emgsim.emg.quality import (
     duration_cv,
     low_frequency_power_fraction,
     mains_power_fraction,
+    median_frequency_hz,
+    rest_level_fraction,
     saturation_fraction,
     segment_masks,
     snr_db,
@@ -86,8 +97,9 @@ TABLE_COLUMNS: tuple[str, ...] = (
     "note",
 )
 #: Columns of ``screening_metrics.tsv`` (one row per trial x per-trial criterion (x muscle)), written by each
-#: participant's preprocessing job: the measured values before any threshold. ``status`` is ``measured`` or
-#: ``not_applicable`` (muscle or angle not recorded).
+#: participant's preprocessing job: the measured values before any threshold. ``status`` is ``measured``,
+#: ``not_applicable`` (muscle or angle not recorded) or ``not_evaluated`` (the data do not allow a meaningful
+#: value, e.g. no quiet rest for the SNR; the note says why).
 METRIC_COLUMNS: tuple[str, ...] = (
     "participant_id",
     "trial",
@@ -113,6 +125,9 @@ SIGNAL_CRITERIA: tuple[str, ...] = (
 #: forward-dynamics check), applied by the cohort-wide screening without re-measuring.
 MEASUREMENT_FIELDS: tuple[str, ...] = (
     "rest_guard_s",
+    "rest_required_s",
+    "loaded_rest_level_frac",
+    "loaded_rest_mdf_tolerance",
     "baseline_lowpass_hz",
     "saturation_tolerance_frac",
     "saturation_min_run_samples",
@@ -149,6 +164,8 @@ class ScreeningSpec:
     Attributes:
         rest_guard_s: samples closer than this to a cycle are neither rest nor active (s); bursts start before
             movement onset (electromechanical delay) and artefacts follow reversals.
+        rest_required_s: the rest-based criteria (baseline, SNR) need at least this much rest (s); with less
+            they are ``not_evaluated``.
         baseline_lowpass_hz: cut-off of the zero-lag low-pass that extracts the slow baseline (Hz).
         max_baseline_drift_ratio: maximum rest-baseline RMS / active band-passed RMS (-).
         saturation_tolerance_frac: a sample is "at" an extreme if within this fraction of the trial's range of
@@ -166,6 +183,10 @@ class ScreeningSpec:
         max_mains_power_frac: maximum mains power above the floor / power in the EMG band (-).
         spectral_segment_s: Welch segment length of the spectral criteria (s).
         min_snr_db: minimum active/rest RMS ratio of the band-passed EMG (dB).
+        loaded_rest_level_frac: the rest is not quiet (the SNR is ``not_evaluated``) when the median rest
+            envelope exceeds this share of the trial's envelope peak (-) ...
+        loaded_rest_mdf_tolerance: ... and the rest EMG's median frequency is within this relative distance of
+            the active EMG's (muscle activity, not sensor noise) (-).
         burst_threshold_frac: burst onset/offset where the cycle's envelope crosses this fraction of its
             range.
         burst_pre_onset_s: the burst window starts this long before movement onset (s).
@@ -173,6 +194,7 @@ class ScreeningSpec:
         n_phase_points: points of the time-normalised cycle (0-100 %).
         min_angle_correlation: minimum cycle-to-mean angle correlation (-).
         max_duration_cv: maximum coefficient of variation of cycle durations (-).
+        max_implausible_cycle_frac: maximum share of a trial's cycles flagged implausible (-).
         min_moment_correlation: minimum median over cycles of the dynamic-consistency correlation (-).
         joint_range_deg: elbow joint range of the model (deg), for the forward-dynamics check.
         pin_tolerance_deg: angle within this of a limit counts as pinned (deg).
@@ -180,6 +202,7 @@ class ScreeningSpec:
     """
 
     rest_guard_s: float
+    rest_required_s: float
     baseline_lowpass_hz: float
     max_baseline_drift_ratio: float
     saturation_tolerance_frac: float
@@ -193,12 +216,15 @@ class ScreeningSpec:
     max_mains_power_frac: float
     spectral_segment_s: float
     min_snr_db: float
+    loaded_rest_level_frac: float
+    loaded_rest_mdf_tolerance: float
     burst_threshold_frac: float
     burst_pre_onset_s: float
     max_jitter_pct: float
     n_phase_points: int
     min_angle_correlation: float
     max_duration_cv: float
+    max_implausible_cycle_frac: float
     min_moment_correlation: float
     joint_range_deg: tuple[float, float] | None
     pin_tolerance_deg: float
@@ -212,7 +238,14 @@ class ScreeningSpec:
             items = value if isinstance(value, tuple) else (value,)
             if not all(isinstance(v, int | float) and math.isfinite(v) for v in items):
                 raise ConfigError(f"screening.{f.name}: expected finite numbers, got {value!r}")
-        positive = ("rest_guard_s", "baseline_lowpass_hz", "spectral_segment_s", "mains_halfwidth_hz")
+        positive = (
+            "rest_guard_s",
+            "rest_required_s",
+            "baseline_lowpass_hz",
+            "spectral_segment_s",
+            "mains_halfwidth_hz",
+            "loaded_rest_mdf_tolerance",
+        )
         non_negative = ("burst_pre_onset_s",)
         for name in positive:
             if getattr(self, name) <= 0:
@@ -235,6 +268,16 @@ class ScreeningSpec:
             raise ConfigError(
                 f"screening.burst_threshold_frac: expected a value in (0, 1), got {self.burst_threshold_frac}"
             )
+        if not 0 < self.loaded_rest_level_frac <= 1:
+            raise ConfigError(
+                "screening.loaded_rest_level_frac: expected a value in (0, 1], got "
+                f"{self.loaded_rest_level_frac}"
+            )
+        if not 0 <= self.max_implausible_cycle_frac <= 1:
+            raise ConfigError(
+                "screening.max_implausible_cycle_frac: expected a value in [0, 1], got "
+                f"{self.max_implausible_cycle_frac}"
+            )
         if self.saturation_min_run_samples < 2:
             raise ConfigError("screening.saturation_min_run_samples: a flat run needs at least 2 samples")
         if self.n_phase_points < 3:
@@ -255,6 +298,7 @@ class ScreeningSpec:
 CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
     "baseline_drift_ratio": ("baseline", "-", "max", "max_baseline_drift_ratio", None),
     "saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
+    "angle_saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
     "low_freq_power_frac": ("motion_artefact", "-", "max", "max_low_freq_power_frac", None),
     "mains_power_frac": ("mains", "-", "max", "max_mains_power_frac", None),
     "snr_db": ("snr", "dB", "min", "min_snr_db", None),
@@ -262,6 +306,8 @@ CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
     "offset_jitter_pct": ("timing", "% cycle", "max", "max_jitter_pct", None),
     "angle_corr_min": ("movement", "-", "min", "min_angle_correlation", "headroom"),
     "duration_cv": ("movement", "-", "max", "max_duration_cv", None),
+    # with the default threshold 0 the margin falls back to units of 1 (see margin)
+    "implausible_cycle_frac": ("movement", "-", "max", "max_implausible_cycle_frac", None),
     "moment_corr": ("dynamic_consistency", "-", "min", "min_moment_correlation", "headroom"),
     "fd_integrator_success": ("forward_dynamics", "-", "min", "", 1.0),
     "fd_range_excess_deg": ("forward_dynamics", "deg", "max", "", 1.0),
@@ -532,6 +578,83 @@ def _row(
     }
 
 
+def rest_shortage(rest: np.ndarray, *, sampling_rate_hz: float, spec: ScreeningSpec) -> str | None:
+    """Why a trial's rest is too short for the rest-based criteria (baseline, SNR), or ``None``.
+
+    Rest is every sample farther than ``rest_guard_s`` from every cycle; with less than ``rest_required_s``
+    of it (e.g. cycles that cover the trial) there is nothing to compare the movement with.
+    """
+    rest_s = float(np.sum(rest)) / sampling_rate_hz
+    if rest_s >= spec.rest_required_s:
+        return None
+    return (
+        f"not evaluable: {rest_s:.3g} s of rest (samples farther than {spec.rest_guard_s:g} s from every "
+        f"cycle), {spec.rest_required_s:g} s required"
+    )
+
+
+def loaded_rest(
+    emg_mv: np.ndarray,
+    envelope: np.ndarray,
+    *,
+    active: np.ndarray,
+    rest: np.ndarray,
+    sampling_rate_hz: float,
+    spec: ScreeningSpec,
+    filters: FilterSpec,
+) -> str | None:
+    """Why one channel's rest is not quiet (muscle activity at rest: the arm holds a load), or ``None``.
+
+    The rest is not quiet when both hold:
+
+    - level: the median rest envelope exceeds ``loaded_rest_level_frac`` of the trial's envelope peak
+      (:func:`emgsim.emg.quality.rest_level_fraction`);
+    - source: the median frequency of the band-passed rest EMG is within ``loaded_rest_mdf_tolerance``
+      (relative) of the active EMG's: the rest holds muscle activity, not sensor noise (broadband) or hum
+      (50/60 Hz lines), which the SNR exists to catch and which therefore still fail it.
+
+    Then the active/rest ratio measures the load, not the noise, and the SNR is not evaluable.
+    """
+    level = rest_level_fraction(envelope, rest=rest)
+    if not (math.isfinite(level) and level > spec.loaded_rest_level_frac):
+        return None
+    emg = band_pass(
+        signal.detrend(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz, spec=filters
+    )
+    band = (filters.bandpass_low_hz, filters.bandpass_high_hz)
+    f_rest, f_active = (
+        median_frequency_hz(
+            emg[mask], sampling_rate_hz=sampling_rate_hz, band_hz=band, segment_s=spec.spectral_segment_s
+        )
+        for mask in (rest, active)
+    )
+    if not (math.isfinite(f_rest) and math.isfinite(f_active) and f_active > 0):
+        return None
+    if abs(f_rest / f_active - 1.0) > spec.loaded_rest_mdf_tolerance:
+        return None
+    return (
+        f"not evaluable: rest not quiet, median rest envelope {100 * level:.0f} % of the trial's peak "
+        f"(> {100 * spec.loaded_rest_level_frac:g} %) with the active EMG's spectrum (median frequency "
+        f"{f_rest:.0f} Hz at rest, {f_active:.0f} Hz active): muscle activity at rest (a held load?)"
+    )
+
+
+def implausible_cycles_note(cycles: pd.DataFrame, *, limit: int = 5) -> str:
+    """The note of ``implausible_cycle_frac``: how many cycles are implausible, which ones and why."""
+    bad = cycles[~cycles["plausible"].astype(bool)]
+    n, n_bad = len(cycles), len(bad)
+    if n_bad == 0:
+        return ""
+    listed = "; ".join(f"cycle {int(c.cycle)}: {c.implausible_reason}" for c in bad.head(limit).itertuples())
+    more = f"; and {n_bad - limit} more (cycles.tsv)" if n_bad > limit else ""
+    head = (
+        f"no plausible cycle: all {n} cycles implausible"
+        if n_bad == n
+        else f"{n_bad} of {n} cycles implausible (not eligible as the typical cycle)"
+    )
+    return f"{head}: {listed}{more}"
+
+
 def _metric(
     recording: Any, *, muscle: str, criterion: str, value: float, note: str = "", status: str = "measured"
 ) -> dict[str, Any]:
@@ -571,8 +694,14 @@ def measure_trial(
     """
     fs = float(recording.sampling_rate_hz)
     rows: list[dict[str, Any]] = []
+    missing = [c for c in ("plausible", "implausible_reason") if c not in cycles.columns]
+    if missing:
+        raise EmgsimError(
+            f"participant {recording.participant_id!r}, trial {recording.trial!r}: the cycles table lacks "
+            f"{', '.join(missing)} (rerun preprocessing)"
+        )
     active, rest = segment_masks(recording.n_samples, cycles, sampling_rate_hz=fs, guard_s=spec.rest_guard_s)
-    rest_note = "" if rest.any() else "no rest samples outside the cycles"
+    short_rest = rest_shortage(rest, sampling_rate_hz=fs, spec=spec)
     for m in muscles:
         if m not in recording.emg_mv:
             rows.extend(
@@ -588,14 +717,16 @@ def measure_trial(
             )
             continue
         x = np.asarray(recording.emg_mv[m], dtype=float)
-        drift = baseline_drift_ratio(
-            x,
-            sampling_rate_hz=fs,
-            active=active,
-            rest=rest,
-            lowpass_hz=spec.baseline_lowpass_hz,
-            filters=filters,
-        )
+        drift = math.nan
+        if short_rest is None:
+            drift = baseline_drift_ratio(
+                x,
+                sampling_rate_hz=fs,
+                active=active,
+                rest=rest,
+                lowpass_hz=spec.baseline_lowpass_hz,
+                filters=filters,
+            )
         saturation = saturation_fraction(
             x, tolerance_frac=spec.saturation_tolerance_frac, min_run_samples=spec.saturation_min_run_samples
         )
@@ -611,8 +742,13 @@ def measure_trial(
             floor_hz=spec.mains_floor_hz,
             segment_s=spec.spectral_segment_s,
         )
-        snr = snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters)
         envelope = linear_envelope(x, sampling_rate_hz=fs, spec=filters)
+        snr_not_evaluable = short_rest or loaded_rest(
+            x, envelope, active=active, rest=rest, sampling_rate_hz=fs, spec=spec, filters=filters
+        )
+        snr = math.nan
+        if snr_not_evaluable is None:
+            snr = snr_db(x, sampling_rate_hz=fs, active=active, rest=rest, filters=filters)
         on, off, censored = timing_jitter_pct(
             envelope,
             cycles,
@@ -624,16 +760,40 @@ def measure_trial(
         timing_note = "" if n_cyc >= 2 else f"{n_cyc} cycle(s): jitter needs at least 2"
         if censored:
             timing_note = f"{censored} of {n_cyc} cycles: burst above threshold at a window edge (censored)"
-        for criterion, value, note in (
-            ("baseline_drift_ratio", drift, rest_note),
-            ("saturation_fraction", saturation, ""),
-            ("low_freq_power_frac", low_freq, ""),
-            ("mains_power_frac", mains, f"worst line {f0:g} Hz"),
-            ("snr_db", snr, rest_note),
-            ("onset_jitter_pct", on, timing_note),
-            ("offset_jitter_pct", off, timing_note),
+        for criterion, value, note, unevaluable in (
+            ("baseline_drift_ratio", drift, "", short_rest),
+            ("saturation_fraction", saturation, "", None),
+            ("low_freq_power_frac", low_freq, "", None),
+            ("mains_power_frac", mains, f"worst line {f0:g} Hz", None),
+            ("snr_db", snr, "", snr_not_evaluable),
+            ("onset_jitter_pct", on, timing_note, None),
+            ("offset_jitter_pct", off, timing_note, None),
         ):
-            rows.append(_metric(recording, muscle=m, criterion=criterion, value=value, note=note))
+            status = "measured" if unevaluable is None else "not_evaluated"
+            note = note if unevaluable is None else unevaluable
+            rows.append(
+                _metric(recording, muscle=m, criterion=criterion, value=value, note=note, status=status)
+            )
+    if recording.angle_deg is not None:
+        angle_saturation = saturation_fraction(
+            np.asarray(recording.angle_deg, dtype=float),
+            tolerance_frac=spec.saturation_tolerance_frac,
+            min_run_samples=spec.saturation_min_run_samples,
+        )
+        rows.append(
+            _metric(recording, muscle="", criterion="angle_saturation_fraction", value=angle_saturation)
+        )
+    else:
+        rows.append(
+            _metric(
+                recording,
+                muscle="",
+                criterion="angle_saturation_fraction",
+                value=math.nan,
+                status="not_applicable",
+                note="no elbow angle recorded",
+            )
+        )
     if "angle_deg" in activations.columns:
         traj = cycle_trajectories(activations, "angle_deg", n_points=spec.n_phase_points)
         rows.append(
@@ -653,6 +813,16 @@ def measure_trial(
     rows.append(
         _metric(
             recording, muscle="", criterion="duration_cv", value=duration_cv(cycles["duration_s"].to_numpy())
+        )
+    )
+    n_bad = int((~cycles["plausible"].astype(bool)).sum())
+    rows.append(
+        _metric(
+            recording,
+            muscle="",
+            criterion="implausible_cycle_frac",
+            value=n_bad / len(cycles) if len(cycles) else 1.0,
+            note=implausible_cycles_note(cycles) if len(cycles) else "no plausible cycle: no cycle detected",
         )
     )
     return rows
@@ -930,6 +1100,19 @@ def participant_summary(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: Columns :func:`select_representative` needs in the summary besides :func:`participant_summary`'s: the
+#: recorded angle's range over the participant's cycles (:func:`angle_range_deg`, NaN without an angle) and
+#: the plausible cycles in its passing trials (:func:`passing_cycle_count`).
+SELECTION_COLUMNS: tuple[str, ...] = ("angle_range_deg", "n_passing_cycles")
+#: Two distances to the cohort median within this relative tolerance are a tie (equal up to rounding).
+TIE_RTOL = 1e-9
+#: The tie rule of :func:`select_representative`, as selection.md states it.
+TIE_RULE = (
+    "a participant whose recorded angle moves first, then the one with more passing cycles (plausible cycles "
+    "in trials that pass every per-trial criterion), then the lower participant id"
+)
+
+
 @dataclass(frozen=True)
 class Selection:
     """The representative dataset and why it was chosen."""
@@ -939,6 +1122,11 @@ class Selection:
     flagged: bool  # the chosen dataset fails at least one criterion
     failing_criteria: str  # of the chosen dataset, as in the summary
     distance_to_cohort_median: float
+    # other candidates at the same distance, lost the tie by TIE_RULE (sorted)
+    tied_with: tuple[str, ...] = ()
+    # candidates left out of the automatic choice: no recorded angle, or one that does not move, while another
+    # candidate's angle moves (they cannot represent kinematic claims; sorted)
+    excluded_no_motion: tuple[str, ...] = ()
 
 
 def select_representative(
@@ -947,22 +1135,34 @@ def select_representative(
     *,
     override: str | None,
     allow_flagged: bool,
+    min_angle_range_deg: float,
 ) -> Selection:
     """Choose the representative: the passing participant closest to the cohort median (paper §3.1).
 
     Args:
-        summary: :func:`participant_summary` output.
+        summary: :func:`participant_summary` output with the :data:`SELECTION_COLUMNS`.
         distances: :func:`distances_to_median` distances, indexed by participant.
         override: a participant id that wins over the automatic choice (``screening.representative``).
         allow_flagged: if no participant passes, continue with the closest one (flagged) instead of stopping.
+        min_angle_range_deg: a recorded angle whose range over the cycles is below this does not move
+            (``segmentation.min_excursion_deg``, the smallest flexion that counts as a cycle) (deg).
 
-    Ties are broken by participant id (sorted), so the choice is deterministic.
+    The candidates are the passing participants (with ``allow_flagged`` and none passing: all). If any
+    candidate's recorded angle moves, the candidates without an angle or with an angle that does not move are
+    left out (``excluded_no_motion``): the representative stands for the paper's kinematic claims. Among the
+    rest the smallest distance wins; distances equal within :data:`TIE_RTOL` are a tie, broken by
+    :data:`TIE_RULE` (``tied_with`` names the others), so the choice is deterministic. The override wins over
+    all of this.
 
     Raises:
         ConfigError: the override is not a screened participant.
+        EmgsimError: the summary lacks a :data:`SELECTION_COLUMNS` column.
         ScreeningError: no participant passes and ``allow_flagged`` is false; the message lists every
             participant's failing criteria.
     """
+    missing = [c for c in SELECTION_COLUMNS if c not in summary.columns]
+    if missing:
+        raise EmgsimError(f"select_representative: the summary lacks column(s) {', '.join(missing)}")
     info = summary.set_index("participant_id")
     if override is not None:
         if override not in info.index:
@@ -991,8 +1191,28 @@ def select_representative(
             + "\nfix the data, revise the thresholds in config/config.yaml (screening:), or set "
             "screening.allow_flagged: true to continue with flagged data"
         )
-    best = min(sorted(candidates), key=lambda p: float(distances[p]))
-    return Selection(best, reason, flagged, str(info.loc[best, "failed_criteria"]), float(distances[best]))
+    angle_range = info["angle_range_deg"].astype(float)
+    moving = {
+        p: bool(np.isfinite(angle_range[p]) and angle_range[p] >= min_angle_range_deg) for p in info.index
+    }
+    excluded: tuple[str, ...] = ()
+    if any(moving[p] for p in candidates):
+        excluded = tuple(sorted(p for p in candidates if not moving[p]))
+        candidates = [p for p in candidates if moving[p]]
+    nearest = min(float(distances[p]) for p in candidates)
+    tied = [
+        p for p in candidates if math.isclose(float(distances[p]), nearest, rel_tol=TIE_RTOL, abs_tol=1e-12)
+    ]
+    best = min(tied, key=lambda p: (not moving[p], -int(info.loc[p, "n_passing_cycles"]), p))
+    return Selection(
+        best,
+        reason,
+        flagged,
+        str(info.loc[best, "failed_criteria"]),
+        float(distances[best]),
+        tied_with=tuple(sorted(p for p in tied if p != best)),
+        excluded_no_motion=excluded,
+    )
 
 
 def typical_cycle(
@@ -1001,21 +1221,24 @@ def typical_cycle(
     muscles: Sequence[str],
     n_points: int,
     eligible_trials: Sequence[str] | None = None,
+    excluded_cycles: Collection[tuple[str, int]] = (),
 ) -> dict[str, Any]:
     """The participant's typical cycle: the one closest to the participant's median cycle.
 
     Every cycle is time-normalised (0-100 %, ``n_points``); the median cycle is the pointwise median over the
-    cycles of all trials. A cycle's distance is the RMS over channels and points of its deviation from the
-    median divided by the median's peak-to-peak range (dimensionless), over the elbow angle (if recorded)
-    and the envelopes of the recorded muscles (channels whose median is flat, i.e. absent muscles, are left
-    out).
+    cycles of all trials, the ``excluded_cycles`` left out. A cycle's distance is the RMS over channels and
+    points of its deviation from the median divided by the median's peak-to-peak range (dimensionless), over
+    the elbow angle (if recorded) and the envelopes of the recorded muscles (channels whose median is flat,
+    i.e. absent muscles, are left out).
 
     Args:
         activations: the participant's ``activations.parquet`` table.
         muscles: model muscles.
         n_points: points of the normalised cycle.
         eligible_trials: trials the typical cycle may come from (e.g. those passing every criterion);
-            ``None`` = all. The median is always over all cycles.
+            ``None`` = all. The median is always over all (not excluded) cycles.
+        excluded_cycles: ``(trial, cycle)`` keys that are neither part of the median nor eligible: the cycles
+            flagged implausible in ``cycles.tsv`` (:func:`emgsim.emg.preprocess.flag_implausible_cycles`).
 
     Returns:
         A ``selected_cycles.tsv`` row: ``participant_id`` is left for the caller, ``initial_angle_deg`` is the
@@ -1023,10 +1246,18 @@ def typical_cycle(
         NaN when no angle was recorded.
 
     Raises:
-        EmgsimError: no eligible cycle.
+        EmgsimError: no eligible cycle (every cycle excluded, or none in the eligible trials).
     """
     keys = activations[["trial", "cycle"]].drop_duplicates().sort_values(["trial", "cycle"])
-    keys = [(str(t), int(c)) for t, c in keys.itertuples(index=False)]
+    excluded = {(str(t), int(c)) for t, c in excluded_cycles}
+    all_keys = [(str(t), int(c)) for t, c in keys.itertuples(index=False)]
+    keys = [k for k in all_keys if k not in excluded]
+    if not keys:
+        raise EmgsimError(
+            f"no plausible cycle: all {len(all_keys)} cycles are flagged implausible (cycles.tsv), so none "
+            "can be the typical (simulated) cycle; check the segmentation (config segmentation:, "
+            "cycle_duration_s, max_cycle_deviation) or leave the participant out of the sheet"
+        )
     channels = (["angle_deg"] if "angle_deg" in activations.columns else []) + list(muscles)
     grid = np.linspace(0.0, 100.0, n_points)
     groups = {k: g for k, g in activations.groupby(["trial", "cycle"], sort=True)}
@@ -1046,7 +1277,7 @@ def typical_cycle(
     dist = np.sqrt(sq / max(n_used, 1))
     allowed = [i for i, k in enumerate(keys) if eligible_trials is None or k[0] in set(eligible_trials)]
     if not allowed:
-        raise EmgsimError(f"no cycle in the eligible trials {list(eligible_trials or [])}")
+        raise EmgsimError(f"no plausible cycle in the eligible trials {list(eligible_trials or [])}")
     best = min(allowed, key=lambda i: (dist[i], keys[i]))
     trial, cycle = keys[best]
     first = groups[(trial, cycle)].sort_values("time_s").iloc[0]
@@ -1064,6 +1295,31 @@ def passing_trials(table: pd.DataFrame, participant: str) -> list[str]:
     part = table[(table["participant_id"] == participant) & (table["trial"] != ALL_TRIALS)]
     failed = set(part.loc[part["status"] == "fail", "trial"])
     return sorted(set(part["trial"]) - failed)
+
+
+def passing_cycle_count(
+    activations: pd.DataFrame, *, trials: Collection[str], excluded_cycles: Collection[tuple[str, int]] = ()
+) -> int:
+    """Number of cycles of ``activations`` in ``trials`` that are not excluded (implausible): the passing
+    cycles that break a tie between representatives (:func:`select_representative`)."""
+    keys = {
+        (str(t), int(c)) for t, c in activations[["trial", "cycle"]].drop_duplicates().itertuples(index=False)
+    }
+    excluded = {(str(t), int(c)) for t, c in excluded_cycles}
+    return sum(1 for k in keys - excluded if k[0] in set(trials))
+
+
+def angle_range_deg(activations: pd.DataFrame) -> float:
+    """Range (max - min) of the recorded elbow angle over a participant's cycles (deg); ``nan`` without one.
+
+    A range below ``segmentation.min_excursion_deg`` is an angle that does not move (a goniometer not attached
+    or not read): it cannot represent kinematic claims (:func:`select_representative`).
+    """
+    if "angle_deg" not in activations.columns:
+        return math.nan
+    q = activations["angle_deg"].to_numpy(dtype=float)
+    q = q[np.isfinite(q)]
+    return float(np.ptp(q)) if q.size else math.nan
 
 
 # ---------------------------------------------------------------------------------------------------------
