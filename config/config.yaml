@@ -149,7 +149,9 @@ screening:                    # dataset screening and choice of the representati
     saturation_tolerance_frac: 0.001  # "at" an extreme: within 0.1 % of the trial's range of max/min (-)
     saturation_min_run_samples: 3     # flat top: >= 3 consecutive samples there (1.5 ms at 2 kHz); a 30 Hz
                                       # crest (EMG band edge) stays within 0.1 % of its peak < 2 samples
-    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0
+    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0. The same measure and
+                                      # threshold apply to the goniometer angle (angle_saturation_fraction: a
+                                      # goniometer pinned at its ADC rail); clean = 0 on all 12 trials
   motion:                     # "absence of ... excessive motion artefacts", §3.1
     motion_band_hz: [1.0, 20.0]       # artefact band (Hz): above the drift, below the 20 Hz band edge (§2.2)
     max_low_freq_power_frac: 0.1      # max share of raw power (1 Hz..Nyquist) in that band (-); clean <= 0.008
@@ -165,9 +167,9 @@ screening:                    # dataset screening and choice of the representati
     # not the noise: not_evaluated when BOTH the median rest envelope exceeds loaded_rest_level_frac of the
     # trial's envelope peak AND the rest EMG's median frequency is within loaded_rest_mdf_tolerance of the
     # active EMG's (muscle, not broadband sensor noise or hum, which still fail the SNR). Our choices
-    # (docs/notes/screening.md): clean cohort rest level 0.07-0.13, rest/active median frequency 0.93-1.07; a
-    # 0.2 mV tonic flexor load at rest gives 0.22-0.29 and 0.93-1.07; white noise raising the rest to 0.2 gives
-    # a ratio of 1.3
+    # (docs/notes/screening.md): clean cohort rest level 0.07-0.13, rest/active median frequency 0.94-1.12; a
+    # held load at rest (P01 trial01 + 0.15-0.25 mV of flexor EMG) 0.38-0.41 at 0.90-0.97; white sensor noise
+    # that drags the SNR to ~3 dB (constructed signals) 0.28-0.31 at 1.34-1.47, so it is evaluated and fails
     loaded_rest_level_frac: 0.2
     loaded_rest_mdf_tolerance: 0.2
   timing:                     # "consistent activation timing across repeated ... cycles", §3.1
