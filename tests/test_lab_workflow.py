@@ -71,7 +71,7 @@ ROWS = [
 
 
 def _planned(proc: subprocess.CompletedProcess) -> list[dict[str, str]]:
-    """The jobs of a ``snakemake -n`` run: rule and wildcards (``participant``, ``mode``, ... when present)."""
+    """The jobs of a ``snakemake -n`` run: rule and wildcards (``participant``, ``mode``, ... if any)."""
     jobs: list[dict[str, str]] = []
     for line in (proc.stdout + proc.stderr).splitlines():
         if found := re.match(r"^\s*(?:local)?rule (\S+):$", line):
@@ -118,7 +118,9 @@ def test_adding_participants_runs_only_their_jobs(lab_study) -> None:
 
 def _healthy_against_measured(work: Path, mode: str) -> tuple[float, float]:
     """RMS (deg) and r of L01's healthy simulation against its recorded angle on the selected cycle."""
-    selected = pd.read_csv(work / "results" / "screening" / "cycles" / "L01.tsv", sep="\t", dtype={"trial": str})
+    selected = pd.read_csv(
+        work / "results" / "screening" / "cycles" / "L01.tsv", sep="\t", dtype={"trial": str}
+    )
     act = pd.read_parquet(work / "results" / "preprocessed" / "L01" / "activations.parquet")
     row = selected.iloc[0]
     cycle = act[(act["trial"] == row["trial"]) & (act["cycle"] == int(row["cycle"]))]
@@ -138,15 +140,18 @@ def test_loaded_mixed_rate_recording_is_read_calibrated_and_tracked(lab_study) -
     # the calibrated counts are degrees of a 4-cycle flexion to ~85 deg (the twin's truth: peaks 81-89 deg)
     assert 78.0 < act["angle_deg"].max() < 92.0 and act["cycle"].nunique() == 4
     sim = pd.read_parquet(work / "results" / "simulations" / "calibrated" / "L01" / "healthy.parquet")
-    meta = json.loads(pq_metadata(work / "results" / "simulations" / "calibrated" / "L01" / "healthy.parquet"))
+    meta = json.loads(
+        pq_metadata(work / "results" / "simulations" / "calibrated" / "L01" / "healthy.parquet")
+    )
     assert meta["model_overrides"] == {"hand_load_kg": 2.0, "hand_load_distance_m": 0.3}
     assert meta["initial_angle_source"] == "recorded"
     fit = json.loads((work / "results" / "calibration" / "L01" / "report.json").read_text())
     assert fit["model_overrides"] == meta["model_overrides"]
     results = {mode: _healthy_against_measured(work, mode) for mode in ("paper", "calibrated")}
-    print("L01 (2 kg in the hand) healthy vs measured angle: " + ", ".join(
-        f"{mode} RMS {rms:.2f} deg, r {r:.3f}" for mode, (rms, r) in results.items()
-    ))
+    print(
+        "L01 (2 kg in the hand) healthy vs measured angle: "
+        + ", ".join(f"{mode} RMS {rms:.2f} deg, r {r:.3f}" for mode, (rms, r) in results.items())
+    )
     rms, r = results["calibrated"]
     # a calibrated, loaded model tracks the loaded recording (the twin's angle is the loaded model's own)
     assert rms < 5.0 and r > 0.98, results

@@ -99,7 +99,9 @@ def test_every_error_class_is_an_emgsim_error() -> None:
         for name, obj in vars(module).items():
             if inspect.isclass(obj) and issubclass(obj, BaseException) and obj.__module__ == info.name:
                 found[f"{info.name}.{name}"] = obj
-    private = {k for k in found if k.rsplit(".", 1)[1].startswith("_")}  # internal control flow, never raised out
+    private = {
+        k for k in found if k.rsplit(".", 1)[1].startswith("_")
+    }  # internal control flow, never raised out
     strays = sorted(k for k, cls in found.items() if k not in private and not issubclass(cls, EmgsimError))
     assert len(found) >= 15, sorted(found)
     assert strays == [], strays

@@ -21,7 +21,14 @@ pytestmark = pytest.mark.workflow
 #: Reference file -> the rules that read it (and so must re-run), besides `provenance` (which hashes all).
 DEPENDANTS = {
     "table3.csv": {"paper_tables", "paper_audit", "paper_comparison", "notebooks"},
-    "table4.csv": {"outcomes", "paper_tables", "paper_audit", "paper_comparison", "paper_figures", "notebooks"},
+    "table4.csv": {
+        "outcomes",
+        "paper_tables",
+        "paper_audit",
+        "paper_comparison",
+        "paper_figures",
+        "notebooks",
+    },
     "literature_tables.yaml": {"paper_tables"},
     "claims.yaml": {"paper_comparison"},
 }
@@ -62,7 +69,9 @@ def test_editing_a_reference_file_replans_exactly_its_dependants(repo, own_refer
     work = tmp_path / "study"
     shutil.copytree(own_reference, work, symlinks=True)
     path = work / "reference" / name
-    path.write_text(path.read_text() + "\n# an erratum\n")  # a comment line: the content, not the values, changes
+    path.write_text(
+        path.read_text() + "\n# an erratum\n"
+    )  # a comment line: the content, not the values, changes
     proc = run_snakemake(repo, work, "-n")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert _planned_rules(proc) == DEPENDANTS[name] | {"provenance", "all"}, proc.stdout[-3000:]

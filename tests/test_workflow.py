@@ -57,7 +57,9 @@ def test_bad_model_file_is_a_clear_error_before_any_job(repo, tiny_raw, tmp_path
     key, no job planned, no traceback."""
     workdir = make_tiny_study(repo, tiny_raw, tmp_path)
     model = workdir / "config" / "model.yaml"
-    model.write_text(model.read_text().replace("max_isometric_force_n: 624.3", "max_isometric_force_n: -624.3"))
+    model.write_text(
+        model.read_text().replace("max_isometric_force_n: 624.3", "max_isometric_force_n: -624.3")
+    )
     proc = run_snakemake(repo, workdir, "-n")
     output = proc.stdout + proc.stderr
     assert proc.returncode != 0
