@@ -544,7 +544,14 @@ def test_report_json_lists_trimmed_rows_and_slow_channels(mixed):
         absent_muscles=("BRA",),
         normalisers_mv={"BIClong": 1.0},
         negative_envelope_samples={"BIClong": 0},
-        cycles=pd.DataFrame({"trial": ["trial01", "trial01"]}),
+        cycles=pd.DataFrame(
+            {
+                "trial": ["trial01", "trial01"],
+                "cycle": [1, 2],
+                "plausible": [True, True],
+                "implausible_reason": ["", ""],
+            }
+        ),
     )
     (trial,) = _report_info(result, [rec])["trials"]  # type: ignore[arg-type]
     assert trial["trailing_empty_rows"] == 1 and trial["trimmed_end_samples"] == 19
