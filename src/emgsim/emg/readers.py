@@ -40,6 +40,7 @@ import csv
 import io as _stdio
 import math
 import numbers
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,6 +59,21 @@ _RAD_TO_DEG = 180.0 / math.pi
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 #: How a slow angle channel is put on the EMG clock (recorded in :class:`SlowChannel`).
 SPLINE_METHOD = "cubic spline (scipy.interpolate.CubicSpline, not-a-knot)"
+#: Largest relative difference between the rate a file states (its time column, a MAT rate variable) and the
+#: sheet's ``sampling_rate_hz`` (1 %): a wrong rate is off by far more (a factor 2 between common rates), a
+#: crystal by far less (< 0.01 %).
+RATE_TOLERANCE = 0.01
+#: A column (or MAT variable) is a time column when its name, case-folded, is ``time`` or ``t`` followed by
+#: an optional unit ``s``/``sec``/``seconds``/``ms``, separated by nothing, ``_``, a space or written in
+#: brackets: ``time``, ``t``, ``time_s``, ``Time (s)``, ``time[ms]``, ``t_ms``, ``TIME``.
+_TIME_NAME = re.compile(
+    r"^(?:time|t)(?:[\s_]*(?:\(\s*(?P<u1>s|sec|secs|seconds|ms)\s*\)|\[\s*(?P<u2>s|sec|secs|seconds|ms)\s*\]"
+    r"|_?(?P<u3>s|sec|secs|seconds|ms)))?$",
+    re.IGNORECASE,
+)
+#: MAT-file variables (top level, or fields of the struct that holds a channel) that state the sampling rate
+#: in Hz, compared case-insensitively.
+MAT_RATE_NAMES = ("fs", "fsamp", "srate", "samplerate", "sample_rate", "sampling_rate", "sampling_rate_hz")
 
 
 @dataclass(frozen=True)
@@ -120,6 +136,9 @@ class Recording:
             ``channel_rates``), trimmed because no angle exists for them (0 without slow channels).
         slow_channels: Channel -> :class:`SlowChannel`, for every channel of the sheet's ``channel_rates``.
         gaps: Missing samples found / interpolated per signal (a slow channel's at its own rate).
+        time_column: The file's time column checked against ``sampling_rate_hz`` (:func:`time_unit`), or
+            ``None`` when it has none (text and MAT files; a C3D file states its rate in ``ANALOG:RATE``).
+        time_column_rate_hz: The rate that time column implies (1 / its median step), or ``None``.
     """
 
     participant_id: str
@@ -133,6 +152,8 @@ class Recording:
     trimmed_end_samples: int
     slow_channels: Mapping[str, SlowChannel]
     gaps: GapReport = field(repr=False)
+    time_column: str | None = None
+    time_column_rate_hz: float | None = None
 
     @property
     def n_samples(self) -> int:
@@ -144,6 +165,59 @@ class Recording:
     def duration_s(self) -> float:
         """Duration in seconds, ``n_samples / sampling_rate_hz``."""
         return self.n_samples / self.sampling_rate_hz
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The rate a file states
+# ----------------------------------------------------------------------------------------------------------
+def time_unit(name: str) -> float | None:
+    """Seconds per unit of a column named like a time column, ``None`` for any other name.
+
+    >>> time_unit("time_s"), time_unit("Time (s)"), time_unit("t"), time_unit("time[ms]"), time_unit("Biceps")
+    (1.0, 1.0, 1.0, 0.001, None)
+    """
+    match = _TIME_NAME.match(name.strip())
+    if match is None:
+        return None
+    unit = (match.group("u1") or match.group("u2") or match.group("u3") or "s").lower()
+    return 0.001 if unit == "ms" else 1.0
+
+
+def _check_time_column(
+    seconds: np.ndarray, *, name: str, n_rows: int, spec: ParticipantSpec, file: Path
+) -> float | None:
+    """Check a time column against ``sampling_rate_hz``; returns the rate it implies, ``None`` if it is no
+    time column (not numeric and strictly increasing where present, or of another length).
+
+    The implied rate is ``1 / median step`` (robust to a jump, e.g. a paused recording); a coarsely rounded
+    time column (0.0002, 0.0003, ... for 4000 Hz at 4 decimals) is still accepted when its mean step over
+    the whole trial agrees. Missing fields are skipped (the step is taken over the rows between them).
+
+    Raises:
+        InputError: both disagree with the sheet's rate by more than :data:`RATE_TOLERANCE`.
+    """
+    if seconds.size != n_rows:
+        return None
+    rows = np.flatnonzero(np.isfinite(seconds))
+    if rows.size < 2 or rows.size < 0.5 * n_rows:
+        return None
+    steps = np.diff(seconds[rows]) / np.diff(rows)
+    if not np.all(steps > 0):
+        return None
+    fs = spec.sampling_rate_hz
+    median_rate = 1.0 / float(np.median(steps))
+    mean_rate = float(rows[-1] - rows[0]) / float(seconds[rows[-1]] - seconds[rows[0]])
+    if min(abs(median_rate - fs), abs(mean_rate - fs)) <= RATE_TOLERANCE * fs:
+        return median_rate
+    raise InputError(
+        f"the time column implies {median_rate:.6g} Hz (median step {1.0 / median_rate:.6g} s, mean "
+        f"{mean_rate:.6g} Hz over the trial) but the participants sheet says sampling_rate_hz={fs:g} "
+        f"(differs by {100.0 * abs(median_rate - fs) / fs:.3g} %, tolerance {100.0 * RATE_TOLERANCE:g} %): "
+        f"correct sampling_rate_hz in the sheet",
+        file=file,
+        participant=spec.participant_id,
+        column=name,
+    )
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -254,7 +328,12 @@ def _locate_bad_cell(
 
 
 def _read_text_table(
-    path: Path, *, delimiter: str, names: Sequence[str] | None, wanted: Sequence[str]
+    path: Path,
+    *,
+    delimiter: str,
+    names: Sequence[str] | None,
+    wanted: Sequence[str],
+    time_candidates: dict[str, np.ndarray] | None = None,
 ) -> tuple[dict[str, np.ndarray], int, int]:
     """Read the ``wanted`` columns of a delimited text file as float64 (NaN = missing).
 
@@ -263,6 +342,9 @@ def _read_text_table(
         delimiter: Field delimiter character.
         names: Column names in file order, or ``None`` when the first line is a header.
         wanted: Column names to parse.
+        time_candidates: If given, filled with the columns named like a time column (:func:`time_unit`) that
+            are not ``wanted``, parsed leniently (a field that is not a number is NaN; such a column is then
+            no time column, see :func:`_check_time_column`), in seconds.
 
     Returns:
         Name -> values, the 1-based line number of the first data line, and the number of trailing empty
@@ -295,14 +377,22 @@ def _read_text_table(
         raise InputError(f"file has no data lines, only {trailing_empty_rows} empty row(s)", file=path)
     _check_field_counts(body, delimiter=delimiter, n_fields=len(names), file=path, first_line=first_line)
     usecols = [list(names).index(name) for name in wanted]
+    time_cols = {
+        i: name
+        for i, name in enumerate(names)
+        if time_candidates is not None
+        and name not in wanted
+        and time_unit(name) is not None
+        and list(names).count(name) == 1
+    }
     try:
         table = pd.read_csv(
             _stdio.BytesIO(body),
             sep=delimiter,
             header=None,
             names=list(range(len(names))),
-            usecols=usecols,
-            dtype=np.float64,
+            usecols=usecols + list(time_cols),
+            dtype={i: (str if i in time_cols else np.float64) for i in usecols + list(time_cols)},
             na_values=list(MISSING_TOKENS),
             keep_default_na=False,
             skip_blank_lines=False,
@@ -322,6 +412,10 @@ def _read_text_table(
     values = {
         name: table[index].to_numpy(dtype=np.float64) for name, index in zip(wanted, usecols, strict=True)
     }
+    if time_candidates is not None:
+        for index, name in time_cols.items():
+            seconds = pd.to_numeric(table[index], errors="coerce").to_numpy(dtype=np.float64)
+            time_candidates[name] = seconds * (time_unit(name) or 1.0)
     return values, first_line, trailing_empty_rows
 
 
@@ -336,6 +430,101 @@ def _c3d_labels(group: Mapping[str, Any]) -> list[str]:
         labels.extend(group[f"LABELS{k}"]["value"])
         k += 1
     return [str(label).strip() for label in labels]
+
+
+def _c3d_parameters(raw: bytes) -> dict[tuple[str, str], float]:
+    """The numeric scalar parameters (``(group, name) -> value``) as the file stores them, read from the raw
+    parameter section: ezc3d replaces ``POINT:FRAMES`` by the number of frames it could read, so a truncated
+    file looks complete through it. Empty if the section cannot be parsed."""
+    if len(raw) < 512 or raw[1] != 0x50:
+        return {}
+    start = (raw[0] - 1) * 512
+    if start < 512 or len(raw) < start + 4:
+        return {}
+    processor = raw[start + 3]
+    endian = ">" if processor == 86 else "<"  # 84 Intel, 85 DEC (little-endian integers), 86 MIPS
+
+    def as_float(b: bytes) -> float:
+        if processor == 85:  # DEC (VAX F): swap the 16-bit words, then IEEE / 4
+            return float(np.frombuffer(b[2:4] + b[0:2], dtype="<f4")[0]) / 4.0
+        return float(np.frombuffer(b, dtype=f"{endian}f4")[0])
+
+    groups: dict[int, str] = {}
+    params: list[tuple[int, str, int, bytes]] = []
+    pos = start + 4
+    end = min(len(raw), start + 512 * max(1, raw[start + 2]))
+    try:
+        while pos + 4 <= end:
+            n_chars, group_id = abs(_int8(raw[pos])), _int8(raw[pos + 1])
+            if n_chars == 0 or group_id == 0:
+                break
+            name = raw[pos + 2 : pos + 2 + n_chars].decode("ascii", errors="replace").upper()
+            q = pos + 2 + n_chars
+            offset = int(np.frombuffer(raw[q : q + 2], dtype=f"{endian}i2")[0])
+            if group_id < 0:
+                groups[-group_id] = name
+            else:
+                kind, n_dims = _int8(raw[q + 2]), raw[q + 3]
+                if n_dims == 0 and kind in (1, 2, 4):
+                    params.append((group_id, name, kind, raw[q + 4 : q + 4 + kind]))
+            if offset <= 0:
+                break
+            pos = q + offset
+    except (IndexError, ValueError):
+        return {}
+    out: dict[tuple[str, str], float] = {}
+    for group_id, name, kind, data in params:
+        if group_id not in groups or len(data) != kind:
+            continue
+        if kind == 4:
+            value = as_float(data)
+        elif kind == 2:  # FRAMES > 32767 is stored unsigned
+            value = float(np.frombuffer(data, dtype=f"{endian}u2")[0])
+        else:
+            value = float(data[0])
+        out[(groups[group_id], name)] = value
+    return out
+
+
+def _int8(byte: int) -> int:
+    return byte - 256 if byte > 127 else byte
+
+
+def _c3d_truncation(path: Path, *, n_frames_read: int) -> str | None:
+    """Why a C3D file holds fewer frames than it declares, or ``None``.
+
+    Declared: ``POINT:LONG_FRAMES`` if present, else ``POINT:FRAMES`` (a 16-bit count: 65535 means "at least
+    65535" for longer recordings, as ezc3d writes them). Besides, a data section that ends inside a frame (not
+    on a 512-byte block boundary, where padding may follow) is cut.
+    """
+    raw = path.read_bytes()
+    params = _c3d_parameters(raw[: 512 * 256])
+    declared = params.get(("POINT", "LONG_FRAMES")) or params.get(("POINT", "FRAMES"))
+    if declared is not None and math.isfinite(declared) and declared > 0:
+        n_declared = int(round(declared))
+        at_least = n_declared == 65535 and ("POINT", "LONG_FRAMES") not in params
+        if n_frames_read < n_declared:
+            return (
+                f"the file declares {'at least ' if at_least else ''}{n_declared} frames (POINT:FRAMES) but "
+                f"holds {n_frames_read} ({100.0 * n_frames_read / n_declared:.3g} %)"
+            )
+    scale = params.get(("POINT", "SCALE"))
+    start = params.get(("POINT", "DATA_START"))
+    n_points = params.get(("POINT", "USED"), 0.0)
+    n_analog = params.get(("ANALOG", "USED"), 0.0)
+    point_rate, analog_rate = params.get(("POINT", "RATE")), params.get(("ANALOG", "RATE"))
+    if None in (scale, start, point_rate, analog_rate) or not point_rate:
+        return None
+    assert scale is not None and start is not None and point_rate and analog_rate is not None
+    per_frame = max(1, int(round(analog_rate / point_rate))) if n_analog else 0
+    frame_bytes = (4 * int(n_points) + per_frame * int(n_analog)) * (4 if scale < 0 else 2)
+    data_bytes = len(raw) - (int(start) - 1) * 512
+    if frame_bytes > 0 and data_bytes % frame_bytes and len(raw) % 512:
+        return (
+            f"the data section ends inside a frame ({data_bytes % frame_bytes} of {frame_bytes} bytes of the "
+            f"frame after frame {data_bytes // frame_bytes}): the file was cut"
+        )
+    return None
 
 
 def _read_c3d(
@@ -372,6 +561,11 @@ def _read_c3d(
             )
     if data.shape[1] == 0:
         raise InputError("has no analog samples", file=path)
+    point_rate = float(np.asarray(c3d["parameters"]["POINT"]["RATE"]["value"]).ravel()[0])
+    per_frame = max(1, int(round(rate / point_rate))) if point_rate > 0 else 1
+    truncated = _c3d_truncation(path, n_frames_read=data.shape[1] // per_frame)
+    if truncated is not None:
+        raise InputError(f"truncated C3D file: {truncated}; re-export the complete recording", file=path)
     if angle is not None and "UNITS" in analog and len(analog["UNITS"]["value"]) == len(labels):
         channel, unit = angle
         declared = str(analog["UNITS"]["value"][labels.index(channel)]).strip().lower()
@@ -452,8 +646,42 @@ def _mat_lookup(variables: Mapping[str, object], name: str) -> tuple[bool, objec
     return True, node
 
 
-def _read_mat(path: Path, *, wanted: Sequence[str]) -> dict[str, np.ndarray]:
-    """Read the ``wanted`` variables / ``struct.field`` paths of a MAT-file (v4-v7) as float64 vectors."""
+def _mat_stated_rates(
+    variables: Mapping[str, object], wanted: Sequence[str]
+) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+    """The rate variables (:data:`MAT_RATE_NAMES`, numeric scalars) and time vectors (:func:`time_unit`
+    names, 1-D numeric, in seconds) at the top level and in every struct that holds a ``wanted`` channel."""
+    places = {""} | {name.rsplit(".", 1)[0] + "." for name in wanted if "." in name}
+    rates: dict[str, float] = {}
+    times: dict[str, np.ndarray] = {}
+    for place in sorted(places):
+        present, node = (True, variables) if not place else _mat_lookup(variables, place[:-1])
+        if not (present and isinstance(node, dict)):
+            continue
+        for key, value in node.items():
+            name = f"{place}{key}"
+            if name in wanted or not isinstance(key, str):
+                continue
+            if key.lower() in MAT_RATE_NAMES:
+                if isinstance(value, numbers.Real) and not isinstance(value, bool):
+                    rates[name] = float(value)
+                elif isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.size == 1:
+                    rates[name] = float(value.ravel()[0])
+            elif (unit := time_unit(key)) is not None:
+                if isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.ndim == 1:
+                    times[name] = np.asarray(value, dtype=np.float64) * unit
+    return rates, times
+
+
+def _read_mat(
+    path: Path,
+    *,
+    wanted: Sequence[str],
+    stated: tuple[dict[str, float], dict[str, np.ndarray]] | None = None,
+) -> dict[str, np.ndarray]:
+    """Read the ``wanted`` variables / ``struct.field`` paths of a MAT-file (v4-v7) as float64 vectors;
+    ``stated`` (if given) is filled with the file's rate variables and time vectors
+    (:func:`_mat_stated_rates`)."""
     import scipy.io
 
     with path.open("rb") as handle:
@@ -488,6 +716,10 @@ def _read_mat(path: Path, *, wanted: Sequence[str]) -> dict[str, np.ndarray]:
         if value.size == 0:
             raise InputError(f"variable {name!r} is empty", file=path, column=name)
         out[name] = np.asarray(value, dtype=np.float64).copy()
+    if stated is not None:
+        rates, times = _mat_stated_rates(variables, wanted)
+        stated[0].update(rates)
+        stated[1].update(times)
     return out
 
 
@@ -801,17 +1033,56 @@ def _check_emg(
 
 def _read_columns(
     spec: ParticipantSpec, path: Path, wanted: Sequence[str]
-) -> tuple[dict[str, np.ndarray], int | None, int]:
-    """The ``wanted`` channels of a trial file, the text line of sample 0 and the trailing empty rows."""
+) -> tuple[dict[str, np.ndarray], int | None, int, dict[str, float], dict[str, np.ndarray]]:
+    """The ``wanted`` channels of a trial file, the text line of sample 0, the trailing empty rows, and the
+    rates the file states: rate variables (MAT) and time columns (text, MAT) in seconds."""
+    rates: dict[str, float] = {}
+    times: dict[str, np.ndarray] = {}
     if spec.format == "c3d":
         angle = None if spec.angle_channel is None else (spec.angle_channel, spec.angle_unit)
-        return _read_c3d(path, sampling_rate_hz=spec.sampling_rate_hz, wanted=wanted, angle=angle), None, 0
+        columns = _read_c3d(path, sampling_rate_hz=spec.sampling_rate_hz, wanted=wanted, angle=angle)
+        return columns, None, 0, rates, times
     if spec.format == "mat":
-        return _read_mat(path, wanted=wanted), None, 0
+        return _read_mat(path, wanted=wanted, stated=(rates, times)), None, 0, rates, times
     if spec.format == "delimited":
         assert spec.delimiter is not None and spec.columns is not None  # guaranteed by participant_spec
-        return _read_text_table(path, delimiter=spec.delimiter, names=spec.columns, wanted=wanted)
-    return _read_text_table(path, delimiter=_HEADER_DELIMITERS[spec.format], names=None, wanted=wanted)
+        delimiter, names = spec.delimiter, spec.columns
+    else:
+        delimiter, names = _HEADER_DELIMITERS[spec.format], None
+    columns, first_line, trailing = _read_text_table(
+        path, delimiter=delimiter, names=names, wanted=wanted, time_candidates=times
+    )
+    return columns, first_line, trailing, rates, times
+
+
+def _check_stated_rates(
+    rates: Mapping[str, float],
+    times: Mapping[str, np.ndarray],
+    *,
+    n_rows: int,
+    spec: ParticipantSpec,
+    file: Path,
+) -> tuple[str | None, float | None]:
+    """Check every rate the file states against the sheet's ``sampling_rate_hz``: MAT rate variables (within
+    :data:`RATE_TOLERANCE`) and time columns (:func:`_check_time_column`). Returns the first time column
+    used and the rate it implies, or ``(None, None)``."""
+    fs = spec.sampling_rate_hz
+    for name, rate in rates.items():
+        if not (math.isfinite(rate) and abs(rate - fs) <= RATE_TOLERANCE * fs):
+            raise InputError(
+                f"the file states a sampling rate of {rate:g} Hz but the participants sheet says "
+                f"sampling_rate_hz={fs:g} (tolerance {100.0 * RATE_TOLERANCE:g} %): correct "
+                f"sampling_rate_hz in the sheet",
+                file=file,
+                participant=spec.participant_id,
+                column=name,
+            )
+    used: tuple[str | None, float | None] = (None, None)
+    for name, seconds in times.items():
+        implied = _check_time_column(seconds, name=name, n_rows=n_rows, spec=spec, file=file)
+        if implied is not None and used[0] is None:
+            used = (name, implied)
+    return used
 
 
 def _rate_hint(values: np.ndarray, channel: str, spec: ParticipantSpec) -> str:
@@ -860,8 +1131,9 @@ def read_trial(
     Raises:
         InputError: missing file, wrong field count, text in a numeric column, missing channel or variable,
             gap too long or at the trial's edge, a slow channel whose length disagrees with its rate or with
-            values after its empty block, an implausible angle or EMG amplitude, C3D rate mismatch, MAT v7.3,
-            ... naming the file and the line/channel/sample.
+            values after its empty block, an implausible angle or EMG amplitude, a time column or MAT rate
+            variable that disagrees with ``sampling_rate_hz`` (:data:`RATE_TOLERANCE`), C3D rate mismatch, a
+            truncated C3D file, MAT v7.3, ... naming the file and the line/channel/sample.
         ConfigError: ``max_gap_samples`` is not an integer >= 0, or a plausibility limit is invalid.
     """
     _check_max_gap(max_gap_samples)
@@ -879,7 +1151,7 @@ def read_trial(
         )
     used = list(spec.channels.values()) + ([spec.angle_channel] if spec.angle_channel else [])
     wanted = list(dict.fromkeys(used + list(spec.channel_rates)))
-    columns, first_line, trailing_empty_rows = _read_columns(spec, path, wanted)
+    columns, first_line, trailing_empty_rows, stated_rates, time_columns = _read_columns(spec, path, wanted)
     fs = spec.sampling_rate_hz
 
     lengths = {channel: columns[channel].size for channel in spec.channels.values()}
@@ -893,6 +1165,9 @@ def read_trial(
     n_rows = next(iter(lengths.values()))
     if n_rows < 2:
         raise InputError("trial has fewer than 2 samples", file=path)
+    time_column, time_rate = _check_stated_rates(
+        stated_rates, time_columns, n_rows=n_rows, spec=spec, file=path
+    )
 
     # Slower channels (sheet channel_rates): check their length, remember their samples.
     slow: dict[str, tuple[np.ndarray, float]] = {}
@@ -994,6 +1269,8 @@ def read_trial(
         trimmed_end_samples=int(n_rows - n_keep),
         slow_channels=slow_channels,
         gaps=GapReport(max_gap_samples=int(max_gap_samples), channels=gap_channels),
+        time_column=time_column,
+        time_column_rate_hz=time_rate,
     )
 
 
