@@ -544,6 +544,7 @@ def test_report_json_lists_trimmed_rows_and_slow_channels(mixed):
         absent_muscles=("BRA",),
         normalisers_mv={"BIClong": 1.0},
         negative_envelope_samples={"BIClong": 0},
+        negative_envelope_min={"BIClong": 0.0},
         cycles=pd.DataFrame(
             {
                 "trial": ["trial01", "trial01"],

@@ -22,7 +22,7 @@ zero-lag response; the design cut-off is moved outward to get it).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, Literal
 
 import numpy as np
@@ -33,6 +33,11 @@ from emgsim import FLEXORS
 from emgsim.errors import PreprocessingError
 
 CutoffConvention = Literal["per_pass", "effective"]
+
+#: Largest |EMG| (mV) preprocessing accepts: a backstop for callers that read without the reader's
+#: plausibility limit (config ``io.emg_plausible_max_mv``, 20 mV). Squares of larger values (RMS, power
+#: spectra of the screening) approach float64 overflow long before 1e154; 1e6 mV = 1 kV is no electrode's.
+MAX_EMG_MAGNITUDE_MV = 1.0e6
 
 
 @dataclass(frozen=True)
@@ -193,8 +198,9 @@ def linear_envelope(emg_mv: np.ndarray, *, sampling_rate_hz: float, spec: Filter
     """Linear envelope of raw EMG: offset removal, band-pass, full-wave rectification, low-pass (§2.2).
 
     Returns the envelope in the unit of the input (mV). A zero-lag low-pass of a rectified signal can
-    undershoot zero by a tiny amount next to a steep burst; such values are kept as they are (they are
-    counted in the preprocessing report and never clipped silently).
+    undershoot zero by a tiny amount next to a steep burst; such values are kept here
+    (:func:`preprocess_participant` counts them, with the lowest value, and clips the normalised envelope to
+    [0, 1]).
     """
     filtered = band_pass(
         remove_offset(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz, spec=spec
@@ -463,7 +469,8 @@ class ParticipantPreprocessing:
     normalisers_mv: dict[str, float]
     absent_muscles: tuple[str, ...]
     trials: tuple[TrialEnvelopes, ...]
-    negative_envelope_samples: dict[str, int]
+    negative_envelope_samples: dict[str, int]  # samples below 0 before clipping, over all trials
+    negative_envelope_min: dict[str, float] = field(default_factory=dict)  # lowest normalised value, <= 0
 
 
 def preprocess_participant(
@@ -496,24 +503,37 @@ def preprocess_participant(
     pid = recordings[0].participant_id
     envelopes = []
     for rec in recordings:
-        envelopes.append(
-            {
-                m: linear_envelope(x, sampling_rate_hz=rec.sampling_rate_hz, spec=filters)
-                for m, x in rec.emg_mv.items()
-            }
-        )
-    norms = normalisers(envelopes)
+        check_filterable(rec, filters=filters, segmentation=segmentation)
+        env = {}
+        for m, x in rec.emg_mv.items():
+            env[m] = linear_envelope(x, sampling_rate_hz=rec.sampling_rate_hz, spec=filters)
+            if not np.all(np.isfinite(env[m])):
+                raise PreprocessingError(
+                    f"participant {pid!r}, {rec.path}: muscle {m}: the envelope is not finite (overflow in "
+                    f"the filters): check the EMG values"
+                )
+        envelopes.append(env)
+    try:
+        norms = normalisers(envelopes)
+    except PreprocessingError as exc:
+        files = ", ".join(str(rec.path) for rec in recordings)
+        raise PreprocessingError(f"participant {pid!r} ({files}): {exc}") from None
     absent = tuple(m for m in muscles if m not in norms)
     negative = {m: int(sum(int(np.sum(env[m] < 0)) for env in envelopes if m in env)) for m in norms}
+    lowest = {
+        m: min(0.0, min(float(np.min(env[m])) for env in envelopes if m in env) / norms[m]) for m in norms
+    }
 
     trials, act_parts, cycle_parts = [], [], []
     for rec, env in zip(recordings, envelopes, strict=True):
-        normed = {m: normalise(env[m], norms[m]) for m in env}
+        # activations are excitations in [0, 1]: the filter undershoot below 0 is clipped (and counted above);
+        # the maximum is 1 by construction
+        normed = {m: np.clip(normalise(env[m], norms[m]), 0.0, 1.0) for m in env}
         if segmentation_source == "angle":
             if rec.angle_deg is None:
                 raise PreprocessingError(
-                    f"{rec.path}: segmentation 'angle' needs an angle channel; this trial has "
-                    "none (set segmentation to 'emg' in config/participants.tsv)"
+                    f"participant {pid!r}, {rec.path}: segmentation 'angle' needs an angle channel; this "
+                    "trial has none (set segmentation to 'emg' in config/participants.tsv)"
                 )
             cycles = segment_cycles_from_angle(
                 rec.angle_deg, sampling_rate_hz=rec.sampling_rate_hz, spec=segmentation
@@ -526,7 +546,8 @@ def preprocess_participant(
             raise PreprocessingError(f"segmentation must be 'angle' or 'emg', got {segmentation_source!r}")
         if cycles.empty:
             raise PreprocessingError(
-                f"{rec.path}: no movement cycle detected (segmentation by {segmentation_source})"
+                f"participant {pid!r}, {rec.path}: no movement cycle detected (segmentation by "
+                f"{segmentation_source})"
             )
         cycles = flag_implausible_cycles(cycles, spec=segmentation)
         n_samples = len(next(iter(normed.values())))
@@ -567,4 +588,46 @@ def preprocess_participant(
         absent_muscles=absent,
         trials=tuple(trials),
         negative_envelope_samples=negative,
+        negative_envelope_min=lowest,
     )
+
+
+def check_filterable(recording: Any, *, filters: FilterSpec, segmentation: SegmentationSpec) -> None:
+    """Check that one recording can be filtered and segmented, naming its participant and file.
+
+    Raises:
+        PreprocessingError: the sampling rate is too low for the band-pass (Nyquist at or below its upper
+            cut-off), the envelope or angle low-pass cut-off is at or above Nyquist, an EMG channel is not
+            finite, above :data:`MAX_EMG_MAGNITUDE_MV` or constant over the trial (a zero or dead channel).
+    """
+    where = f"participant {recording.participant_id!r}, {recording.path}"
+    fs = float(recording.sampling_rate_hz)
+    try:
+        bandpass_sos(sampling_rate_hz=fs, spec=filters)
+        lowpass_sos(sampling_rate_hz=fs, cutoff_hz=filters.envelope_cutoff_hz, order=filters.envelope_order)
+        if recording.angle_deg is not None:
+            lowpass_sos(sampling_rate_hz=fs, cutoff_hz=segmentation.angle_lowpass_hz, order=2)
+    except PreprocessingError as exc:
+        raise PreprocessingError(
+            f"{where}: {exc} (sampling_rate_hz={fs:g} in the participants sheet; preprocess.bandpass_high_hz="
+            f"{filters.bandpass_high_hz:g}, envelope_cutoff_hz={filters.envelope_cutoff_hz:g}, "
+            f"segmentation.angle_lowpass_hz={segmentation.angle_lowpass_hz:g} in the config)"
+        ) from None
+    for m, x in recording.emg_mv.items():
+        x = np.asarray(x, dtype=float)
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            raise PreprocessingError(f"{where}: muscle {m}: sample {int(bad[0])} is {x[bad[0]]!r}")
+        peak = int(np.argmax(np.abs(x)))
+        if abs(x[peak]) > MAX_EMG_MAGNITUDE_MV:
+            raise PreprocessingError(
+                f"{where}: muscle {m}: |EMG| reaches {abs(x[peak]):.6g} mV at sample {peak}, above the "
+                f"{MAX_EMG_MAGNITUDE_MV:g} mV preprocessing can filter (read the trial with "
+                f"io.emg_plausible_max_mv to find the unit error)"
+            )
+        if x.size and float(np.max(x)) == float(np.min(x)):
+            raise PreprocessingError(
+                f"{where}: muscle {m}: the EMG channel is constant ({x[0]:g} mV in all {x.size} samples): "
+                f"a zero, disconnected or dead channel cannot be normalised; check the sheet's channels "
+                f"(drop the muscle for this participant if it was not recorded)"
+            )

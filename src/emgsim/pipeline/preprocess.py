@@ -87,15 +87,19 @@ def implausible_cycles(cycles: pd.DataFrame) -> list[dict[str, Any]]:
 
 
 def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> dict[str, Any]:
-    """The body of ``report.json``: normalisers, absent muscles, the implausible cycles (count and list), per
-    trial its samples, the trailing empty rows and end samples trimmed, its slower channels
-    (``channel_rates``), gaps, cycles and implausible cycles."""
+    """The body of ``report.json``: normalisers, absent muscles, the negative envelope samples clipped to 0,
+    the implausible cycles (count and list), per trial its time column (checked against the rate), samples,
+    the trailing empty rows and end samples trimmed, its slower channels (``channel_rates``), gaps, cycles and
+    implausible cycles."""
     bad = implausible_cycles(result.cycles)
     return {
         "participant_id": result.participant_id,
         "absent_muscles": list(result.absent_muscles),
         "normalisers_mv": result.normalisers_mv,
+        # envelope samples below 0 (zero-lag filter undershoot) before they were clipped to 0, and the lowest
+        # normalised value among them: the activations are in [0, 1]
         "negative_envelope_samples": result.negative_envelope_samples,
+        "negative_envelope_min": result.negative_envelope_min,
         "n_cycles": len(result.cycles),
         "n_implausible_cycles": len(bad),
         "implausible_cycles": bad,
@@ -104,6 +108,8 @@ def _report_info(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
                 "trial": r.trial,
                 "file": str(Path(r.path).as_posix()),
                 "sampling_rate_hz": r.sampling_rate_hz,
+                "time_column": r.time_column,
+                "time_column_rate_hz": r.time_column_rate_hz,
                 "n_samples": len(next(iter(r.emg_mv.values()))),
                 "trailing_empty_rows": r.trailing_empty_rows,
                 "trimmed_end_samples": r.trimmed_end_samples,
@@ -146,10 +152,12 @@ def _log_summary(result: pp.ParticipantPreprocessing, recordings: list[Any]) -> 
                 c.resampling,
             )
     log.info(
-        "normalisers (mV): %s; absent muscles: %s; negative envelope samples: %s",
+        "normalisers (mV): %s; absent muscles: %s; negative envelope samples (clipped to 0): %s, lowest "
+        "normalised value: %s",
         result.normalisers_mv,
         list(result.absent_muscles) or "none",
         result.negative_envelope_samples,
+        result.negative_envelope_min,
     )
     for r in recordings:
         trial = result.cycles[result.cycles["trial"] == r.trial]
