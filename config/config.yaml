@@ -64,9 +64,11 @@ segmentation:                 # cycle = movement onset to completion of one flex
   # Cycle plausibility (issue 14): a segmented cycle outside these bounds is flagged in cycles.tsv
   # (plausible, implausible_reason), warned about in report.json and the log, fails the trial's screening
   # criterion implausible_cycle_frac and is never the typical (simulated) cycle.
-  cycle_duration_s: [1.0, 6.0]  # plausible duration (s): self-paced flexion-extension cycles last ~2.5-3 s
-                              # (paper §2.2); the bounds are our choice (factor ~2.5 either side); the
-                              # committed cohort's 104 cycles last 2.02-2.82 s
+  cycle_duration_s: [1.5, 4.0]  # plausible duration (s): self-paced flexion-extension cycles last ~2.5-3 s
+                              # (paper §2.2); the bounds are our choice: the committed cohort's 104 cycles
+                              # last 2.02-2.82 s (margins 1.35x below, 1.42x above), and a sampling rate off
+                              # by a factor 2 in the sheet (file without a time column) gives 1.02-1.41 s
+                              # (rate 2x too high) or 4.04-5.65 s (2x too low): every such cycle is flagged
   max_cycle_deviation: 0.35   # max |duration - trial median| / trial median (-), our choice: pacing varies by
                               # a few per cent; the committed cohort deviates <= 0.088
 
@@ -175,6 +177,14 @@ screening:                    # dataset screening and choice of the representati
     max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0. The same measure and
                                       # threshold apply to the goniometer angle (angle_saturation_fraction: a
                                       # goniometer pinned at its ADC rail); clean = 0 on all 12 trials
+  outlier:                    # spikes and glitches (not named by the paper; issue 16): a sample far from the
+                              # trial's median in robust SDs (1.4826 x MAD of the raw EMG)
+    max_outlier_ratio: 125.0  # max outlier_ratio (-). Our choice: clean cohort 11.6-62.4 over its 45 trial x
+                              # muscle channels (triceps highest: a short braking burst over a quiet rest), so
+                              # 2x the clean maximum; a normal signal stays below ~6. Robust SDs 38-135 uV: a
+                              # single spike of >= 4.8-17 mV fails it (the reader rejects >= 20 mV,
+                              # io.emg_plausible_max_mv). Raise it for real recordings whose strong bursts sit
+                              # over a very quiet rest (high SNR), after measuring them
   motion:                     # "absence of ... excessive motion artefacts", §3.1
     motion_band_hz: [1.0, 20.0]       # artefact band (Hz): above the drift, below the 20 Hz band edge (§2.2)
     max_low_freq_power_frac: 0.1      # max share of raw power (1 Hz..Nyquist) in that band (-); clean <= 0.008

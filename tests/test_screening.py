@@ -463,6 +463,13 @@ def _clipped(rec: readers.Recording) -> readers.Recording:
     return _with_emg(rec, "BIClong", np.clip(x, -level, level))
 
 
+def _spike(rec: readers.Recording) -> readers.Recording:
+    """One sample of 15 mV inside a cycle: below io.emg_plausible_max_mv (20 mV), so the reader accepts it."""
+    x = np.array(rec.emg_mv["BRA"])
+    x[int(8.5 * rec.sampling_rate_hz)] = 15.0
+    return _with_emg(rec, "BRA", x)
+
+
 def _motion_burst(rec: readers.Recording) -> readers.Recording:
     x = np.array(rec.emg_mv["BRD"])
     t = np.arange(x.size) / rec.sampling_rate_hz
@@ -547,6 +554,8 @@ DEFECTS = {
     "irregular_cycles": ("", "angle_corr_min", {"movement", "timing"}),
     # a goniometer pinned at its ADC rail: a flat top of the angle, the EMG's saturation threshold
     "clipped_goniometer": ("", "angle_saturation_fraction", {"saturation"}),
+    # a single spike the reader lets through (issue 16)
+    "spike": ("BRA", "outlier_ratio", {"outlier"}),
 }
 
 
@@ -561,6 +570,7 @@ def defect_tables(clean_trial, study_config, spec) -> dict[str, pd.DataFrame]:
         "mains_hum": _mains_hum(clean_trial),
         "irregular_cycles": _irregular_cycles(clean_trial, cycles),
         "clipped_goniometer": _clipped_goniometer(clean_trial),
+        "spike": _spike(clean_trial),
         "loaded_rest": _loaded_rest(clean_trial, cycles),
     }
     return {name: _screen([rec], study_config, spec) for name, rec in copies.items()}

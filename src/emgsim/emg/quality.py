@@ -1,9 +1,9 @@
 """Signal-quality metrics of raw EMG and of cycles (the measurable side of the paper's §3.1 screening).
 
-Pure functions of arrays: baseline drift, saturation (flat tops, of the EMG and of the goniometer),
-low-frequency (motion) power, mains interference, SNR between active and rest segments (with the rest's level
-and median frequency, which say whether the rest is quiet), burst timing jitter across cycles, and the
-consistency of cycle trajectories and durations. :mod:`emgsim.study.screening` turns them into pass/fail
+Pure functions of arrays: baseline drift, saturation (flat tops, of the EMG and of the goniometer), outliers
+(spikes far above the trial's robust scale), low-frequency (motion) power, mains interference, SNR between
+active and rest segments (with the rest's level and median frequency, which say whether the rest is quiet),
+burst timing jitter across cycles, and the consistency of cycle trajectories and durations. :mod:`emgsim.study.screening` turns them into pass/fail
 criteria.
 
 Example (a criterion on a constructed signal):
@@ -157,6 +157,39 @@ def saturation_fraction(x: np.ndarray, *, tolerance_frac: float, min_run_samples
         lengths = edges[1::2] - edges[::2]
         flagged += int(lengths[lengths >= min_run_samples].sum())
     return flagged / x.size
+
+
+#: Scale factor from the median absolute deviation to the standard deviation of a normal distribution.
+MAD_TO_SD = 1.4826
+
+
+def outlier_ratio(x: np.ndarray) -> tuple[float, int, float]:
+    """Largest distance of a sample from the trial's median in robust standard deviations.
+
+    The robust SD is 1.4826 x the median absolute deviation (MAD) from the median: a single spike, a dropout
+    to a rail or a glitch of a few samples leaves it unchanged, while it dominates ``max |x - median|``. A
+    normal signal stays below ~6 robust SDs over 10^6 samples; surface EMG (bursts over a quiet rest) reaches
+    a few tens.
+
+    Returns:
+        ``(ratio, sample, robust_sd)`` with the sample of the largest distance; ``(nan, sample, 0.0)`` when the
+        MAD is zero (more than half of the samples equal the median: nothing to scale by).
+
+    >>> x = np.sin(np.linspace(0.0, 20.0 * np.pi, 2001))
+    >>> round(outlier_ratio(x)[0], 2)  # a sine: max 1, MAD sin(pi/4)
+    0.95
+    >>> x[700] = 1e6
+    >>> outlier_ratio(x)[1]
+    700
+    """
+    x = np.asarray(x, dtype=float)
+    median = float(np.median(x))
+    distance = np.abs(x - median)
+    sample = int(np.argmax(distance))
+    robust_sd = MAD_TO_SD * float(np.median(distance))
+    if not robust_sd > 0:
+        return math.nan, sample, 0.0
+    return float(distance[sample]) / robust_sd, sample, robust_sd
 
 
 def _welch(x: np.ndarray, *, sampling_rate_hz: float, segment_s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -97,7 +97,7 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         minItems: 2
         maxItems: 2
-        default: [1.0, 6.0]
+        default: [1.5, 4.0]
         description: "[shortest, longest] plausible cycle duration (s); a cycle outside is flagged implausible in cycles.tsv"
       max_cycle_deviation: {type: number, exclusiveMinimum: 0, default: 0.35,
                             description: "a cycle deviating from the trial's median duration by more than this share of it is flagged irregular (-)"}
@@ -278,6 +278,12 @@ properties:
           saturation_tolerance_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.001, description: at an extreme = within this share of the range (-)}
           saturation_min_run_samples: {type: integer, minimum: 2, default: 3, description: a flat top is at least this many consecutive samples}
           max_saturation_fraction: {type: number, minimum: 0, maximum: 1, default: 0.001, description: max share of samples in flat tops (-)}
+      outlier:
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          max_outlier_ratio: {type: number, exclusiveMinimum: 0, default: 125.0, description: "max distance of a raw EMG sample from the trial's median in robust SDs (1.4826 MAD) (-)"}
       motion:
         type: object
         default: {}

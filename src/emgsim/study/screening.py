@@ -12,6 +12,10 @@ Criteria (family: value, and when it passes):
 - saturation: ``saturation_fraction``, share of samples in runs (>= ``min_run_samples``) at the trial's
   extreme values (flat tops, clipping); <= max. ``angle_saturation_fraction``: the same measure of the
   recorded goniometer angle (a goniometer pinned at its ADC rail), same threshold.
+- outlier: ``outlier_ratio``, largest distance of a raw EMG sample from the trial's median in robust SDs
+  (1.4826 x MAD, :func:`emgsim.emg.quality.outlier_ratio`): a spike or glitch far above the trial's own
+  scale that the reader's plausibility limit (``io.emg_plausible_max_mv``) lets through; <= max. It gates but
+  does not rank (:data:`UNRANKED_CRITERIA`).
 - motion_artefact: ``low_freq_power_frac``, share of raw-signal power in ``motion_band_hz`` (below 20 Hz);
   <= max.
 - mains: ``mains_power_frac``, power of the 50/60 Hz lines and harmonics above the local spectral floor /
@@ -70,6 +74,7 @@ from emgsim.emg.quality import (
     low_frequency_power_fraction,
     mains_power_fraction,
     median_frequency_hz,
+    outlier_ratio,
     rest_level_fraction,
     saturation_fraction,
     segment_masks,
@@ -115,6 +120,7 @@ METRIC_FLOAT_FORMAT = "%.17g"
 SIGNAL_CRITERIA: tuple[str, ...] = (
     "baseline_drift_ratio",
     "saturation_fraction",
+    "outlier_ratio",
     "low_freq_power_frac",
     "mains_power_frac",
     "snr_db",
@@ -173,6 +179,7 @@ class ScreeningSpec:
             the maximum or minimum (-).
         saturation_min_run_samples: a flat top is a run of at least this many such samples (samples).
         max_saturation_fraction: maximum share of samples in flat-top runs (-).
+        max_outlier_ratio: maximum distance of an EMG sample from the trial's median, in robust SDs (-).
         motion_band_hz: band of motion artefacts (Hz); the lower edge excludes the drift of the baseline
             criterion, the upper edge is the band-pass lower cut-off (paper §2.2: 20 Hz).
         max_low_freq_power_frac: maximum share of the raw power (from ``motion_band_hz[0]`` to Nyquist) in the
@@ -209,6 +216,7 @@ class ScreeningSpec:
     saturation_tolerance_frac: float
     saturation_min_run_samples: int
     max_saturation_fraction: float
+    max_outlier_ratio: float
     motion_band_hz: tuple[float, float]
     max_low_freq_power_frac: float
     mains_hz: tuple[float, ...]
@@ -240,6 +248,7 @@ class ScreeningSpec:
             if not all(isinstance(v, int | float) and math.isfinite(v) for v in items):
                 raise ConfigError(f"screening.{f.name}: expected finite numbers, got {value!r}")
         positive = (
+            "max_outlier_ratio",
             "rest_guard_s",
             "rest_required_s",
             "baseline_lowpass_hz",
@@ -300,6 +309,7 @@ CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
     "baseline_drift_ratio": ("baseline", "-", "max", "max_baseline_drift_ratio", None),
     "saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
     "angle_saturation_fraction": ("saturation", "-", "max", "max_saturation_fraction", None),
+    "outlier_ratio": ("outlier", "robust SD", "max", "max_outlier_ratio", None),
     "low_freq_power_frac": ("motion_artefact", "-", "max", "max_low_freq_power_frac", None),
     "mains_power_frac": ("mains", "-", "max", "max_mains_power_frac", None),
     "snr_db": ("snr", "dB", "min", "min_snr_db", None),
@@ -318,6 +328,7 @@ CRITERIA: dict[str, tuple[str, str, Direction, str, float | str | None]] = {
 FAMILIES: tuple[str, ...] = (
     "baseline",
     "saturation",
+    "outlier",
     "motion_artefact",
     "mains",
     "snr",
@@ -731,6 +742,11 @@ def measure_trial(
         saturation = saturation_fraction(
             x, tolerance_frac=spec.saturation_tolerance_frac, min_run_samples=spec.saturation_min_run_samples
         )
+        outlier, outlier_at, robust_sd = outlier_ratio(x)
+        outlier_note = (
+            f"max |x - median| {abs(x[outlier_at] - np.median(x)):.4g} mV at sample {outlier_at} "
+            f"({outlier_at / fs:.4g} s); robust SD (1.4826 MAD) {robust_sd:.4g} mV"
+        )
         low_freq = low_frequency_power_fraction(
             x, sampling_rate_hz=fs, band_hz=spec.motion_band_hz, segment_s=spec.spectral_segment_s
         )
@@ -764,6 +780,7 @@ def measure_trial(
         for criterion, value, note, unevaluable in (
             ("baseline_drift_ratio", drift, "", short_rest),
             ("saturation_fraction", saturation, "", None),
+            ("outlier_ratio", outlier, outlier_note, None),
             ("low_freq_power_frac", low_freq, "", None),
             ("mains_power_frac", mains, f"worst line {f0:g} Hz", None),
             ("snr_db", snr, "", snr_not_evaluable),
@@ -1023,8 +1040,10 @@ def screen_participant(
 #: The paper chose its representative "based on signal quality and movement consistency" (§3.1); the
 #: dynamic-consistency r (our addition) says whether the EMG and the angle belong to one movement, not how
 #: typical a recording is. Measured on the committed cohort: ranking by it too would move the representative
-#: from P03 to P01 (distances 0.80 against 0.85) on values that are all noise around -0.1.
-UNRANKED_CRITERIA: tuple[str, ...] = ("moment_corr",)
+#: from P03 to P01 (distances 0.80 against 0.85) on values that are all noise around -0.1. The outlier
+#: ratio is a defect detector (a spike), not a measure of typicality: on clean data it only restates the
+#: burst-to-rest contrast the SNR already ranks.
+UNRANKED_CRITERIA: tuple[str, ...] = ("moment_corr", "outlier_ratio")
 
 
 def participant_metrics(table: pd.DataFrame) -> pd.DataFrame:
