@@ -3,8 +3,8 @@
 Pure functions of arrays: baseline drift, saturation (flat tops, of the EMG and of the goniometer), outliers
 (spikes far above the trial's robust scale), low-frequency (motion) power, mains interference, SNR between
 active and rest segments (with the rest's level and median frequency, which say whether the rest is quiet),
-burst timing jitter across cycles, and the consistency of cycle trajectories and durations. :mod:`emgsim.study.screening` turns them into pass/fail
-criteria.
+burst timing jitter across cycles, and the consistency of cycle trajectories and durations.
+:mod:`emgsim.study.screening` turns them into pass/fail criteria.
 
 Example (a criterion on a constructed signal):
     >>> x = np.sin(np.linspace(0.0, 20.0 * np.pi, 2000))
@@ -172,8 +172,8 @@ def outlier_ratio(x: np.ndarray) -> tuple[float, int, float]:
     a few tens.
 
     Returns:
-        ``(ratio, sample, robust_sd)`` with the sample of the largest distance; ``(nan, sample, 0.0)`` when the
-        MAD is zero (more than half of the samples equal the median: nothing to scale by).
+        ``(ratio, sample, robust_sd)`` with the sample of the largest distance; ``(nan, sample, 0.0)`` when
+        the MAD is zero (more than half of the samples equal the median: nothing to scale by).
 
     >>> x = np.sin(np.linspace(0.0, 20.0 * np.pi, 2001))
     >>> round(outlier_ratio(x)[0], 2)  # a sine: max 1, MAD sin(pi/4)
