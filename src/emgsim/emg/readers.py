@@ -187,11 +187,12 @@ def _check_time_column(
     seconds: np.ndarray, *, name: str, n_rows: int, spec: ParticipantSpec, file: Path
 ) -> float | None:
     """Check a time column against ``sampling_rate_hz``; returns the rate it implies, ``None`` if it is no
-    time column (not numeric and strictly increasing where present, or of another length).
+    time column (not numeric and non-decreasing with a positive span where present, or of another length).
 
     The implied rate is ``1 / median step`` (robust to a jump, e.g. a paused recording); a coarsely rounded
-    time column (0.0002, 0.0003, ... for 4000 Hz at 4 decimals) is still accepted when its mean step over
-    the whole trial agrees. Missing fields are skipped (the step is taken over the rows between them).
+    time column (0.0002, 0.0003, ... for 4000 Hz at 4 decimals, or repeated values) is still accepted when its
+    mean step over the whole trial agrees. Missing fields are skipped (the step is taken over the rows between
+    them).
 
     Raises:
         InputError: both disagree with the sheet's rate by more than :data:`RATE_TOLERANCE`.
@@ -202,13 +203,17 @@ def _check_time_column(
     if rows.size < 2 or rows.size < 0.5 * n_rows:
         return None
     steps = np.diff(seconds[rows]) / np.diff(rows)
-    if not np.all(steps > 0):
+    span = float(seconds[rows[-1]] - seconds[rows[0]])
+    if not (np.all(steps >= 0) and span > 0):
         return None
     fs = spec.sampling_rate_hz
-    median_rate = 1.0 / float(np.median(steps))
-    mean_rate = float(rows[-1] - rows[0]) / float(seconds[rows[-1]] - seconds[rows[0]])
-    if min(abs(median_rate - fs), abs(mean_rate - fs)) <= RATE_TOLERANCE * fs:
+    mean_rate = float(rows[-1] - rows[0]) / span
+    median_step = float(np.median(steps))
+    median_rate = 1.0 / median_step if median_step > 0 else mean_rate
+    if abs(median_rate - fs) <= RATE_TOLERANCE * fs:
         return median_rate
+    if abs(mean_rate - fs) <= RATE_TOLERANCE * fs:
+        return mean_rate
     raise InputError(
         f"the time column implies {median_rate:.6g} Hz (median step {1.0 / median_rate:.6g} s, mean "
         f"{mean_rate:.6g} Hz over the trial) but the participants sheet says sampling_rate_hz={fs:g} "
