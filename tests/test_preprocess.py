@@ -186,7 +186,7 @@ def test_three_regular_cycles_and_one_12_s_cycle_flag_exactly_that_one() -> None
     assert flagged["plausible"].tolist() == [True, True, True, False]
     assert flagged["implausible_reason"].iloc[:3].tolist() == ["", "", ""]
     reason = flagged["implausible_reason"].iloc[3]
-    assert "outside [1, 6] s" in reason and "from the trial median" in reason
+    assert "outside [1.5, 4] s" in reason and "from the trial median" in reason
     # nothing is dropped and the segmentation's columns are untouched
     pd.testing.assert_frame_equal(flagged[list(cycles.columns)], cycles)
 
