@@ -770,7 +770,7 @@ def test_input_error_is_value_error_and_pickles():
     assert str(again) == str(err) and again.column == "format" and again.row == 3
 
 
-@pytest.mark.parametrize("module", [gaps, sheets, emgsim.errors])
+@pytest.mark.parametrize("module", [gaps, sheets, readers, emgsim.errors])
 def test_docstring_examples(module):
     result = doctest.testmod(module, raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
