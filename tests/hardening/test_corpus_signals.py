@@ -503,6 +503,20 @@ CASES: list[Case] = [
         fragments=("channel 'Biceps_EMG'", "sample 1000", "io.emg_plausible_max_mv"),
     ),
     Case(
+        "spike_1e300_angle",
+        "a single 1e300 sample in the goniometer",
+        p01_copy(_set("Goniometer", 1000, "1e300")),
+        error=InputError,
+        fragments=("channel 'Goniometer'", "sample 1000", "io.angle_plausible_deg"),
+    ),
+    Case(
+        "spike_1e300_time_column",
+        "a single 1e300 in the time column: no clock, so no time column (the rate is right)",
+        p01_copy(_set("time_s", 1000, "1e300")),
+        expect="accepted",
+        check=_no_time_column,
+    ),
+    Case(
         "spike_1e300_no_reader_limit",
         "a single 1e300 sample, io.emg_plausible_max_mv out of the way",
         p01_copy(_set("Biceps_EMG", 20000, "1e300"), short=False),
