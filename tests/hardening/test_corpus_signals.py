@@ -341,7 +341,7 @@ CASES: list[Case] = [
         "inf_value",
         "an infinite value",
         p01_copy(_set("Brachialis_EMG", 10, "inf")),
-        fragments=("line 12", "channel 'Brachialis_EMG'", "non-finite"),
+        fragments=("line 12", "channel 'Brachialis_EMG'", "non-finite value inf"),
     ),
     Case(
         "binary",

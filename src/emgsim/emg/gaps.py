@@ -154,7 +154,7 @@ def _fill_channel(
     if infinite.size:
         i = int(infinite[0])
         raise InputError(
-            f"non-finite value {values[i]!r}; expected a finite number or a missing field", **at(i)
+            f"non-finite value {float(values[i])!r}; expected a finite number or a missing field", **at(i)
         )
     gaps = find_gaps(np.isnan(values))
     n = values.size
