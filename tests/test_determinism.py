@@ -23,6 +23,8 @@ from emgsim.report import provenance as prov
 #: Not results: Snakemake's logs and benchmark timings (run times are data, but not deterministic data).
 NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html")
 MANIFEST = "results/provenance.json"
+#: The outputs' creation records (emgsim.report.records): deterministic, but not results.
+RECORDS = "results/.hashes/"
 
 
 def _hashes(workdir: Path) -> dict[str, str]:
@@ -65,9 +67,11 @@ def test_two_clean_runs_give_the_same_manifest_apart_from_the_run_section(two_ru
     a, b = two_runs
     ma, mb = (json.loads((w / MANIFEST).read_text()) for w in (a, b))
     assert prov.deterministic_part(ma) == prov.deterministic_part(mb)
-    assert set(ma["outputs"]) == set(_hashes(a)), "the manifest lists every result file"
+    # every result file but the creation records (results/.hashes/, compared byte for byte above, not results)
+    results = {p: h for p, h in _hashes(a).items() if not p.startswith(RECORDS)}
+    assert set(ma["outputs"]) == set(results), "the manifest lists every result file"
     # The manifest's own hashes agree with the files (the comparison above is not between two wrong lists).
-    assert {p: r["sha256"] for p, r in ma["outputs"].items()} == _hashes(a)
+    assert {p: r["sha256"] for p, r in ma["outputs"].items()} == results
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -307,6 +307,7 @@ def test_provenance_step_records_directory_outputs_file_by_file_and_the_summary(
         manifest=root / "results" / "provenance.json",
         summary=root / "results" / "provenance.html",
         root=root,
+        check_records=False,  # files written by hand here, without creation records (tests/hardening)
     )
     assert list(m["outputs"]) == [
         "results/P01/cycles.tsv",
@@ -380,7 +381,14 @@ def test_cli_audit_exit_codes_and_messages(tmp_path, capsys) -> None:
 # ---------------------------------------------------------------------------------------------------------
 
 #: Files under results/ that are not study results (logs, benchmark timings, the report built afterwards).
-NOT_RESULTS = ("results/logs/", "results/benchmarks/", "results/report.html", "results/report.png")
+#: Not results: logs, timings, the report and the creation records of the outputs (emgsim.report.records).
+NOT_RESULTS = (
+    "results/logs/",
+    "results/benchmarks/",
+    "results/report.html",
+    "results/report.png",
+    "results/.hashes/",
+)
 #: Wildcard of a rule -> the metadata field a data file made with it must carry.
 WILDCARD_FIELDS = {"participant": "participant_id", "scenario": "scenario", "mode": "excitation_mode"}
 

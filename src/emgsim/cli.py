@@ -74,9 +74,20 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _rulegraph(args: argparse.Namespace) -> int:
     from emgsim.datafiles import write_text
+    from emgsim.report.records import remove_outputs, write_records
     from emgsim.report.rulegraph import canonical_rulegraph
 
-    write_text(canonical_rulegraph(sys.stdin.read()), Path(args.out))
+    out = Path(args.out)
+    try:
+        write_text(canonical_rulegraph(sys.stdin.read()), out)
+        if args.record:  # the creation record of a workflow output (emgsim.report.records)
+            write_records(args.record, {}, [out], root=Path.cwd())
+    except OSError as err:
+        from emgsim.pipeline.runner import describe_os_error
+
+        remove_outputs([out], root=Path.cwd())
+        print(f"error: {describe_os_error(err)}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -136,6 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     v.set_defaults(func=_validate)
     g = sub.add_parser("rulegraph", help="canonical form of `snakemake --rulegraph` DOT (stdin) for Fig. 1")
     g.add_argument("--out", required=True)
+    g.add_argument("--record", metavar="RULE", help="write the output's creation record as made by RULE")
     g.set_defaults(func=_rulegraph)
     a = sub.add_parser("audit", help="recompute every hash in the provenance manifest and report mismatches")
     a.add_argument("--manifest", default="results/provenance.json", help="the run's provenance manifest")

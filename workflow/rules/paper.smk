@@ -11,7 +11,7 @@ rule rulegraph:
         snakefile=workflow.main_snakefile,
     shell:
         "{params.python} -m snakemake -s {params.snakefile} --rulegraph --nolock all 2> {log}"
-        " | {params.python} -m emgsim.cli rulegraph --out {output}"
+        " | {params.python} -m emgsim.cli rulegraph --out {output} --record {rule} 2>> {log}"
 
 
 rule paper_tables:

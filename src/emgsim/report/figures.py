@@ -23,6 +23,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Patch  # noqa: E402
 
 from emgsim import MUSCLES  # noqa: E402
+from emgsim.datafiles import atomic_path  # noqa: E402
 from emgsim.emg.preprocess import FilterSpec, TrialEnvelopes, band_pass, remove_offset  # noqa: E402
 from emgsim.errors import EmgsimError  # noqa: E402
 from emgsim.report.rulegraph import parse_rulegraph, rulegraph_layers  # noqa: E402
@@ -55,7 +56,9 @@ def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> Non
         "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
         "svg": {"Date": None, "Creator": None},
     }.get(suffix.lstrip("."), {})
-    fig.savefig(path, metadata=metadata, dpi=150 if suffix == ".png" else None)
+    # atomically (a failure leaves no partial figure); the format is named, the temporary file's is .tmp
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=suffix.lstrip("."), metadata=metadata, dpi=150 if suffix == ".png" else None)
     if close:
         plt.close(fig)
 

@@ -34,7 +34,7 @@ from typing import Any
 import pandas as pd
 
 import emgsim
-from emgsim.datafiles import read_parquet
+from emgsim.datafiles import atomic_path, read_parquet
 from emgsim.errors import EmgsimError
 
 __all__ = [
@@ -260,10 +260,8 @@ def execute_notebook(
         except DeadKernelError as exc:
             raise NotebookError(f"{src}: the kernel died ({exc})") from exc
     text = _notebook_text(canonical_notebook(nb))
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    tmp_dst = dst.with_name(dst.name + ".tmp")
-    tmp_dst.write_text(text, encoding="utf-8")
-    os.replace(tmp_dst, dst)
+    with atomic_path(dst) as tmp_dst:
+        tmp_dst.write_text(text, encoding="utf-8")
     return dst
 
 

@@ -48,8 +48,16 @@ from pathlib import Path
 from typing import Any
 
 from emgsim import __version__
-from emgsim.datafiles import METADATA_KEY, config_hash, write_json
+from emgsim.datafiles import METADATA_KEY, atomic_path, config_hash, write_json
 from emgsim.errors import EmgsimError
+from emgsim.report.records import (
+    RECORDS_DIR,
+    UNRECORDED_RULES,
+    check_outputs,
+    read_record,
+    refuse,
+    remedy,
+)
 
 __all__ = [
     "MANIFEST_FORMAT",
@@ -86,6 +94,7 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 NOT_RESULTS: tuple[str, ...] = (
     "results/logs/",
     "results/benchmarks/",
+    f"{RECORDS_DIR}/",
     "results/provenance.json",
     "results/report.html",
     "results/report.png",
@@ -464,6 +473,28 @@ def _check_file(rel: str, record: Mapping[str, Any], base: Path, section: str, w
     return None
 
 
+def _check_record(rel: str, rec: Mapping[str, Any], base: Path) -> list[Mismatch]:
+    """An output that matches the manifest, compared with its creation record (emgsim.report.records): a
+    manifest that hashed an edited file (written by a re-run that laundered the edit) is caught here."""
+    record = read_record(rel, root=base)
+    rule = rec.get("rule")
+    if record is None:
+        return [Mismatch(rel, "records", f"no creation record of rule {rule} writing it", fatal=False)]
+    if "_unreadable" in record:
+        return [Mismatch(rel, "records", f"its creation record is unreadable ({record['_unreadable']})")]
+    if record["sha256"] != rec.get("sha256") or record.get("rule") != rule:
+        return [
+            Mismatch(
+                rel,
+                "records",
+                f"not what rule {record.get('rule')} wrote: sha256 {str(record['sha256'])[:12]} when "
+                f"written, {str(rec.get('sha256'))[:12]} in the manifest and now (edited before the manifest "
+                f"was written); {remedy(record.get('rule'))}",
+            )
+        ]
+    return []
+
+
 def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[Mismatch]:
     """Recompute every hash in a manifest and check the results' embedded config hash and code version.
 
@@ -476,10 +507,12 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
         a missing or changed output or input file (a hand-edited table, a changed raw file or config), a
         parquet/JSON result whose embedded ``config_sha256`` differs from the manifest's (a result from
         another configuration), or a manifest whose recorded configuration does not hash to its
-        ``config_sha256``. A result whose embedded ``emgsim_version`` differs from the manifest's is reported
-        as non-fatal when its hash is unchanged (an up-to-date file Snakemake kept from an earlier commit),
-        fatal otherwise; a file below ``results/`` that the manifest does not list is a non-fatal note
-        (see :func:`unlisted_results`).
+        ``config_sha256``, or an output that matches the manifest but not its creation record (the manifest
+        was written after the file was edited: :mod:`emgsim.report.records`; an output without a record is a
+        note when the study has records). A result whose embedded ``emgsim_version`` differs from the
+        manifest's is reported as non-fatal when its hash is unchanged (an up-to-date file Snakemake kept
+        from an earlier commit), fatal otherwise; a file below ``results/`` that the manifest does not list
+        is a non-fatal note (see :func:`unlisted_results`).
 
     Raises:
         ManifestError: if the manifest cannot be read.
@@ -498,10 +531,13 @@ def audit(manifest_path: Path | str, *, root: Path | str | None = None) -> list[
             )
         )
     version = manifest["code"].get("emgsim_version")
+    have_records = (base / RECORDS_DIR).is_dir()
     for rel, rec in manifest["outputs"].items():
         problem = _check_file(rel, rec, base, "outputs", f"output of rule {rec.get('rule')}")
         if problem is not None:
             found.append(problem)
+        elif have_records and rec.get("rule") not in UNRECORDED_RULES:
+            found += _check_record(rel, rec, base)
         meta = _embedded_metadata(base / rel) if (base / rel).is_file() else None
         if meta is None:
             continue
@@ -617,6 +653,7 @@ def provenance_step(
     root: Path,
     rule: str = "provenance",
     snakemake_version: str | None = None,
+    check_records: bool = True,
 ) -> dict[str, Any]:
     """Rule ``provenance``: hash every final output and study input, write the summary page and the manifest.
 
@@ -631,10 +668,20 @@ def provenance_step(
         root: Study folder (the working directory); paths are recorded relative to it.
         rule: Name of the rule writing the summary.
         snakemake_version: The running Snakemake's version (default: the installed one).
+        check_records: Refuse an output that contradicts its creation record or has none
+            (:mod:`emgsim.report.records`): a result edited after its rule wrote it is never hashed into a
+            fresh manifest.
 
     Returns:
         The manifest written.
+
+    Raises:
+        TamperedResultError: (``check_records``) naming the first such output and the rule that wrote it, and
+            how many others there are; nothing is written.
     """
+    if check_records:
+        producers = {p: str(v["rule"]) for p, v in outputs.items()}
+        refuse(check_outputs(producers, root=root), what="results not as their rules wrote them")
     infos: dict[str, OutputInfo] = {}
     for p, v in outputs.items():
         info = OutputInfo(str(v["rule"]), {str(k): str(w) for k, w in v["wildcards"].items()})
@@ -648,10 +695,8 @@ def provenance_step(
     first = build_manifest(
         config=config, outputs=infos, inputs=rel_inputs, root=root, environment=environment
     )
-    summary.parent.mkdir(parents=True, exist_ok=True)
-    tmp = summary.with_name(summary.name + ".tmp")
-    tmp.write_text(render_summary_html(first), encoding="utf-8")
-    tmp.replace(summary)
+    with atomic_path(summary) as tmp:
+        tmp.write_text(render_summary_html(first), encoding="utf-8")
     infos[relative_posix(summary, root=root)] = OutputInfo(rule, {})
     m = build_manifest(config=config, outputs=infos, inputs=rel_inputs, root=root, environment=environment)
     write_manifest(m, manifest)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from emgsim.datafiles import atomic_path
 from emgsim.reference import literature_table_frames
 from emgsim.report.claims import _one_row_per_scenario
 from emgsim.report.render import render_table
@@ -212,6 +213,7 @@ def write_table_files(
                 text = f"{note}\n\n{text}"
             elif note and fmt == "tex":
                 text = f"% {note}\n{text}"
-            path.write_text(text, encoding="utf-8", newline="\n")
+            with atomic_path(path) as tmp:
+                tmp.write_text(text, encoding="utf-8", newline="\n")
             written.append(path)
     return written
