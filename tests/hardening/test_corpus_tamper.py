@@ -34,7 +34,6 @@ import matplotlib.pyplot as plt
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from conftest import run_snakemake
 
 from emgsim import cli
 from emgsim.datafiles import read_parquet, write_json, write_parquet, write_text, write_tsv
@@ -429,6 +428,24 @@ def _copy(tiny_study: Path, where: Path) -> Path:
     return where
 
 
+def _snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
+    """Snakemake on ``workdir`` with this checkout's package (as tests/conftest.py's run_snakemake; own copy,
+    so this module does not depend on which conftest ``import conftest`` finds)."""
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")])),
+    }
+    return subprocess.run(
+        [str(Path(sys.executable).with_name("snakemake")), "-s", str(repo / "Snakefile"), "--directory",
+         str(workdir), "--cores", "2", *args],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=env,
+        check=False,
+    )  # fmt: skip
+
+
 def _audit(workdir: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "emgsim.cli", "audit"],
@@ -461,7 +478,7 @@ def test_e01_every_output_of_the_tiny_run_has_a_matching_record(tiny_study) -> N
 def test_e02_untouched_rerun_is_a_no_op_and_accepted(repo, tiny_study, tmp_path) -> None:
     """e02 | `snakemake --cores 2` again on an untouched run | ACCEPTED: nothing to be done, audit OK."""
     work = _copy(tiny_study, tmp_path / "untouched")
-    proc = run_snakemake(repo, work)
+    proc = _snakemake(repo, work)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Nothing to be done" in proc.stdout + proc.stderr
     audit = _audit(work)
@@ -481,7 +498,7 @@ def test_e03_edited_table_rerun_refused_naming_file_and_rule_then_forcerun_repai
     lines = original.splitlines()
     lines[1] = lines[1][:-1] + ("9" if lines[1][-1] != "9" else "8")  # one digit of the first row
     table.write_text("\n".join(lines) + "\n")
-    proc = run_snakemake(repo, work)
+    proc = _snakemake(repo, work)
     assert proc.returncode != 0
     [line] = _error_lines(proc)
     assert line.startswith(f"error in rule provenance: {TABLE}: changed since rule paper_tables wrote"), line
@@ -493,7 +510,7 @@ def test_e03_edited_table_rerun_refused_naming_file_and_rule_then_forcerun_repai
     audit = _audit(work)
     assert audit.returncode != 0 and "manifest not found" in audit.stderr, audit.stdout + audit.stderr
 
-    proc = run_snakemake(repo, work, "--forcerun", "paper_tables")
+    proc = _snakemake(repo, work, "--forcerun", "paper_tables")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert table.read_text() == original
     audit = _audit(work)
@@ -503,13 +520,14 @@ def test_e03_edited_table_rerun_refused_naming_file_and_rule_then_forcerun_repai
 @pytest.mark.workflow
 def test_e04_edited_parquet_is_refused_by_the_first_job_that_reads_it(repo, tiny_study, tmp_path) -> None:
     """e04 | activations.parquet rewritten with doubled values and its metadata kept | CLEAR_ERROR: the
-    first downstream job refuses it naming the file and rule preprocess; no manifest trusts it."""
+    first downstream job refuses it naming the file and rule preprocess (nothing is computed from it, no new
+    manifest); the audit names it."""
     work = _copy(tiny_study, tmp_path / "edited_parquet")
     frame, meta = read_parquet(work / ACTIVATIONS)
     numeric = frame.select_dtypes("float").columns
     frame[numeric] = frame[numeric] * 2
     write_parquet(frame, work / ACTIVATIONS, metadata=meta)
-    proc = run_snakemake(repo, work)
+    proc = _snakemake(repo, work)
     assert proc.returncode != 0
     lines = _error_lines(proc)
     assert lines, proc.stderr[-3000:]
@@ -517,7 +535,9 @@ def test_e04_edited_parquet_is_refused_by_the_first_job_that_reads_it(repo, tiny
         assert f"{ACTIVATIONS}: changed since rule preprocess wrote it" in line, line
         assert "--forcerun preprocess" in line
     assert "Traceback" not in proc.stderr
-    assert not (work / "results/provenance.json").exists()
+    # provenance never ran: the manifest is the previous run's, and the audit names the edited file
+    audit = _audit(work)
+    assert audit.returncode == 1 and f"MISMATCH {ACTIVATIONS}: changed" in audit.stdout, audit.stdout
 
 
 @pytest.mark.workflow
@@ -527,7 +547,7 @@ def test_e05_deleted_output_is_regenerated_and_accepted(repo, tiny_study, tmp_pa
     work = _copy(tiny_study, tmp_path / "deleted")
     original = (work / TABLE).read_bytes()
     (work / TABLE).unlink()
-    proc = run_snakemake(repo, work)
+    proc = _snakemake(repo, work)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (work / TABLE).read_bytes() == original
     audit = _audit(work)
@@ -568,3 +588,32 @@ def test_u17_docstring_examples_run(module) -> None:
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted >= 1 and result.failed == 0, result
+
+
+@pytest.mark.workflow
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")
+def test_e07_a_real_enospc_in_a_snakemake_job_is_one_log_line_and_no_partial_output(
+    repo, tiny_study, tmp_path
+) -> None:
+    """e07 | rule paper_audit re-run while its output's temporary file is on a full device (a symlink to
+    /dev/full: the kernel's own ENOSPC, no monkeypatching) | CLEAR_ERROR: exit 1 (not 120), the one line in
+    the job's log and on the terminal, no audit.md, .tmp or record left; the next run (disk free) is
+    accepted."""
+    work = _copy(tiny_study, tmp_path / "full_disk")
+    out = work / "results/paper/audit.md"
+    original = out.read_bytes()
+    (work / "results/paper/audit.md.tmp").symlink_to("/dev/full")
+    proc = _snakemake(repo, work, "--forcerun", "paper_audit")
+    assert proc.returncode != 0
+    expected = f"results/paper/audit.md: {NO_SPACE}"
+    assert (work / "results/logs/paper_audit.log").read_text().splitlines() == [f"error: {expected}"]
+    assert _error_lines(proc) == [f"error in rule paper_audit: {expected}"], proc.stderr[-3000:]
+    assert "Traceback" not in proc.stderr
+    leftovers = [p.name for p in out.parent.iterdir() if p.name.startswith("audit.md")]
+    assert leftovers == [] and not (work / "results/.hashes/paper/audit.md.json").exists(), leftovers
+
+    proc = _snakemake(repo, work)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert out.read_bytes() == original
+    audit = _audit(work)
+    assert audit.returncode == 0 and "audit OK" in audit.stdout, audit.stdout + audit.stderr
