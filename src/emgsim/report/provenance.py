@@ -11,8 +11,10 @@ Everything except the ``run`` section is deterministic: two clean runs of the sa
 environment give byte-identical manifests apart from ``run`` (which holds the wall-clock timestamp).
 
 :func:`audit` recomputes every hash and names each file that changed or disappeared, each parquet/JSON result
-whose embedded config hash or code version disagrees with the manifest, and a manifest whose recorded
-configuration does not match its recorded config hash.
+whose embedded config hash or code version disagrees with the manifest, a manifest whose recorded
+configuration does not match its recorded config hash, and an output that is not what its rule wrote (its
+creation record, :mod:`emgsim.report.records`). :func:`provenance_step` refuses such an output rather than
+hash it into a fresh manifest.
 
 Example:
     >>> import tempfile
