@@ -9,9 +9,11 @@ rule rulegraph:
     params:
         python=sys.executable,
         snakefile=workflow.main_snakefile,
+        # the output's creation record names this rule (emgsim.report.records)
+        record="rulegraph",
     shell:
         "{params.python} -m snakemake -s {params.snakefile} --rulegraph --nolock all 2> {log}"
-        " | {params.python} -m emgsim.cli rulegraph --out {output} --record {rule} 2>> {log}"
+        " | {params.python} -m emgsim.cli rulegraph --out {output} --record {params.record} 2>> {log}"
 
 
 rule paper_tables:
