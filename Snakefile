@@ -1,13 +1,25 @@
 # emgsim: EMG-driven elbow simulations of virtual impairment scenarios (Cicenas & Daunoraviciene 2026).
 # This file only declares; all logic lives in the emgsim package (src/emgsim) and workflow/rules/*.smk.
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
+from emgsim.config import check_config_files
+from emgsim.pipeline.runner import load_or_exit
 from emgsim.resources import schema_path
 
 min_version("9.0")
 
-
-configfile: "config/config.yaml"
+# config/config.yaml (the `configfile:` directive, written as its call so that a YAML syntax error, which
+# Snakemake reports without the file or line, is re-reported by emgsim's reader naming both).
+try:
+    workflow.configfile("config/config.yaml")
+except WorkflowError:
+    load_or_exit(check_config_files, ["config/config.yaml"])
+    raise
+# Snakemake's YAML loader keeps the last of two equal keys and expands aliases: re-read every config file
+# with emgsim's strict reader (duplicate keys, anchors, `__use_yte__`, `1e6`-style numbers refused), then
+# validate the merged config naming the file, the key and the value (emgsim.config.check_config_files).
+load_or_exit(check_config_files, workflow.configfiles, config)
 
 
 # the schemas are package data of emgsim (src/emgsim/schemas/), found wherever the package is installed

@@ -496,7 +496,7 @@ def test_repeated_yaml_keys_are_an_error_not_silently_dropped(tmp_path: Path) ->
     bad = tmp_path / "scenarios.yaml"
     bad.write_text(text.replace("  tremor:\n    description", "  weakness:\n    description"))
     with pytest.raises(
-        sc.ScenarioError, match=r"(?s)scenarios\.yaml: invalid YAML.*duplicate key 'weakness'.*line [0-9]+"
+        sc.ScenarioError, match=r"scenarios\.yaml: line [0-9]+: duplicate key 'weakness' \(first at line"
     ):
         sc.load_scenarios(bad)
 

@@ -13,8 +13,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import yaml
-
 
 def _output_inside_root(out: Path, repo_root: Path) -> None:
     """Exit with a clear message unless ``out`` lies inside ``repo_root`` (the participants sheet's trial
@@ -30,8 +28,9 @@ def _output_inside_root(out: Path, repo_root: Path) -> None:
 
 def _synth(args: argparse.Namespace) -> int:
     from emgsim.synth.cohort import write_cohort
+    from emgsim.yamlio import read_yaml
 
-    cfg = yaml.safe_load(Path(args.config).read_text())
+    cfg = read_yaml(args.config, what="synthetic cohort config")
     out = Path(args.out)
     _output_inside_root(out, Path(args.repo_root))
     out.mkdir(parents=True, exist_ok=True)
@@ -62,8 +61,9 @@ def _twin(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     from emgsim.datafiles import write_tsv
     from emgsim.synth.validation import envelope_recovery, preprocess_cohort
+    from emgsim.yamlio import read_yaml
 
-    config = yaml.safe_load(Path(args.config).read_text())
+    config = read_yaml(args.config, what="study config")
     results = preprocess_cohort(config, root=Path("."))
     table = envelope_recovery(results, truth_root=Path(args.truth_root))
     write_tsv(table, Path(args.out))

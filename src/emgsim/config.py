@@ -7,7 +7,8 @@ block of it, complete. Each stage's typed settings are built from its block by t
 ``from_config`` loader (e.g. :meth:`emgsim.emg.preprocess.FilterSpec.from_config`), so no default is written
 twice.
 
-Imports only :mod:`emgsim.errors` and :mod:`emgsim.resources`: every stage may read its settings through here.
+Imports only :mod:`emgsim.errors`, :mod:`emgsim.resources` and :mod:`emgsim.yamlio`: every stage may read its
+settings through here.
 
 Example:
     >>> config_block({}, "preprocess")["bandpass_low_hz"]
@@ -19,7 +20,7 @@ Example:
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -29,6 +30,7 @@ import yaml
 
 from emgsim.errors import ConfigError
 from emgsim.resources import reference_path, schema_path
+from emgsim.yamlio import read_yaml
 
 
 @lru_cache(maxsize=8)
@@ -114,3 +116,71 @@ def config_block(config: Mapping[str, Any], block: str, *, source: str = "config
         path = ".".join([block, *map(str, first.absolute_path)])
         raise ConfigError(f"{source}: {path}: {first.message}")
     return value
+
+
+def check_config_files(paths: Sequence[str | Path], config: Mapping[str, Any] | None = None) -> None:
+    """Re-read the config files Snakemake loaded with emgsim's strict YAML reader, then validate ``config``.
+
+    Snakemake reads ``config/config.yaml`` (and every ``--configfile``) with its own YAML loader, which keeps
+    the last of two equal keys, expands aliases and evaluates YTE templates; this re-read refuses all of
+    those (:func:`emgsim.yamlio.read_yaml`), naming the file and the line. Then the merged ``config``
+    (files plus ``--config`` overrides, as Snakemake built it) is validated against the schema, naming the
+    files, the key and the value: unknown keys at any level and out-of-range numbers are refused here, before
+    Snakemake's own ``validate``, whose message names neither.
+
+    Args:
+        paths: the config files (``workflow.configfiles`` in the Snakefile).
+        config: the merged config; ``None`` checks the files' syntax only.
+
+    Raises:
+        ConfigError: one line naming the file.
+    """
+    for path in paths:
+        data = read_yaml(path, what="config file")
+        if not isinstance(data, dict):
+            raise ConfigError(
+                f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}"
+            )
+    if config is not None:
+        validate_config(config, source=", ".join(str(p) for p in paths) or "config")
+
+
+#: The config key that allows a ``raw_root`` outside the working directory (documented in config/README.md).
+EXTERNAL_ROOT_KEY = "allow_external_data_root"
+
+
+def data_root(config: Mapping[str, Any], *, workdir: Path | None = None, source: str = "config") -> Path:
+    """The study's data root: ``raw_root`` resolved (``realpath``: ``..`` and symlinks followed).
+
+    The trial paths of the participants sheet must lie inside it (checked by
+    :func:`emgsim.emg.sheet.load_participants`). It must itself lie inside ``workdir`` (the project: the
+    working directory Snakemake runs in) unless ``allow_external_data_root: true`` declares a data root
+    elsewhere (e.g. a shared ``/data/emg`` mount); the filesystem root is never a data root.
+
+    Args:
+        config: the study config (``raw_root``, optional ``allow_external_data_root``).
+        workdir: the project folder; default the current working directory.
+        source: names the config in errors.
+
+    Raises:
+        ConfigError: naming ``raw_root``, its value and what it resolves to.
+    """
+    raw = config.get("raw_root")
+    if not isinstance(raw, str) or not raw.strip():
+        raise ConfigError(f"{source}: raw_root: expected a folder, got {raw!r}")
+    project = (Path.cwd() if workdir is None else Path(workdir)).resolve()
+    root = (project / raw).resolve()
+    external = config.get(EXTERNAL_ROOT_KEY, False) is True
+    if root == Path(root.anchor):
+        raise ConfigError(
+            f"{source}: raw_root: {raw!r} is the filesystem root; give the folder of the raw data"
+        )
+    if not external and not root.is_relative_to(project):
+        raise ConfigError(
+            f"{source}: raw_root: {raw!r} resolves to {root}, outside the project {project}; keep the raw "
+            f"data inside the project, or set {EXTERNAL_ROOT_KEY}: true for an external data root "
+            "(config/README.md)"
+        )
+    if not root.is_dir():
+        raise ConfigError(f"{source}: raw_root: {raw!r} ({root}) is not a folder")
+    return root

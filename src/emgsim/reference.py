@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from emgsim.errors import EmgsimError
 from emgsim.resources import reference_path
+from emgsim.yamlio import read_yaml
 
 #: Families of the paper, in its order, and the conditions of each (Table 4).
 FAMILY_CONDITIONS: dict[str, tuple[str, ...]] = {
@@ -93,7 +93,7 @@ def load_literature_tables(path: Path | None = None) -> dict:
     path = Path(path or reference_path("literature_tables.yaml"))
     if not path.is_file():
         raise ReferenceDataError(f"{path}: literature tables not found")
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    data = read_yaml(path, what="literature tables", error=ReferenceDataError)
     if not isinstance(data, dict) or "tables" not in data or "references" not in data:
         raise ReferenceDataError(f"{path}: expected top-level keys 'tables' and 'references'")
     for key, table in data["tables"].items():

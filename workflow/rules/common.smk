@@ -4,7 +4,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 from emgsim.biomech.model_config import read_model_config
-from emgsim.config import STUDY_REFERENCE_FILES, config_block, reference_file
+from emgsim.config import STUDY_REFERENCE_FILES, config_block, data_root, reference_file
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
 from emgsim.study.screening import measurement_settings
@@ -12,10 +12,14 @@ from emgsim.pipeline.preprocess import participants_table
 from emgsim.pipeline.runner import load_or_exit
 import sys
 
+# raw_root resolved (realpath): inside the project unless allow_external_data_root (emgsim.config.data_root).
+DATA_ROOT = load_or_exit(data_root, config, source="config/config.yaml")
+
 # load_participants validates the sheet against the bundled participants schema (plus semantic
-# checks: muscle names, unique ids, existing files) and reports the file, row and column of any problem.
+# checks: muscle names, unique ids, existing files inside DATA_ROOT, symlinks followed) and reports the
+# file, row and column of any problem.
 participants = load_or_exit(
-    participants_table, Path(config["participants"]), root=Path(config["raw_root"])
+    participants_table, Path(config["participants"]), root=DATA_ROOT
 )
 PARTICIPANTS = list(participants["participant_id"])
 

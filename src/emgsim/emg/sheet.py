@@ -545,7 +545,8 @@ def load_participants(
     """Read and validate the participants sheet (``config/participants.tsv``).
 
     Every row is checked as in :func:`participant_spec`; in addition participant ids must be unique and
-    every trial file must exist below ``root``.
+    every trial file must exist below ``root``: its path resolved (``realpath``: ``..`` and symlinks followed)
+    must lie inside ``root`` resolved, so that no trial path reads a file outside the study's data root.
 
     Args:
         path: The tab-separated sheet.
@@ -565,6 +566,7 @@ def load_participants(
     """
     path = Path(path)
     root = path.resolve().parent.parent if root is None else Path(root)
+    real_root = root.resolve()
     schema = _load_schema(SCHEMA_PATH)
     sheet = _read_sheet_text(path)
     if sheet.empty:
@@ -593,7 +595,17 @@ def load_participants(
             )
         seen[spec.participant_id] = number
         for trial in spec.trials:
-            if not (root / trial).is_file():
+            resolved = (root / trial).resolve()  # realpath: '..' and symlinks followed
+            if not resolved.is_relative_to(real_root):
+                raise InputError(
+                    f"trial path {trial!r} resolves to {resolved}, outside the data root {real_root} "
+                    "(config raw_root); trial files must lie inside it",
+                    file=path,
+                    row=number,
+                    participant=spec.participant_id,
+                    column="trials",
+                )
+            if not resolved.is_file():
                 raise InputError(
                     f"trial file {trial!r} not found under {root}",
                     file=path,

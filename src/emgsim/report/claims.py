@@ -35,6 +35,7 @@ from emgsim.reference import (
 from emgsim.report.render import render_table
 from emgsim.resources import reference_path, schema_path
 from emgsim.study.mqi import COMPONENTS
+from emgsim.yamlio import read_yaml
 
 # ----------------------------------------------------------------------------------------------------------
 # tolerances of the decision rules, and our results addressed by the paper's condition ids
@@ -912,10 +913,7 @@ def load_claims(
     path = Path(path or reference_path("claims.yaml"))
     if not path.is_file():
         raise ClaimsFileError(f"{path}: claims file not found")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ClaimsFileError(f"{path}: not valid YAML ({exc})") from None
+    data = read_yaml(path, what="claims file", error=ClaimsFileError)
     schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
     error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(data))
     if error is not None:

@@ -1,18 +1,22 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: emgsim elbow model (config/model.yaml)
 description: Elbow musculoskeletal model of emgsim (paper §2.3). Units are in the key names.
+# Every number has both bounds (issue 16): physical lower bounds, and upper bounds far beyond any human elbow
+# (positions within 100 m, masses <= 100 kg, forces <= 10 kN) that catch unit mistakes and typos at parse
+# time. The consistency checks a schema cannot express (ranges, tendon slack against the path) are in
+# emgsim.biomech.model_config.check_model_config.
 type: object
 additionalProperties: false
 required: [gravity_m_s2, humerus, forearm, elbow, muscle_defaults, muscles, surrogate, simulation]
 $defs:
   vec3:
     type: array
-    items: {type: number}
+    items: {type: number, minimum: -100, maximum: 100}
     minItems: 3
     maxItems: 3
   positive_vec3:
     type: array
-    items: {type: number, exclusiveMinimum: 0}
+    items: {type: number, exclusiveMinimum: 0, maximum: 10}
     minItems: 3
     maxItems: 3
   body:
@@ -20,7 +24,7 @@ $defs:
     additionalProperties: false
     required: [mass_kg, com_m, inertia_kgm2]
     properties:
-      mass_kg: {type: number, exclusiveMinimum: 0, description: body mass (kg)}
+      mass_kg: {type: number, exclusiveMinimum: 0, maximum: 100, description: body mass (kg)}
       com_m: {$ref: "#/$defs/vec3", description: centre of mass in the body frame (m)}
       inertia_kgm2: {$ref: "#/$defs/positive_vec3", description: principal inertia Ixx Iyy Izz about the COM (kg m^2)}
       shoulder_in_base_m: {$ref: "#/$defs/vec3", description: humerus origin in the arm26 scapula frame (m)}
@@ -30,9 +34,9 @@ $defs:
     additionalProperties: false
     required: [max_isometric_force_n, optimal_fiber_length_m, tendon_slack_length_m, pennation_at_optimal_rad, path]
     properties:
-      max_isometric_force_n: {type: number, exclusiveMinimum: 0}
-      optimal_fiber_length_m: {type: number, exclusiveMinimum: 0}
-      tendon_slack_length_m: {type: number, exclusiveMinimum: 0}
+      max_isometric_force_n: {type: number, exclusiveMinimum: 0, maximum: 10000}
+      optimal_fiber_length_m: {type: number, exclusiveMinimum: 0, maximum: 1}
+      tendon_slack_length_m: {type: number, exclusiveMinimum: 0, maximum: 1}
       pennation_at_optimal_rad: {type: number, minimum: 0, exclusiveMaximum: 1.5707963}
       path:
         type: array
@@ -58,7 +62,7 @@ properties:
       axis: {$ref: "#/$defs/vec3", description: rotation axis in the humerus frame (normalised on load)}
       range_deg:
         type: array
-        items: {type: number}
+        items: {type: number, minimum: -180, maximum: 180}
         minItems: 2
         maxItems: 2
       passive:
@@ -66,9 +70,9 @@ properties:
         additionalProperties: false
         required: [limit_stiffness_nm, limit_width_deg, damping_nm_s_per_rad]
         properties:
-          limit_stiffness_nm: {type: number, minimum: 0}
-          limit_width_deg: {type: number, exclusiveMinimum: 0}
-          damping_nm_s_per_rad: {type: number, minimum: 0}
+          limit_stiffness_nm: {type: number, minimum: 0, maximum: 1000}
+          limit_width_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
+          damping_nm_s_per_rad: {type: number, minimum: 0, maximum: 100}
   muscle_defaults:
     type: object
     additionalProperties: false
@@ -76,14 +80,14 @@ properties:
                passive_fiber_strain_at_one_norm_force, active_force_width_scale, fiber_damping,
                activation_time_constant_s, deactivation_time_constant_s, activation_smoothing]
     properties:
-      max_contraction_velocity_lopt_per_s: {type: number, exclusiveMinimum: 0}
-      tendon_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0}
-      passive_fiber_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0}
-      active_force_width_scale: {type: number, minimum: 1}
-      fiber_damping: {type: number, minimum: 0}
-      activation_time_constant_s: {type: number, exclusiveMinimum: 0}
-      deactivation_time_constant_s: {type: number, exclusiveMinimum: 0}
-      activation_smoothing: {type: number, exclusiveMinimum: 0}
+      max_contraction_velocity_lopt_per_s: {type: number, exclusiveMinimum: 0, maximum: 100}
+      tendon_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0, maximum: 1}
+      passive_fiber_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0, maximum: 10}
+      active_force_width_scale: {type: number, minimum: 1, maximum: 10}
+      fiber_damping: {type: number, minimum: 0, maximum: 10}
+      activation_time_constant_s: {type: number, minimum: 0.001, maximum: 1}
+      deactivation_time_constant_s: {type: number, minimum: 0.001, maximum: 1}
+      activation_smoothing: {type: number, exclusiveMinimum: 0, maximum: 1000}
   muscles:
     type: object
     minProperties: 1
@@ -96,10 +100,10 @@ properties:
       degree: {type: integer, minimum: 1, maximum: 30}
       fit_range_deg:
         type: array
-        items: {type: number}
+        items: {type: number, minimum: -180, maximum: 180}
         minItems: 2
         maxItems: 2
-      n_fit_points: {type: integer, minimum: 10}
+      n_fit_points: {type: integer, minimum: 10, maximum: 100000}
   simulation:
     type: object
     additionalProperties: false
@@ -107,6 +111,13 @@ properties:
     properties:
       engine: {enum: [symbolic, callback]}
       tendon: {enum: [compliant, rigid]}
-      rtol: {type: number, exclusiveMinimum: 0}
-      atol: {type: number, exclusiveMinimum: 0}
-      max_num_steps: {type: integer, minimum: 1}
+      rtol: {type: number, minimum: 1.0e-14, maximum: 0.1, description: CVODES relative tolerance (1e-14 is near double precision)}
+      atol: {type: number, minimum: 1.0e-14, maximum: 0.1, description: CVODES absolute tolerance}
+      max_num_steps:
+        type: integer
+        minimum: 1000
+        maximum: 100000000
+        description: >
+          CVODES step limit per output interval. At least 1000: the compliant-tendon dynamics are stiff and
+          need up to hundreds of steps per 5 ms output interval, so a small limit fails every simulation
+          job (only after it has been scheduled); at most 1e8 (bounded run time)

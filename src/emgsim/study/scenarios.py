@@ -52,11 +52,11 @@ from typing import Any, ClassVar, Protocol, Self
 import jsonschema
 import numpy as np
 import pandas as pd
-import yaml
 
 from emgsim import MUSCLES
 from emgsim.errors import ConfigError
 from emgsim.resources import schema_path
+from emgsim.yamlio import read_yaml
 
 __all__ = [
     "OPERATORS",
@@ -566,37 +566,9 @@ class ScenarioSet:
         return len(self.scenarios)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """Safe YAML loader that rejects repeated mapping keys (PyYAML would silently keep the last one)."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
-        seen: set[Any] = set()
-        for key_node, _ in node.value:
-            if key_node.tag == "tag:yaml.org,2002:merge":
-                continue  # '<<: *anchor' merges; explicit keys may override merged ones
-            key = self.construct_object(key_node, deep=deep)
-            if not isinstance(key, str | int | float | bool):
-                continue  # unhashable keys are rejected by the base class
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    "while constructing a mapping",
-                    node.start_mark,
-                    f"duplicate key {key!r}",
-                    key_node.start_mark,
-                )
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
-
-
 def _read_yaml(path: Path, *, what: str) -> Any:
     """Parse a YAML file, turning I/O and syntax errors into :class:`ScenarioError` naming the file."""
-    try:
-        with path.open(encoding="utf-8") as stream:  # a stream, so YAML error marks name the file
-            return yaml.load(stream, Loader=_UniqueKeyLoader)  # a SafeLoader subclass
-    except OSError as err:
-        raise ScenarioError(f"{path}: cannot read {what}: {err.strerror or err}") from None
-    except yaml.YAMLError as err:
-        raise ScenarioError(f"{path}: invalid YAML in {what}: {err}") from None
+    return read_yaml(path, what=what, error=ScenarioError, templates=True)
 
 
 def _format_path(parts: Sequence[Any]) -> str:

@@ -78,6 +78,7 @@ from emgsim.synth.cohort import (
     sheet_row,
     write_trial_file,
 )
+from emgsim.yamlio import read_yaml
 
 #: JSON schema of ``config/twin.yaml`` (package data).
 SCHEMA_PATH = schema_path("twin")
@@ -100,10 +101,7 @@ def load_config(path: Path | str) -> dict[str, Any]:
         TwinConfigError: unreadable file, schema violation (names the field) or inconsistent values.
     """
     path = Path(path)
-    try:
-        cfg = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise TwinConfigError(f"{path}: cannot read the twin config ({exc})") from exc
+    cfg = read_yaml(path, what="twin config", error=TwinConfigError)
     validate_config(cfg, source=str(path))
     return cfg
 
