@@ -10,8 +10,14 @@ scenarios: config/scenarios.yaml
 # The elbow musculoskeletal model (paper §2.3): skeleton, muscles, passive joint and integrator options, each
 # value with its source. Validated by src/emgsim/schemas/model.schema.yaml and emgsim.biomech.model.load_model.
 model: config/model.yaml
-# Folder the sheet's trial paths are relative to (the repository root).
+# Folder the sheet's trial paths are relative to (the repository root). Resolved when the workflow starts
+# (realpath: '..' and symlinks followed): it must lie inside the working directory (the project), and every
+# trial file must resolve inside it, so no sheet entry reads a file elsewhere on the machine.
 raw_root: "."   # relative to the working directory (the repository root by default)
+# true allows a raw_root outside the project (e.g. raw_root: /data/emg-study on a shared mount); the trial
+# files must still lie inside it, and the provenance manifest then records their absolute (machine-specific)
+# paths. The filesystem root ("/") is never accepted.
+allow_external_data_root: false
 # Folder of the published numbers the study is compared with: the paper's Tables 3-4, the literature Tables
 # 1-2 and the paper's claims (table3.csv, table4.csv, literature_tables.yaml, claims.yaml). null = the copy
 # bundled with emgsim (src/emgsim/data/reference, see its README); e.g. a folder with an erratum's values.

@@ -21,6 +21,7 @@ from __future__ import annotations
 from os import PathLike
 
 __all__ = [
+    "excerpt",
     "EmgsimError",
     "ConfigError",
     "InputError",
@@ -28,6 +29,21 @@ __all__ = [
     "ModelError",
     "SimulationError",
 ]
+
+
+def excerpt(text: object, limit: int = 60) -> str:
+    """A short, escaped excerpt of file content for an error message: ``repr`` of at most ``limit``
+    characters, with ``...`` when cut, so that a message never echoes more than a fragment of a file, and
+    control characters or escape sequences in it are shown, not interpreted by the terminal.
+
+    Example:
+        >>> excerpt("root:x:0:0:root:/root:/bin/bash", limit=10)
+        "'root:x:0:0'..."
+        >>> print(excerpt(chr(27) + '[2J'))
+        '\\x1b[2J'
+    """
+    value = str(text)
+    return repr(value[:limit]) + ("..." if len(value) > limit else "")
 
 
 class EmgsimError(ValueError):

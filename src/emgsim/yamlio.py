@@ -43,8 +43,9 @@ YTE_KEY = "__use_yte__"
 #: Most aliases a :class:`TemplateLoader` file may hold (the shipped scenarios.yaml has 3).
 MAX_ALIASES = 100
 
-#: A YAML 1.2 float that YAML 1.1 reads as text: no dot, or an exponent without a sign (``1e6``, ``1.0e6``).
-_YAML12_ONLY_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][0-9]+$")
+#: A number with an exponent (YAML 1.2); met only on scalars YAML 1.1 resolved as text: those without a dot or
+#: without the exponent's sign (``1e6``, ``1.0e6``, ``5e-3``).
+_YAML12_ONLY_FLOAT = re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
 
 
 def _line(mark: Any) -> str:
