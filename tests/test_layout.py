@@ -11,13 +11,21 @@ import emgsim
 
 PACKAGE = Path(emgsim.__file__).resolve().parent
 #: Modules every part of the package may import: the package root and its foundation modules.
-FOUNDATION = {"emgsim", "emgsim.errors", "emgsim.datafiles", "emgsim.config", "emgsim.resources"}
+FOUNDATION = {
+    "emgsim",
+    "emgsim.errors",
+    "emgsim.datafiles",
+    "emgsim.config",
+    "emgsim.resources",
+    "emgsim.yamlio",
+}
 #: Subpackage (or top-level module) -> the other parts of emgsim it may import (besides FOUNDATION).
 ALLOWED: dict[str, set[str]] = {
     "__init__": set(),  # the package root (emgsim/__init__.py)
     "errors": set(),
     "datafiles": set(),
     "resources": set(),
+    "yamlio": set(),
     "config": set(),
     "reference": set(),
     "emg": set(),
