@@ -142,7 +142,58 @@ def check_config_files(paths: Sequence[str | Path], config: Mapping[str, Any] | 
                 f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}"
             )
     if config is not None:
-        validate_config(config, source=", ".join(str(p) for p in paths) or "config")
+        source = ", ".join(str(p) for p in paths) or "config"
+        check_config_consistency(validate_config(config, source=source), source=source)
+
+
+#: ``[low, high]`` pairs of the config that must be increasing (key paths).
+ORDERED_PAIRS: tuple[tuple[str, ...], ...] = (
+    ("io", "angle_plausible_deg"),
+    ("segmentation", "cycle_duration_s"),
+    ("outcomes", "tremor_band_hz"),
+    ("screening", "motion", "motion_band_hz"),
+    ("screening", "mains", "mains_floor_hz"),
+)
+
+
+def check_config_consistency(config: Mapping[str, Any], *, source: str = "config") -> None:
+    """The checks between values that the schema cannot express, on a validated config (defaults filled).
+
+    ``[low, high]`` pairs must increase (:data:`ORDERED_PAIRS`, and the excitation-mapping bounds must not
+    decrease); the band-pass edges must increase; the envelope cut-off must lie below the Nyquist frequency of
+    the simulation grid, ``0.5 / preprocess.resample_dt_s`` (above it, the resampled envelope cannot carry
+    what the filter let through).
+
+    Raises:
+        ConfigError: naming ``source``, the key and the values.
+    """
+
+    def value(path: Sequence[str]) -> Any:
+        node: Any = config
+        for key in path:
+            node = node[key]
+        return node
+
+    for path in ORDERED_PAIRS:
+        lo, hi = value(path)
+        if not lo < hi:
+            raise ConfigError(f"{source}: {'.'.join(path)}: [{lo}, {hi}] must be increasing (low < high)")
+    for name, (lo, hi) in value(("excitation_mapping", "bounds")).items():
+        if lo > hi:
+            where = f"excitation_mapping.bounds.{name}"
+            raise ConfigError(f"{source}: {where}: [{lo}, {hi}] must have low <= high")
+    pre = value(("preprocess",))
+    if not pre["bandpass_low_hz"] < pre["bandpass_high_hz"]:
+        raise ConfigError(
+            f"{source}: preprocess.bandpass_low_hz: {pre['bandpass_low_hz']} must be below "
+            f"preprocess.bandpass_high_hz ({pre['bandpass_high_hz']})"
+        )
+    nyquist = 0.5 / float(pre["resample_dt_s"])
+    if not pre["envelope_cutoff_hz"] < nyquist:
+        raise ConfigError(
+            f"{source}: preprocess.envelope_cutoff_hz: {pre['envelope_cutoff_hz']} Hz must be below the "
+            f"Nyquist frequency of the simulation grid, 0.5 / preprocess.resample_dt_s = {nyquist:g} Hz"
+        )
 
 
 #: The config key that allows a ``raw_root`` outside the working directory (documented in config/README.md).

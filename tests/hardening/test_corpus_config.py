@@ -431,6 +431,55 @@ def test_every_numeric_config_parameter_is_bounded(path: tuple[str, ...], node: 
     validate_config(shipped_config())
 
 
+@pytest.mark.parametrize(
+    "case, path, value, needle",
+    [
+        (
+            "C11 envelope cut-off at the simulation grid's Nyquist",
+            ["preprocess", "envelope_cutoff_hz"],
+            100.0,
+            "preprocess.envelope_cutoff_hz: 100.0 Hz must be below the Nyquist frequency",
+        ),
+        (
+            "C12 band-pass edges reversed",
+            ["preprocess", "bandpass_low_hz"],
+            500.0,
+            "preprocess.bandpass_low_hz: 500.0 must be below preprocess.bandpass_high_hz (450.0)",
+        ),
+        (
+            "C13 cycle-duration range reversed",
+            ["segmentation", "cycle_duration_s"],
+            [6.0, 1.0],
+            "segmentation.cycle_duration_s: [6.0, 1.0] must be increasing",
+        ),
+        (
+            "C14 tremor band reversed",
+            ["outcomes", "tremor_band_hz"],
+            [15.0, 3.0],
+            "outcomes.tremor_band_hz: [15.0, 3.0] must be increasing",
+        ),
+        (
+            "C15 calibration bound reversed",
+            ["excitation_mapping", "bounds", "gain"],
+            [1.0, 0.005],
+            "excitation_mapping.bounds.gain: [1.0, 0.005] must have low <= high",
+        ),
+    ],
+)
+def test_inconsistent_config_values_are_an_error(
+    tmp_path: Path, case: str, path: list[str], value: Any, needle: str
+) -> None:
+    """ERROR: the checks between values (check_config_files, as the Snakefile calls it), naming the key."""
+    config = shipped_config()
+    node = config
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(ConfigError) as caught:
+        check_config_files([CONFIG], config)
+    assert_clear(caught.value, f"{CONFIG}: {needle}")
+
+
 def test_shipped_config_with_overrides_is_accepted(tmp_path: Path) -> None:
     """C10 ACCEPTED: the shipped file re-read strictly, and the merged config (a --config override in range)
     validated, defaults filled."""
