@@ -168,7 +168,9 @@ def _message(err: yaml.YAMLError) -> str:
         mark = err.problem_mark or err.context_mark
         problem = " ".join(str(err.problem or err.context or "invalid YAML").split())
         context = " ".join(str(err.context).split()) if err.context and err.problem else ""
-        return f"{_line(mark)}: {problem}" + (f" ({context})" if context else "")
+        is_syntax = isinstance(err, yaml.scanner.ScannerError | yaml.parser.ParserError)
+        syntax = "invalid YAML: " if is_syntax else ""
+        return f"{_line(mark)}: {syntax}{problem}" + (f" ({context})" if context else "")
     return " ".join(str(err).split())
 
 

@@ -339,7 +339,7 @@ def test_invalid_yaml_names_the_file_and_line(tmp_path: Path, name: str) -> None
     path = _copy(tmp_path, name, text + "\nbroken: [1, 2\n")
     with pytest.raises(EmgsimError) as caught:
         YAML_FILES[name][1](path)
-    assert_clear(caught.value, str(path), "line ")
+    assert_clear(caught.value, str(path), "line ", ": invalid YAML: ")
 
 
 @pytest.mark.parametrize("value", ["1e6", "1.0e6", "5e-3", "-2E4"])
@@ -655,7 +655,7 @@ def test_workflow_invalid_config_yaml_names_file_and_line(repo, tiny_raw, tmp_pa
         config.write_text(config.read_text() + "broken: [1, 2\n")
 
     output = _dry_run(repo, tiny_raw, tmp_path, edit)
-    assert "error: config/config.yaml: line " in output, output[-2000:]
+    assert "error: config/config.yaml: line " in output and "invalid YAML" in output, output[-2000:]
 
 
 @pytest.mark.workflow
