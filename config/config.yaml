@@ -180,9 +180,12 @@ screening:                    # dataset screening and choice of the representati
     saturation_tolerance_frac: 0.001  # "at" an extreme: within 0.1 % of the trial's range of max/min (-)
     saturation_min_run_samples: 3     # flat top: >= 3 consecutive samples there (1.5 ms at 2 kHz); a 30 Hz
                                       # crest (EMG band edge) stays within 0.1 % of its peak < 2 samples
-    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0. The same measure and
-                                      # threshold apply to the goniometer angle (angle_saturation_fraction: a
-                                      # goniometer pinned at its ADC rail); clean = 0 on all 12 trials
+    # Goniometer pinned at its ADC rail (angle_saturation_fraction): the same tolerance and threshold, on the
+    # samples inside the movement cycles (rest between cycles is not a flat top), for runs of at least
+    # angle_min_flat_s. Our choice: the crest of a 2.7 s flexion-extension stays within 0.1 % of the range for
+    # ~0.06 s (a 50 Hz goniometer in counts: the same), so 0.2 s leaves a factor 3; clean = 0 on all 12 trials.
+    angle_min_flat_s: 0.2             # (s)
+    max_saturation_fraction: 0.001    # max share of samples in flat tops (-); clean = 0
   outlier:                    # spikes and glitches (not named by the paper; issue 16): a sample far from the
                               # trial's median in robust SDs (1.4826 x MAD of the raw EMG)
     max_outlier_ratio: 125.0  # max outlier_ratio (-). Our choice: clean cohort 11.6-62.4 over its 45 trial x

@@ -321,15 +321,36 @@ def test_a_goniometer_pinned_at_its_rail_fails_the_saturation_criterion() -> Non
     recording, cycles, act = _constructed_trial(durations, rail_deg=rail)
     row = _measured(recording, cycles, act).loc[("angle_saturation_fraction", "")]
     assert row["status"] == "fail" and row["threshold"] == SPEC.max_saturation_fraction  # the EMG's threshold
-    # independent expectation: the share of time the clean angle (10 + 70 sin^2) lies above the rail,
-    # (1 - (2/pi) arcsin(sqrt(60/70))) of every cycle; noise only frays the edges of the flat runs
-    inside = sum(durations) * FS / recording.n_samples
-    expected = inside * (1 - 2 / np.pi * np.arcsin(np.sqrt((rail - 10.0) / 70.0)))
+    # independent expectation: the share of the cycles' time the clean angle (10 + 70 sin^2) lies above the
+    # rail, (1 - (2/pi) arcsin(sqrt(60/70))); the rate is measured on the samples inside the cycles (the arm
+    # resting between them is no flat top); noise only frays the edges of the flat runs
+    expected = 1 - 2 / np.pi * np.arcsin(np.sqrt((rail - 10.0) / 70.0))
     assert row["value"] == pytest.approx(expected, rel=0.05)
     # the EMG channels and the movement criteria are not affected
     table = _measured(recording, cycles, act)
     assert set(table.loc["saturation_fraction", "status"]) == {"pass"}
     assert table.loc[("angle_corr_min", ""), "status"] == "pass"
+
+
+def test_a_noise_free_quantised_goniometer_is_not_called_saturated() -> None:
+    """A clean lab goniometer (no noise, 0.088 deg ADC steps, resting still between cycles): its smooth crests
+    and its resting stretches are flat within the tolerance, but neither is a rail (issue 14: a 50 Hz
+    goniometer in counts failed the criterion on its crests)."""
+    durations = [2.5, 2.7, 2.6, 2.8]
+    recording, cycles, act = _constructed_trial(durations)
+    t = np.arange(recording.n_samples) / FS
+    smooth = np.full(recording.n_samples, 10.0)
+    for c in cycles.itertuples(index=False):
+        inside = (t >= c.start_s) & (t <= c.end_s)
+        smooth[inside] = 10.0 + 70.0 * np.sin(np.pi * (t[inside] - c.start_s) / c.duration_s) ** 2
+    step = 1 / 11.38  # deg per ADC count
+    recording.angle_deg = np.round(smooth / step) * step
+    row = _measured(recording, cycles, act).loc[("angle_saturation_fraction", "")]
+    assert (row["value"], row["status"]) == (0.0, "pass")
+    # the EMG flat-top measure on the whole trial would have called it saturated
+    from emgsim.emg.quality import saturation_fraction
+
+    assert saturation_fraction(recording.angle_deg, tolerance_frac=0.001, min_run_samples=3) > 0.1
 
 
 def test_without_an_angle_the_goniometer_saturation_does_not_apply() -> None:

@@ -192,6 +192,36 @@ def outlier_ratio(x: np.ndarray) -> tuple[float, int, float]:
     return float(distance[sample]) / robust_sd, sample, robust_sd
 
 
+def saturation_fraction_within(
+    x: np.ndarray, mask: np.ndarray, *, tolerance_frac: float, min_run_samples: int
+) -> float:
+    """:func:`saturation_fraction` of the samples where ``mask`` is true (e.g. inside the movement cycles),
+    with the extremes and runs taken over those samples only; a run does not continue across a gap in the
+    mask. 0.0 when fewer than 2 samples are masked; 1.0 when they are all equal.
+
+    Used for the goniometer: the arm at rest between cycles is a flat stretch that is not a clipped signal,
+    and ``min_run_samples`` is then a duration (the smooth crest of a slow flexion is flat within the
+    tolerance for a few tens of ms, a rail for as long as the limb stays beyond it).
+    """
+    x = np.asarray(x, dtype=float)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.sum() < 2:
+        return 0.0
+    inside = x[mask]
+    lo, hi = float(np.min(inside)), float(np.max(inside))
+    span = hi - lo
+    if span == 0:
+        return 1.0
+    tol = tolerance_frac * span
+    flagged = 0
+    for at_extreme in (mask & (x >= hi - tol), mask & (x <= lo + tol)):
+        padded = np.concatenate(([False], at_extreme, [False]))
+        edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+        lengths = edges[1::2] - edges[::2]
+        flagged += int(lengths[lengths >= min_run_samples].sum())
+    return flagged / int(mask.sum())
+
+
 def _welch(x: np.ndarray, *, sampling_rate_hz: float, segment_s: float) -> tuple[np.ndarray, np.ndarray]:
     nperseg = min(len(x), int(round(segment_s * sampling_rate_hz)))
     return signal.welch(x, fs=sampling_rate_hz, nperseg=nperseg, detrend="linear", window="hann")

@@ -240,6 +240,11 @@ def screening_step(
         baseline_modes=baseline_modes,
         model=model if dynamic_consistency else None,
     )
+    if selected_cycles is not None:
+        write_tsv(cyc_table, selected_cycles)
+    if representative is None:
+        # rule select_cycle: one participant's cycle; the representative is chosen over the whole cohort
+        return None
     metrics = sc.participant_metrics(long)
     distances, used, dropped = sc.distances_to_median(metrics)
     summ = sc.participant_summary(long)
@@ -256,10 +261,6 @@ def screening_step(
     )
     summ["selected"] = summ["participant_id"] == chosen.participant_id
     summ["flagged"] = summ["selected"] & chosen.flagged
-    if selected_cycles is not None:
-        write_tsv(cyc_table, selected_cycles)
-    if representative is None:
-        return None
     write_tsv(long, table)
     write_tsv(summ, summary)
     chosen_row = cyc_table.set_index("participant_id").loc[chosen.participant_id]

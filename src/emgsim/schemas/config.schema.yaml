@@ -297,13 +297,14 @@ properties:
         properties:
           saturation_tolerance_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.001, description: at an extreme = within this share of the range (-)}
           saturation_min_run_samples: {type: integer, minimum: 2, maximum: 100000, default: 3, description: a flat top is at least this many consecutive samples}
+          angle_min_flat_s: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2, description: "goniometer flat top: a run inside the cycles at their extreme angle lasting at least this long (s)"}
           max_saturation_fraction: {type: number, minimum: 0, maximum: 1, default: 0.001, description: max share of samples in flat tops (-)}
       outlier:
         type: object
         default: {}
         additionalProperties: false
         properties:
-          max_outlier_ratio: {type: number, exclusiveMinimum: 0, default: 125.0, description: "max distance of a raw EMG sample from the trial's median in robust SDs (1.4826 MAD) (-)"}
+          max_outlier_ratio: {type: number, exclusiveMinimum: 0, maximum: 1.0e+6, default: 125.0, description: "max distance of a raw EMG sample from the trial's median in robust SDs (1.4826 MAD) (-)"}
       motion:
         type: object
         default: {}

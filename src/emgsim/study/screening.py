@@ -77,6 +77,7 @@ from emgsim.emg.quality import (
     outlier_ratio,
     rest_level_fraction,
     saturation_fraction,
+    saturation_fraction_within,
     segment_masks,
     snr_db,
     timing_jitter_pct,
@@ -137,6 +138,7 @@ MEASUREMENT_FIELDS: tuple[str, ...] = (
     "baseline_lowpass_hz",
     "saturation_tolerance_frac",
     "saturation_min_run_samples",
+    "angle_min_flat_s",
     "motion_band_hz",
     "mains_hz",
     "mains_halfwidth_hz",
@@ -178,6 +180,9 @@ class ScreeningSpec:
         saturation_tolerance_frac: a sample is "at" an extreme if within this fraction of the trial's range of
             the maximum or minimum (-).
         saturation_min_run_samples: a flat top is a run of at least this many such samples (samples).
+        angle_min_flat_s: the goniometer's flat top: a run inside the movement cycles, at the cycles'
+            maximum or minimum angle, lasting at least this long (s). The smooth crest of a flexion lasts far
+            less within the tolerance, and the arm resting between cycles is not a flat top.
         max_saturation_fraction: maximum share of samples in flat-top runs (-).
         max_outlier_ratio: maximum distance of an EMG sample from the trial's median, in robust SDs (-).
         motion_band_hz: band of motion artefacts (Hz); the lower edge excludes the drift of the baseline
@@ -215,6 +220,7 @@ class ScreeningSpec:
     max_baseline_drift_ratio: float
     saturation_tolerance_frac: float
     saturation_min_run_samples: int
+    angle_min_flat_s: float
     max_saturation_fraction: float
     max_outlier_ratio: float
     motion_band_hz: tuple[float, float]
@@ -793,10 +799,11 @@ def measure_trial(
                 _metric(recording, muscle=m, criterion=criterion, value=value, note=note, status=status)
             )
     if recording.angle_deg is not None:
-        angle_saturation = saturation_fraction(
+        angle_saturation = saturation_fraction_within(
             np.asarray(recording.angle_deg, dtype=float),
+            active,
             tolerance_frac=spec.saturation_tolerance_frac,
-            min_run_samples=spec.saturation_min_run_samples,
+            min_run_samples=max(2, int(round(spec.angle_min_flat_s * fs))),
         )
         rows.append(
             _metric(recording, muscle="", criterion="angle_saturation_fraction", value=angle_saturation)
