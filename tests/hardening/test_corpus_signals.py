@@ -41,7 +41,7 @@ from emgsim import MUSCLES
 from emgsim.config import config_block
 from emgsim.datafiles import read_parquet
 from emgsim.emg import readers
-from emgsim.errors import EmgsimError, InputError, PreprocessingError
+from emgsim.errors import ConfigError, EmgsimError, InputError, PreprocessingError
 from emgsim.pipeline.preprocess import preprocess_step
 from emgsim.study import screening as sc
 
@@ -279,8 +279,8 @@ def _clean_is_in_unit_interval(result: dict[str, Any]) -> None:
     assert outlier.max() < 0.5 * CONFIG["screening"]["outlier"]["max_outlier_ratio"]
 
 
-def _no_limit(cfg: dict[str, Any]) -> None:
-    cfg["io"]["emg_plausible_max_mv"] = 1.0e308  # a config that lets the reader pass anything
+def _loosest_limit(cfg: dict[str, Any]) -> None:
+    cfg["io"]["emg_plausible_max_mv"] = 1000.0  # the loosest the schema allows (no config switches it off)
 
 
 def _preprocess(key: str, value: float) -> Callable[[dict[str, Any]], None]:
@@ -517,13 +517,13 @@ CASES: list[Case] = [
         check=_no_time_column,
     ),
     Case(
-        "spike_1e300_no_reader_limit",
-        "a single 1e300 sample, io.emg_plausible_max_mv out of the way",
+        "spike_1e300_loosest_reader_limit",
+        "a single 1e300 sample, io.emg_plausible_max_mv at the schema's maximum (1000 mV)",
         p01_copy(_set("Biceps_EMG", 20000, "1e300"), short=False),
         stage="preprocess",
-        config=_no_limit,
-        error=PreprocessingError,
-        fragments=("participant 'P01'", "muscle BIClong", "sample 20000", "1e+06 mV"),
+        config=_loosest_limit,
+        error=InputError,
+        fragments=("channel 'Biceps_EMG'", "sample 20000", "io.emg_plausible_max_mv=1000"),
     ),
     Case(
         "spike_15mv",
@@ -581,8 +581,8 @@ CASES: list[Case] = [
         p01_copy(short=False),
         stage="preprocess",
         config=_preprocess("envelope_cutoff_hz", 1500.0),
-        error=PreprocessingError,
-        fragments=("participant 'P01'", "Nyquist", "envelope_cutoff_hz=1500"),
+        error=ConfigError,  # the schema bounds it (<= 100 Hz), before any data are read
+        fragments=("preprocess.envelope_cutoff_hz", "1500", "maximum"),
     ),
 ]
 
@@ -642,7 +642,8 @@ def test_corpus_case(case: Case, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     with pytest.raises(case.error) as info:
         _run(case, tmp_path, row, path)
     message = str(info.value)
-    assert path.name in message, message
+    if case.error is not ConfigError:  # a config value is named by its key, not by a data file
+        assert path.name in message, message
     for fragment in case.fragments:
         assert fragment in message, f"{fragment!r} not in {message!r}"
     assert not (tmp_path / "results").exists() or not any((tmp_path / "results").iterdir()), "wrote output"
