@@ -70,7 +70,9 @@ def make_tiny_study(repo: Path, tiny_raw: Path, where: Path) -> Path:
     return where
 
 
-def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.CompletedProcess:
+def run_snakemake(
+    repo: Path, workdir: Path, *args: str, timeout_s: float = 900
+) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("snakemake")
     # The rule scripts must import this checkout's package (not another editable install), whatever the
     # caller's PYTHONPATH says; a relative PYTHONPATH would break under --directory.
@@ -80,7 +82,7 @@ def run_snakemake(repo: Path, workdir: Path, *args: str) -> subprocess.Completed
         [str(exe), "-s", str(repo / "Snakefile"), "--directory", str(workdir), "--cores", "2", *args],
         capture_output=True,
         text=True,
-        timeout=900,
+        timeout=timeout_s,
         env=env,
     )
 

@@ -95,7 +95,9 @@ def lab_study(repo, tiny_study, tmp_path_factory) -> tuple[Path, subprocess.Comp
     sheet.to_csv(sheet_path, sep="\t", index=False)
     dry = run_snakemake(repo, work, "-n")
     assert dry.returncode == 0, dry.stdout[-3000:] + dry.stderr[-3000:]
-    proc = run_snakemake(repo, work)
+    # 3 participants' preprocessing, L01's calibration, 20 simulation jobs and the cohort-wide jobs: ~7 min
+    # on 2 idle cores, more on a shared machine
+    proc = run_snakemake(repo, work, timeout_s=2400)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
     return work, dry
 
