@@ -99,6 +99,7 @@ def test_screening_outputs(tiny_run) -> None:
         "cycle",
         "initial_angle_deg",
         "distance_to_median",
+        "initial_angle_source",
     ]
     assert selected["participant_id"].tolist() == ["T01"] and selected["cycle"].iloc[0] in (1, 2, 3, 4)
     assert (tiny_run / "results" / "logs" / "screening" / "screening.log").is_file()
