@@ -57,6 +57,16 @@ def test_schema_error_names_the_key(tmp_path):
     config["simulation"]["engine"] = "euler"
     with pytest.raises(mdl.ModelConfigError, match=r"simulation\.engine"):
         mdl.load_model(_write(tmp_path, config))
+    # the excitation floor is required and lies in [0, 1)
+    config = yaml.safe_load(CONFIG.read_text())
+    del config["muscle_defaults"]["min_excitation"]
+    with pytest.raises(mdl.ModelConfigError, match=r"muscle_defaults.*min_excitation"):
+        mdl.load_model(_write(tmp_path, config))
+    for bad in (-0.01, 1.0):
+        config = yaml.safe_load(CONFIG.read_text())
+        config["muscle_defaults"]["min_excitation"] = bad
+        with pytest.raises(mdl.ModelConfigError, match=r"muscle_defaults\.min_excitation"):
+            mdl.load_model(_write(tmp_path, config))
 
 
 def test_semantic_errors(tmp_path):

@@ -154,9 +154,9 @@ def test_deterministic(model, pattern):
 
 
 def test_zero_activation_without_damping_is_singular_and_reported(model):
-    """OpenSim's explicit formulation divides by activation; with zero damping and zero excitation the
-    simulation must fail loudly (never NaN), naming the input and a time."""
-    m0 = with_muscle_parameters(model, fiber_damping=0.0)
+    """OpenSim's explicit compliant formulation divides by activation; with zero damping, zero excitation and
+    no excitation floor the simulation must fail loudly (never NaN), naming the input and a time."""
+    m0 = with_muscle_parameters(model, fiber_damping=0.0, min_excitation=0.0)
     t = np.linspace(0.0, 0.5, 51)
     with pytest.raises(sim.SimulationError, match=r"zero-drive.*t = "):
         sim.simulate(
@@ -164,8 +164,90 @@ def test_zero_activation_without_damping_is_singular_and_reported(model):
             time_s=t,
             excitation={},
             initial_angle_deg=30.0,
-            options=sim.SimulationOptions.from_model(m0, label="zero-drive"),
+            options=sim.SimulationOptions.from_model(m0, tendon="compliant", label="zero-drive"),
         )
+    # the excitation floor keeps it defined; the rigid tendon needs none
+    floored = with_muscle_parameters(m0, min_excitation=0.01)
+    compliant = sim.simulate(
+        floored,
+        time_s=t,
+        excitation={},
+        initial_angle_deg=30.0,
+        options=sim.SimulationOptions.from_model(floored, tendon="compliant"),
+    )
+    assert np.all(np.isfinite(compliant["angle_deg"]))
+    rigid = sim.simulate(
+        m0,
+        time_s=t,
+        excitation={},
+        initial_angle_deg=30.0,
+        options=sim.SimulationOptions.from_model(m0, tendon="rigid"),
+    )
+    assert np.all(np.isfinite(rigid["angle_deg"]))
+
+
+def test_min_excitation_drives_every_muscle_and_is_recorded(model, pattern):
+    """Every muscle, an absent one included, is driven by max(excitation, min_excitation); the table keeps the
+    prescribed excitation, attrs the floor and its share, the controls table the driving value."""
+    t, exc = pattern
+    floor = model.parameters["BRA"].min_excitation
+    assert floor == 0.01  # config/model.yaml muscle_defaults.min_excitation
+    low = {**exc, "TRIlong": np.where(t < 0.5, 0.002, exc["TRIlong"])}
+    del low["BRA"]  # not recorded: excitation 0
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=low,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    np.testing.assert_array_equal(df["BRA_excitation"], 0.0)
+    np.testing.assert_array_equal(df["TRIlong_excitation"], low["TRIlong"])
+    assert df["BRA_activation"].min() >= floor - 1e-12
+    assert df["TRIlong_activation"].min() >= floor - 1e-12
+    raised = df.attrs["min_excitation"]["raised_fraction"]
+    assert raised["BRA"] == 1.0 and raised["BIClong"] == 0.0
+    assert raised["TRIlong"] == pytest.approx(np.mean(low["TRIlong"] < floor))
+    assert df.attrs["min_excitation"]["value"] == dict.fromkeys(model.muscles, floor)
+    controls = sim.controls_table(df, model)
+    np.testing.assert_array_equal(controls["BRA"], floor)
+    np.testing.assert_array_equal(controls["TRIlong"], np.maximum(low["TRIlong"], floor))
+    # the same as prescribing the floored excitations
+    again = sim.simulate(
+        model,
+        time_s=t,
+        excitation={m: controls[m].to_numpy() for m in model.muscles},
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    np.testing.assert_array_equal(again["angle_deg"], df["angle_deg"])
+
+
+def test_opensim_states_table_is_si_with_the_model_states(model, pattern):
+    t, exc = pattern
+    df = sim.simulate(
+        model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    rigid = sim.opensim_states_table(df, model, tendon="rigid")
+    coord = "/jointset/r_elbow/r_elbow_flex"
+    assert list(rigid.columns) == [
+        "time",
+        f"{coord}/value",
+        f"{coord}/speed",
+        *[f"/forceset/{m}/activation" for m in model.muscles],
+    ]
+    np.testing.assert_allclose(rigid[f"{coord}/value"], np.deg2rad(df["angle_deg"]))
+    compliant = sim.opensim_states_table(df, model, tendon="compliant")
+    bic = model.parameters["BIClong"].max_isometric_force_n
+    np.testing.assert_allclose(
+        compliant["/forceset/BIClong/normalized_tendon_force"], df["BIClong_force_n"] / bic
+    )
+    with pytest.raises(ValueError, match="tendon"):
+        sim.opensim_states_table(df, model, tendon="elastic")
 
 
 def test_input_errors(model, pattern):

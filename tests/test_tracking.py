@@ -21,6 +21,9 @@ from emgsim.biomech.tracking import (
 
 H_S = 0.005
 REST = {"BIClong": 0.01, "BRA": 0.01, "BRD": 0.01, "TRIlong": 0.045}
+#: The tracker's excitation floor: the model's min_excitation (config/model.yaml), below which the engine that
+#: replays the solution would raise the excitation anyway.
+FLOOR = 0.01
 
 
 @pytest.fixture(scope="module")
@@ -58,24 +61,22 @@ def tracked(model, rest, known):
         time_s=t,
         target_angle_deg=df["angle_deg"].to_numpy(),
         rest=rest,
-        excitation_floor=dict.fromkeys(model.muscles, 0.005),
+        excitation_floor=dict.fromkeys(model.muscles, FLOOR),
         options=options,
     )
 
 
-def test_implicit_ode_equals_the_simulator_rhs_at_the_fibre_velocity_root(model) -> None:
-    explicit = _build(model, SimulationOptions.from_model(model)).ode
-    implicit = implicit_ode(model)
+@pytest.mark.parametrize("tendon", ["compliant", "rigid"])
+def test_implicit_ode_equals_the_simulator_rhs_at_the_fibre_velocity_root(model, tendon) -> None:
+    explicit = _build(model, SimulationOptions.from_model(model, tendon=tendon)).ode
+    implicit = implicit_ode(model, tendon=tendon)
     rng = np.random.default_rng(3)
     v = ca.SX.sym("v", len(model.muscles))
     for _ in range(5):
-        x = np.concatenate(
-            [
-                [rng.uniform(0.1, 2.0), rng.uniform(-3, 3)],
-                rng.uniform(0.05, 0.9, 4),
-                rng.uniform(0.02, 0.6, 4),
-            ]
-        )
+        parts = [[rng.uniform(0.1, 2.0), rng.uniform(-3, 3)], rng.uniform(0.05, 0.9, 4)]
+        if tendon == "compliant":
+            parts.append(rng.uniform(0.02, 0.6, 4))
+        x = np.concatenate(parts)
         u = rng.uniform(0, 1, 4)
         xdot, residual = implicit(x, u, v)
         root = ca.rootfinder("root", "newton", {"x": v, "g": residual}, {"abstol": 1e-13})(np.zeros(4), [])
@@ -115,7 +116,7 @@ def test_tracking_recovers_a_known_forward_simulation(model, known, tracked) -> 
         < 0.01
     )
     # the excitations stay within their bounds and start at rest (static equilibrium)
-    assert tracked.excitation.min() >= 0.005 - 1e-7 and tracked.excitation.max() <= 1.0
+    assert tracked.excitation.min() >= FLOOR - 1e-7 and tracked.excitation.max() <= 1.0
     np.testing.assert_allclose(tracked.excitation[:, 0], [REST[m] for m in model.muscles])
 
 
@@ -181,7 +182,7 @@ def test_legendre_collocation_also_replays(model, rest, known) -> None:
         time_s=t[:n],
         target_angle_deg=df["angle_deg"].to_numpy()[:n],
         rest=rest,
-        excitation_floor=dict.fromkeys(model.muscles, 0.005),
+        excitation_floor=dict.fromkeys(model.muscles, FLOOR),
         options=options,
     )
     replayed = replay(model, sol, sim_options=SimulationOptions.from_model(model))

@@ -67,6 +67,9 @@ class MuscleParameters:
     deactivation_time_constant_s: float
     activation_smoothing: float
     path: tuple[PathPoint, ...]
+    #: Lower bound of the excitation that drives the muscle (``muscle_defaults.min_excitation``): the engine
+    #: drives it with ``max(excitation, min_excitation)``, absent muscles included (OpenSim ``min_control``).
+    min_excitation: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -252,6 +255,7 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
             deactivation_time_constant_s=float(defaults["deactivation_time_constant_s"]),
             activation_smoothing=float(defaults["activation_smoothing"]),
             path=tuple(points),
+            min_excitation=float(defaults["min_excitation"]),
         )
     sur = config["surrogate"]
     fit_lo, fit_hi = (float(v) for v in sur["fit_range_deg"])

@@ -3,7 +3,9 @@
 No tracking, feedback or optimisation: prescribed excitations (linear between grid samples) drive
 activation dynamics, Hill muscles (``emgsim.biomech.muscle``) and the elbow's rigid-body dynamics,
 integrated with CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint
-moment.
+moment. Every muscle is driven by ``max(excitation, min_excitation)`` (``muscle_defaults.min_excitation``),
+absent muscles included (:func:`driving_excitation`); the OpenSim controls (:func:`controls_table`) carry the
+same values.
 
 Two engines compute the elbow acceleration:
 
@@ -219,6 +221,9 @@ def _muscle_terms(
             terms.fiber_velocity_residuals.append(out.fiber_velocity_residual)
         else:
             out = mus.rigid_muscle(p, mt_length_m=length, mt_velocity_m_s=velocity, activation=act[i])
+            if norm_fiber_velocity is not None:
+                # rigid tendon: the fibre velocity is kinematic; an algebraic one must equal it
+                terms.fiber_velocity_residuals.append(norm_fiber_velocity[i] - out.norm_fiber_velocity)
         terms.activation_derivatives.append(
             mus.activation_derivative(
                 exc[i],
@@ -241,26 +246,37 @@ def _symbolic_acceleration(model: ElbowModel, *, q: ca.SX, tau: ca.SX) -> ca.SX:
     return (tau - gravity) / terms.inertia_kgm2
 
 
-def implicit_ode(model: ElbowModel) -> ca.Function:
-    """The compliant-tendon right-hand side of :func:`simulate` in implicit form, for direct collocation.
+def implicit_ode(model: ElbowModel, *, tendon: str | None = None) -> ca.Function:
+    """The right-hand side of :func:`simulate` in implicit form, for direct collocation.
 
-    Same equations as the ``"symbolic"`` engine with ``tendon="compliant"``, except that the normalised fibre
-    velocities are inputs instead of being solved for by Newton's method inside the function: a collocation
-    solver adds them as algebraic variables and drives ``fiber_velocity_residual`` to zero (De Groote et al.
-    2016 use the same implicit treatment). At a zero residual ``xdot`` equals the explicit ``xdot``.
+    Same equations as the ``"symbolic"`` engine, except that the normalised fibre velocities are inputs: a
+    collocation solver adds them as algebraic variables and drives ``fiber_velocity_residual`` to zero (De
+    Groote et al. 2016 use the same implicit treatment). With a compliant tendon the residual is the fibre
+    force balance, which ``simulate`` solves by Newton's method instead; with a rigid tendon the fibre
+    velocity is kinematic and the residual is the difference to it. At a zero residual ``xdot`` equals the
+    explicit ``xdot``. The excitation is used as given: a caller keeps it >= the muscles' ``min_excitation``
+    (as the engine's :func:`driving_excitation` does).
+
+    Args:
+        model: the elbow model.
+        tendon: ``"compliant"`` or ``"rigid"``; ``None``: ``model.simulation["tendon"]``.
 
     Returns:
-        ``elbow_implicit_ode: (x[2+2n], excitation[n], norm_fiber_velocity[n]) -> (xdot[2+2n],
-        fiber_velocity_residual[n])``, an SX function (no callbacks, exact second derivatives).
+        ``elbow_implicit_ode: (x[2+2n] (compliant) or x[2+n] (rigid), excitation[n], norm_fiber_velocity[n])
+        -> (xdot, fiber_velocity_residual[n])``, an SX function (no callbacks, exact second derivatives).
     """
+    tendon = str(model.simulation["tendon"]) if tendon is None else tendon
+    if tendon not in ("compliant", "rigid"):
+        raise ValueError(f"implicit_ode: tendon must be 'compliant' or 'rigid', got {tendon!r}")
+    compliant = tendon == "compliant"
     n = len(model.muscles)
     q, qd = ca.SX.sym("q"), ca.SX.sym("qd")
     act = ca.SX.sym("activation", n)
-    ftn = ca.SX.sym("norm_tendon_force", n)
+    ftn = ca.SX.sym("norm_tendon_force", n if compliant else 0)
     exc = ca.SX.sym("excitation", n)
     vel = ca.SX.sym("norm_fiber_velocity", n)
     terms = _muscle_terms(
-        model, q=q, qd=qd, act=act, ftn=ftn, exc=exc, compliant=True, norm_fiber_velocity=vel
+        model, q=q, qd=qd, act=act, ftn=ftn, exc=exc, compliant=compliant, norm_fiber_velocity=vel
     )
     tau = ca.sum1(ca.vertcat(*terms.moments)) + passive_moment_nm(model, angle_rad=q, velocity_rad_s=qd)
     qdd = _symbolic_acceleration(model, q=q, tau=tau)
@@ -362,6 +378,38 @@ def _validate_inputs(
     return t, e
 
 
+def min_excitations(model: ElbowModel) -> np.ndarray:
+    """Per muscle (model order), the lower bound of its driving excitation (model.yaml ``min_excitation``)."""
+    return np.array([model.parameters[m].min_excitation for m in model.muscles], dtype=float)
+
+
+def driving_excitation(model: ElbowModel, excitation: np.ndarray) -> tuple[np.ndarray, dict[str, float]]:
+    """The excitations that drive the muscles: ``max(excitation, min_excitation)`` per muscle.
+
+    Args:
+        model: the elbow model.
+        excitation: prescribed excitations, shape (muscles, samples), model order (absent muscles 0).
+
+    Returns:
+        The driving excitations (same shape) and, per muscle, the fraction of samples raised to the floor.
+    """
+    e = np.asarray(excitation, dtype=float)
+    floor = min_excitations(model)[:, None]
+    raised = e < floor
+    return np.maximum(e, floor), {m: float(raised[i].mean()) for i, m in enumerate(model.muscles)}
+
+
+def muscle_model_metadata(model: ElbowModel, *, tendon: str | None = None) -> dict[str, Any]:
+    """What a simulation records of its muscle model beyond the model file's hash (the simulation parquet's
+    ``muscle_model`` metadata): the tendon model (default: ``model.simulation["tendon"]``), the fibre damping
+    and the excitation floor, per muscle."""
+    return {
+        "tendon": str(model.simulation["tendon"]) if tendon is None else tendon,
+        "fiber_damping": {m: model.parameters[m].fiber_damping for m in model.muscles},
+        "min_excitation": {m: model.parameters[m].min_excitation for m in model.muscles},
+    }
+
+
 def initial_state(
     model: ElbowModel, *, initial_angle_deg: float, excitation0: np.ndarray, tendon: str
 ) -> np.ndarray:
@@ -426,11 +474,12 @@ class Simulator:
         model = self.model
         t, e = _validate_inputs(model, time_s, excitation, initial_angle_deg, label)
         n = len(model.muscles)
+        drive, raised = driving_excitation(model, e)
         x0 = initial_state(
-            model, initial_angle_deg=initial_angle_deg, excitation0=e[:, 0], tendon=self.options.tendon
+            model, initial_angle_deg=initial_angle_deg, excitation0=drive[:, 0], tendon=self.options.tendon
         )
-        slope = np.diff(e, axis=1) / np.diff(t)
-        u = np.vstack([e[:, :-1], slope, t[None, :-1]])
+        slope = np.diff(drive, axis=1) / np.diff(t)
+        u = np.vstack([drive[:, :-1], slope, t[None, :-1]])
         integ = self._integrator(t)
         try:
             xf = np.asarray(integ(x0=x0, u=u)["xf"])
@@ -485,6 +534,11 @@ class Simulator:
                 m: states[2 + n + i].tolist() for i, m in enumerate(model.muscles)
             }
         df.attrs["solver_stats"] = dict(self.last_stats)
+        df.attrs["min_excitation"] = {
+            "value": {m: model.parameters[m].min_excitation for m in model.muscles},
+            "raised_fraction": raised,
+        }
+        df.attrs["tendon"] = self.options.tendon
         return df
 
 
@@ -502,15 +556,20 @@ def simulate(
         model: the elbow model.
         time_s: excitation grid (s), strictly increasing; the outputs are on this grid.
         excitation: per muscle, excitation in [0, 1] on ``time_s`` (linear in between). Muscles missing
-            from the mapping get zero excitation (passive only, paper §2.3).
-        initial_angle_deg: elbow angle at ``time_s[0]`` (deg); velocity 0, activation = excitation,
+            from the mapping get zero excitation (passive only, paper §2.3). Every muscle is driven by
+            ``max(excitation, min_excitation)`` (:func:`driving_excitation`; ``min_excitation`` in model.yaml
+            ``muscle_defaults``), absent muscles included.
+        initial_angle_deg: elbow angle at ``time_s[0]`` (deg); velocity 0, activation = driving excitation,
             muscles in static equilibrium.
         options: integration options.
 
     Returns:
         Table with ``time_s, angle_deg, velocity_deg_s``, per muscle ``{m}_excitation, {m}_activation,
         {m}_fiber_length_m, {m}_force_n, {m}_moment_nm``, then ``passive_moment_nm, net_muscle_moment_nm,
-        net_moment_nm`` (docs/DESIGN.md). ``attrs["solver_stats"]`` holds RHS evaluations and steps.
+        net_moment_nm`` (docs/DESIGN.md); ``{m}_excitation`` is the prescribed excitation (before the floor).
+        ``attrs["solver_stats"]`` holds RHS evaluations and steps, ``attrs["min_excitation"]`` the floor per
+        muscle (``value``) and the fraction of samples it raised (``raised_fraction``), ``attrs["tendon"]``
+        the tendon model.
 
     Raises:
         ValueError: invalid inputs (names ``options.label`` and the field).
@@ -574,8 +633,44 @@ def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     return pd.DataFrame(data)
 
 
+def opensim_states_table(df: pd.DataFrame, model: ElbowModel, *, tendon: str) -> pd.DataFrame:
+    """The states of a simulation in OpenSim 4.6's own convention (what its ``Manager`` writes).
+
+    SI units (coordinate in rad, speed in rad/s; the file is written with ``inDegrees=no``) and exactly the
+    state variables of the exported model (``emgsim.biomech.osim_export``): coordinate value and speed, every
+    muscle's ``activation`` and, with a compliant tendon, its ``normalized_tendon_force`` (tendon force /
+    max isometric force), so OpenSim's ``StatesTrajectory.createFromStatesTable`` accepts it as is.
+
+    Args:
+        df: output of :func:`simulate`, or the simulation table read back from its parquet file.
+        model: the model simulated.
+        tendon: the tendon model simulated (``"compliant"`` or ``"rigid"``).
+
+    Returns:
+        Table whose first column is ``time``.
+    """
+    if tendon not in ("compliant", "rigid"):
+        raise ValueError(f"opensim_states_table: tendon must be 'compliant' or 'rigid', got {tendon!r}")
+    coord = f"/jointset/r_elbow/{model.elbow_name}"
+    data = {
+        "time": df["time_s"].to_numpy(),
+        f"{coord}/value": np.deg2rad(df["angle_deg"].to_numpy()),
+        f"{coord}/speed": np.deg2rad(df["velocity_deg_s"].to_numpy()),
+    }
+    for m in model.muscles:
+        data[f"/forceset/{m}/activation"] = df[f"{m}_activation"].to_numpy()
+    if tendon == "compliant":
+        for m in model.muscles:
+            force = df[f"{m}_force_n"].to_numpy() / model.parameters[m].max_isometric_force_n
+            data[f"/forceset/{m}/normalized_tendon_force"] = force
+    return pd.DataFrame(data)
+
+
 def controls_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
-    """OpenSim controls table (one column per muscle excitation) of a simulation.
+    """OpenSim controls table of a simulation: per muscle the excitation that drives it.
+
+    That is ``max({m}_excitation, min_excitation)`` (:func:`driving_excitation`), what the engine integrated,
+    so that OpenSim driven by this table integrates the same model inputs.
 
     Args:
         df: output of :func:`simulate` (or any table with ``time_s`` and ``{m}_excitation`` columns).
@@ -584,8 +679,10 @@ def controls_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     Returns:
         Table with ``time`` and one column per muscle.
     """
+    prescribed = np.vstack([df[f"{m}_excitation"].to_numpy() for m in model.muscles])
+    drive, _ = driving_excitation(model, prescribed)
     return pd.DataFrame(
-        {"time": df["time_s"].to_numpy(), **{m: df[f"{m}_excitation"].to_numpy() for m in model.muscles}}
+        {"time": df["time_s"].to_numpy(), **{m: drive[i] for i, m in enumerate(model.muscles)}}
     )
 
 

@@ -5,11 +5,12 @@ angle, by minimising
 
     J = w_q h sum_k (q_k - q*_k)^2  +  w_u integral sum_m u_m^2 dt  +  w_du integral sum_m (du_m/dt)^2 dt
 
-subject to the dynamics of :func:`emgsim.biomech.simulate.simulate` (compliant tendon, activation dynamics,
-Hill muscles, rigid-body elbow with the passive joint moment), excitations in ``[u_floor(t), 1]``, activation
-and tendon-force states within bounds, a start at the static rest equilibrium (zero velocity) and, optionally,
-an end at that same equilibrium. The target is sampled on the excitation grid (``q*_k``; Moco also evaluates
-the tracking cost on its mesh).
+subject to the dynamics of :func:`emgsim.biomech.simulate.simulate` (the model's tendon, compliant or rigid;
+activation dynamics, Hill muscles, rigid-body elbow with the passive joint moment), excitations in
+``[u_floor(t), 1]`` (a caller keeps ``u_floor`` >= the muscles' ``min_excitation``), activation and
+(compliant) tendon-force states within bounds, a start at the static rest equilibrium (zero velocity) and,
+optionally, an end at that same equilibrium. The target is sampled on the excitation grid (``q*_k``; Moco also
+evaluates the tracking cost on its mesh).
 
 Transcription:
 
@@ -22,7 +23,8 @@ Transcription:
 * The right-hand side is :func:`emgsim.biomech.simulate.implicit_ode`: the same equations as ``simulate``'s
   ``"symbolic"`` engine, with each muscle's normalised fibre velocity an algebraic variable at every
   collocation point and its fibre force balance an equality constraint (De Groote et al. 2016, Ann Biomed Eng
-  44:2922, use this implicit form); ``simulate`` solves that balance by Newton's method instead.
+  44:2922, use this implicit form); ``simulate`` solves that balance by Newton's method instead. With a rigid
+  tendon the constraint ties the algebraic velocity to the kinematic one.
 * The excitation-rate integral of a piecewise-linear excitation is ``sum (u_{k+1} - u_k)^2 / h`` and the
   effort integral ``h/3 sum (u_k^2 + u_k u_{k+1} + u_{k+1}^2)``, both exact.
 
@@ -148,7 +150,8 @@ class RestEquilibrium:
     Attributes:
         angle_deg: equilibrium elbow angle (deg).
         excitation: constant excitation per muscle (model order).
-        state: state vector ``[q, 0, activations = excitation, equilibrium tendon forces]``.
+        state: state vector ``[q, 0, activations = excitation]`` and, with a compliant tendon, the
+            equilibrium tendon forces.
     """
 
     angle_deg: float
@@ -164,7 +167,7 @@ class TrackingSolution:
         time_s: the excitation grid (s).
         muscles: model muscle names (row order of ``excitation`` and of the muscle states).
         excitation: excitation per muscle and grid sample, shape (muscles, samples).
-        states: state at every grid sample, shape (2 + 2 muscles, samples).
+        states: state at every grid sample, shape (2 + 2 muscles (compliant) or 2 + muscles, samples).
         angle_deg: collocation angle on the grid (deg).
         target_angle_deg: the target on the grid (deg).
         start_angle_deg: the angle of the initial (rest) state (deg).
@@ -200,7 +203,8 @@ def _static_acceleration(
     model: ElbowModel, ode: ca.Function, angle_deg: float, excitation: np.ndarray
 ) -> tuple[float, np.ndarray]:
     """Elbow acceleration (rad/s^2) at zero velocity, activation = excitation, tendons in equilibrium."""
-    x = initial_state(model, initial_angle_deg=angle_deg, excitation0=excitation, tendon="compliant")
+    tendon = str(model.simulation["tendon"])
+    x = initial_state(model, initial_angle_deg=angle_deg, excitation0=excitation, tendon=tendon)
     xdot, _ = ode(x, excitation, np.zeros(len(model.muscles)))
     return float(xdot[1]), x
 
@@ -348,7 +352,7 @@ def solve_tracking(
     """Solve the tracking problem (module docstring) on the excitation grid ``time_s``.
 
     Args:
-        model: the elbow model (compliant tendon; the ``"symbolic"`` equations of ``simulate``).
+        model: the elbow model (its ``simulation.tendon``; the ``"symbolic"`` equations of ``simulate``).
         time_s: uniform excitation grid (s); the solution's excitations live on it.
         target_angle_deg: target elbow angle on ``time_s`` (deg).
         rest: start state (and end state when ``options.end_at_rest``); its excitation is the excitation at
@@ -370,7 +374,13 @@ def solve_tracking(
     if target_deg.shape != t.shape or not np.all(np.isfinite(target_deg)):
         raise TrackingError(f"{label}: target_angle_deg must be finite with the shape of time_s {t.shape}")
     n_m, n_int = len(model.muscles), t.size - 1
-    n_x = 2 + 2 * n_m
+    compliant = str(model.simulation["tendon"]) == "compliant"
+    n_x = 2 + (2 if compliant else 1) * n_m
+    if rest.state.size != n_x:
+        raise TrackingError(
+            f"{label}: the rest state has {rest.state.size} entries, the dynamics of the model's "
+            f"{model.simulation['tendon']} tendon {n_x} (rest_equilibrium of another model?)"
+        )
     floor = _floor_array(model, excitation_floor, t.size, label)
     if np.any(rest.excitation < floor[:, 0] - 1e-12) or (
         options.end_at_rest and np.any(rest.excitation < floor[:, -1] - 1e-12)
@@ -410,9 +420,10 @@ def solve_tracking(
     for xs in x_coll if radau else [x_next, *x_coll]:
         opti.subject_to(opti.bounded(lo_q, xs[0, :], hi_q))
         opti.subject_to(opti.bounded(b.activation[0], ca.vec(xs[2 : 2 + n_m, :]), b.activation[1]))
-        opti.subject_to(
-            opti.bounded(b.norm_tendon_force[0], ca.vec(xs[2 + n_m :, :]), b.norm_tendon_force[1])
-        )
+        if compliant:
+            opti.subject_to(
+                opti.bounded(b.norm_tendon_force[0], ca.vec(xs[2 + n_m :, :]), b.norm_tendon_force[1])
+            )
     for vs in v_coll:
         opti.subject_to(opti.bounded(b.norm_fiber_velocity[0], ca.vec(vs), b.norm_fiber_velocity[1]))
 

@@ -74,7 +74,7 @@ properties:
     additionalProperties: false
     required: [max_contraction_velocity_lopt_per_s, tendon_strain_at_one_norm_force,
                passive_fiber_strain_at_one_norm_force, active_force_width_scale, fiber_damping,
-               activation_time_constant_s, deactivation_time_constant_s, activation_smoothing]
+               activation_time_constant_s, deactivation_time_constant_s, activation_smoothing, min_excitation]
     properties:
       max_contraction_velocity_lopt_per_s: {type: number, exclusiveMinimum: 0}
       tendon_strain_at_one_norm_force: {type: number, exclusiveMinimum: 0}
@@ -84,6 +84,13 @@ properties:
       activation_time_constant_s: {type: number, exclusiveMinimum: 0}
       deactivation_time_constant_s: {type: number, exclusiveMinimum: 0}
       activation_smoothing: {type: number, exclusiveMinimum: 0}
+      min_excitation:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        description: >-
+          lower bound of every muscle's driving excitation (absent muscles included): the engine and the OpenSim
+          exports drive each muscle with max(excitation, min_excitation)
   muscles:
     type: object
     minProperties: 1

@@ -192,13 +192,21 @@ class CyclePlan:
     peak_phase: float
 
 
+def model_floor(model: ElbowModel, muscle: str) -> float:
+    """The model's ``min_excitation`` of ``muscle``: no excitation of the twin lies below it (the engine that
+    replays the twin drives every muscle with at least this)."""
+    return float(model.parameters[muscle].min_excitation)
+
+
 def solve_rest(model: ElbowModel, *, rest_angle_deg: float, cfg: Mapping[str, Any]) -> RestEquilibrium:
-    """Rest equilibrium at ``rest_angle_deg``: flexors at their tonic level, triceps level solved for."""
+    """Rest equilibrium at ``rest_angle_deg``: flexors at their tonic level, triceps level solved for (both at
+    least the model's ``min_excitation``)."""
     flex = float(cfg["rest_excitation"]["flexors"])
     lo, hi = cfg["rest_excitation"]["triceps_search"]
+    lo = max(float(lo), max(model_floor(model, m) for m in EXTENSORS))
 
     def excitation(tri: float) -> dict[str, float]:
-        return {m: (tri if m in EXTENSORS else flex) for m in model.muscles}
+        return {m: (tri if m in EXTENSORS else max(flex, model_floor(model, m))) for m in model.muscles}
 
     def miss(tri: float) -> float:
         return rest_equilibrium(model, excitation(tri)).angle_deg - rest_angle_deg
@@ -317,10 +325,16 @@ def solve_trial(
             peak_phase=plan.peak_phase,
         )
         u_min = float(cfg["excitation_floor"]["min"])
-        floor: dict[str, float | np.ndarray] = {m: u_min for m in model.muscles}
+        floor: dict[str, float | np.ndarray] = {m: max(u_min, model_floor(model, m)) for m in model.muscles}
         for m in EXTENSORS:
-            floor[m] = triceps_floor(
-                rel, duration_s=plan.duration_s, peak_phase=plan.peak_phase, floor_cfg=cfg["excitation_floor"]
+            floor[m] = np.maximum(
+                triceps_floor(
+                    rel,
+                    duration_s=plan.duration_s,
+                    peak_phase=plan.peak_phase,
+                    floor_cfg=cfg["excitation_floor"],
+                ),
+                model_floor(model, m),
             )
         options = tracking_options_from_config(tcfg, label=f"{label} cycle {plan.cycle}")
         sol = solve_tracking(
