@@ -49,13 +49,20 @@ muscle_defaults:
   passive_fiber_strain_at_one_norm_force: 0.6     # DeGrooteFregly2016Muscle default (= arm26 FmaxMuscleStrain)
   active_force_width_scale: 1.0                   # DeGrooteFregly2016Muscle default
   # Linear fibre damping (x Fmax x normalised fibre velocity). 0.1 = Millard et al. 2013 (J Biomech Eng
-  # 135:021005) damped equilibrium model. It keeps the explicit tendon-force formulation defined at zero
-  # activation (muscles without EMG, paper §2.3). The OpenSim cross-check uses 0 (OpenSim 4.6 explicit mode
-  # ignores damping).
+  # 135:021005) damped equilibrium model. It first kept the explicit compliant-tendon formulation defined at
+  # zero activation; it also carries a good part of the dynamics (undamped, the study's healthy peaks rise by
+  # 5-14 deg and the calibrated held-out RMS on the twin doubles: docs/notes/opensim.md). OpenSim 4.6 honours
+  # it with the rigid tendon below (and drops it with a compliant tendon in explicit mode).
   fiber_damping: 0.1
   activation_time_constant_s: 0.015               # brief / DeGrooteFregly2016Muscle default
   deactivation_time_constant_s: 0.060             # brief / DeGrooteFregly2016Muscle default
   activation_smoothing: 0.1                       # tanh steepness b of DeGrooteFregly2016Muscle (fixed in 4.6)
+  # Lower bound of every muscle's driving excitation, absent muscles included: the engine drives a muscle
+  # with max(excitation, min_excitation), and the OpenSim exports (results/opensim/) carry the same values
+  # (and min_control = this). 0.01 = OpenSim 4.6's minimum_activation default of Thelen2003Muscle (Thelen 2003,
+  # J Biomech Eng 125:70) and Millard2012EquilibriumMuscle (Millard et al. 2013), the field's usual floor.
+  # Explicit compliant DeGrooteFregly2016Muscle divides by activation, so OpenSim cannot integrate it at 0.
+  min_excitation: 0.01
 
 muscles:
   # Hill parameters: src/emgsim/data/reference/muscle_parameters.csv (BIClong, TRIlong, BRA: arm26;
@@ -124,7 +131,11 @@ surrogate:
 
 simulation:
   engine: symbolic                   # "symbolic" (Pinocchio-derived EoM terms) or "callback" (pin.aba in CasADi)
-  tendon: compliant                  # "compliant" (state: normalised tendon force) or "rigid"
+  # "rigid" (ignore_tendon_compliance) or "compliant" (state: normalised tendon force). Rigid so that the study's
+  # model (with fiber_damping 0.1) is exactly what OpenSim 4.6 integrates (results/opensim/, make opensim-check);
+  # measured against the compliant tendon: 1.6-2.3 deg RMS on the study's runs, calibrated held-out RMS on the
+  # twin 1.8-2.3 deg, 5x faster (docs/notes/opensim.md). A compliant tendon is exported only with damping 0.
+  tendon: rigid
   rtol: 1.0e-8                       # CVODES relative tolerance
   atol: 1.0e-8                       # CVODES absolute tolerance
   max_num_steps: 100000              # CVODES step limit per output interval

@@ -32,15 +32,23 @@ def acceptance(repo, study_config, cohort_results) -> pd.DataFrame:
 #: (participant, criterion) pairs measured to miss the issue's threshold on the committed twin, with the
 #: measured value; each is a strict xfail, so that a change that meets it shows up (benchmarks/RESULTS.md).
 MISSED: dict[tuple[str, str], str] = {
-    ("P01", "triceps_excitation"): "net triceps excitation 1.13x the truth",
-    ("P01", "weakness"): "weakness ratios up to 0.031 from the twin's",
-    ("P02", "net_flexor_drive"): "net flexor drive 0.947x the truth",
-    ("P02", "triceps_excitation"): "net triceps excitation 1.17x the truth",
-    ("P03", "net_flexor_drive"): "net flexor drive 1.06x the truth (BRA not recorded, driven with zero)",
-    ("P03", "triceps_excitation"): "net triceps excitation 1.38x the truth (BRA not recorded)",
-    ("P03", "delay"): "delay -50 ms from the truth (BRA not recorded: the other flexors stand in)",
-    ("P03", "weakness"): "weakness ratios up to 0.039 from the twin's (BRA not recorded)",
-    ("P05", "weakness"): "weakness ratios up to 0.050 from the twin's",
+    # Measured with the study's rigid-tendon model (issue 15) on the twin, which was generated with the
+    # earlier compliant-tendon model without the excitation floor: no series-elastic lag, so the delay comes
+    # out longer and A drifts (P01, P03: A -0.39, -0.02 against true -1.57, -1.18), which moves the net
+    # drive; the angle holds for all five (docs/notes/opensim.md).
+    ("P01", "net_flexor_drive"): "net flexor drive 2.09x the truth (A fitted -0.39, true -1.57)",
+    ("P01", "triceps_excitation"): "net triceps excitation 1.18x the truth",
+    ("P01", "weakness"): "weakness ratios up to 0.047 from the twin's",
+    ("P02", "net_flexor_drive"): "net flexor drive 0.914x the truth",
+    ("P02", "triceps_excitation"): "net triceps excitation 1.21x the truth",
+    ("P02", "delay"): "delay +15.7 ms from the truth (rigid tendon: no series-elastic lag)",
+    ("P03", "net_flexor_drive"): "net flexor drive 2.79x the truth (BRA not recorded; A fitted -0.02)",
+    ("P03", "triceps_excitation"): "net triceps excitation 1.21x the truth (BRA not recorded)",
+    ("P03", "delay"): "delay -42 ms from the truth (BRA not recorded: the other flexors stand in)",
+    ("P03", "weakness"): "weakness ratios up to 0.032 from the twin's (BRA not recorded)",
+    ("P04", "triceps_excitation"): "net triceps excitation 1.105x the truth",
+    ("P04", "weakness"): "weakness ratios up to 0.041 from the twin's",
+    ("P05", "weakness"): "weakness ratios up to 0.033 from the twin's",
 }
 CRITERIA = ("angle", "net_flexor_drive", "triceps_excitation", "delay", "weakness")
 

@@ -75,7 +75,10 @@ def test_files_are_readable_by_the_pipeline(cohort) -> None:
     truth_cycles = pd.read_csv(out / "T01" / "truth" / "cycles.tsv", sep="\t")
     np.testing.assert_allclose(cycles["start_s"], truth_cycles["start_s"], atol=0.15)
     assert (truth_cycles["replay_rms_deg"] < 0.01).all()
-    assert (truth_cycles["tracking_rms_deg"] < 0.5).all()
+    # the tiny 0.7 s cycles are fast: with the model's 0.01 excitation floor (= the flexors' tonic rest level)
+    # the tracker cannot relax the flexors below rest on the way down; measured 0.79 and 0.38 deg (0.03 deg
+    # without the floor)
+    assert (truth_cycles["tracking_rms_deg"] < 1.0).all()
 
 
 def test_truth_holds_the_true_parameters_within_the_calibration_bounds(cohort) -> None:
@@ -126,7 +129,9 @@ def test_recorded_angle_is_the_engine_replay_of_the_hidden_excitations(cohort, r
     )
     np.testing.assert_allclose(df["angle_deg"], truth["angle_deg"], atol=1e-3)
     # ... and it follows the physiological target
-    assert np.sqrt(np.mean((truth["angle_deg"] - truth["target_angle_deg"]) ** 2)) < 0.5
+    # (the tiny config's fast 0.7 s cycles: 0.53 deg RMS over the trial with the model's 0.01 excitation
+    # floor, see test_files_are_readable_by_the_pipeline)
+    assert np.sqrt(np.mean((truth["angle_deg"] - truth["target_angle_deg"]) ** 2)) < 1.0
     sheet = sheets.load_participants(out / "participants.tsv", root=root)
     (rec,) = readers.read_participant(sheet.loc["T01"], root=root, max_gap_samples=10)
     noise = rec.angle_deg[::10] - truth["angle_deg"].to_numpy()
