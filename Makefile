@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 
-.PHONY: reproduce test test-cluster benchmark-scaling lint lock cohort validate audit report-check lab clean
+.PHONY: reproduce test test-cluster benchmark-scaling lint lock cohort validate audit opensim-check report-check lab clean
 
 # emgsim itself is installed after the lock; --no-build-isolation: its build backend (setuptools, in the
 # [test] extra) comes from the lock too, so `make` needs no network beyond the hashed downloads.
@@ -25,6 +25,15 @@ reproduce: $(STAMP)
 ## Recompute every hash in results/provenance.json; names each changed/missing file, exit 1 on a mismatch.
 audit: $(STAMP)
 	$(BIN)/emgsim audit --manifest results/provenance.json
+
+## OpenSim round trip (after `make reproduce`): every run in results/opensim/ re-simulated in OpenSim 4.6 from
+## those files alone (model.osim, controls, the states' first row), its elbow angle compared with emgsim's; lists
+## each run and the worst per family, participant and mode; exit 1 above 0.5 deg RMS (~3 min on 2 cores).
+## OPENSIM_CHECK_OUT=file.tsv also writes the table.
+OPENSIM_CHECK_OUT ?=
+opensim-check: $(STAMP)
+	$(BIN)/python -m emgsim.biomech.opensim_reference roundtrip --root results/opensim --select all \
+	  --max-rms-deg 0.5 $(if $(OPENSIM_CHECK_OUT),--out $(OPENSIM_CHECK_OUT))
 
 ## Render results/report.html in headless Chromium and check it is not blank (needs: apt-get install chromium).
 report-check: $(STAMP)

@@ -24,6 +24,7 @@ include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/outcomes.smk"
 include: "workflow/rules/paper.smk"
+include: "workflow/rules/opensim.smk"
 include: "workflow/rules/notebooks.smk"
 # last: the manifest hashes the outputs of every rule included above
 include: "workflow/rules/provenance.smk"

@@ -6,10 +6,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
 from pathlib import Path
+from types import MappingProxyType
 
 import casadi as ca
 import numpy as np
@@ -42,10 +44,21 @@ def run_reference(*args: str) -> None:
         raise AssertionError(f"opensim_reference {args[0]} failed:\n{proc.stderr[-3000:]}")
 
 
+def _with_tendon(model, tendon: str):
+    return dataclasses.replace(model, simulation=MappingProxyType({**model.simulation, "tendon": tendon}))
+
+
 @pytest.fixture(scope="module")
-def model():
-    # Zero fibre damping: OpenSim 4.6's explicit tendon mode ignores it (known behaviour).
-    return with_muscle_parameters(load_model(ROOT / "config" / "model.yaml"), fiber_damping=0.0)
+def study_model():
+    """The study's model as config/model.yaml defines it (rigid tendon, fibre damping 0.1, min excitation)."""
+    return load_model(ROOT / "config" / "model.yaml")
+
+
+@pytest.fixture(scope="module")
+def model(study_model):
+    """The compliant-tendon formulation, with zero fibre damping: OpenSim 4.6's explicit compliant mode drops
+    damping (known behaviour), so this is the compliant model OpenSim can integrate."""
+    return _with_tendon(with_muscle_parameters(study_model, fiber_damping=0.0), "compliant")
 
 
 def test_opensim_process_does_not_import_casadi():
@@ -227,3 +240,56 @@ def test_paths_versus_opensim_arm26_wrapped_paths(model, tmp_path):
     assert np.abs(lengths["TRIlong"] - arm26["TRIlong_length_m"]).max() < 0.0062
     # BRA: fitted via point -> within 2.2 mm of the wrapped length everywhere.
     assert np.abs(lengths["BRA"] - arm26["BRA_length_m"]).max() < 0.0022
+
+
+def test_study_model_forward_equals_opensim(study_model, tmp_path):
+    """The study's own model (rigid tendon, fibre damping 0.1, excitation floor) against OpenSim, with an
+    unrecorded muscle (excitation 0, raised to the floor) and a triceps below the floor."""
+    assert study_model.simulation["tendon"] == "rigid"
+    assert study_model.parameters["BIClong"].fiber_damping == 0.1
+    t = np.round(np.arange(0.0, 2.0 + 1e-9, 0.005), 10)
+    exc = PATTERNS["flexion_extension"](t)
+    del exc["BRA"]
+    exc["TRIlong"] = np.where(t < 1.0, 0.003, exc["TRIlong"])
+    ours = sim.simulate(
+        study_model,
+        time_s=t,
+        excitation=exc,
+        initial_angle_deg=16.0,
+        options=sim.SimulationOptions.from_model(study_model),
+    )
+    osim = write_osim(study_model, tmp_path / "study.osim", initial_angle_deg=16.0)
+    assert "<ignore_tendon_compliance>true</ignore_tendon_compliance>" in osim.read_text()
+    assert "<min_control>0.01</min_control>" in osim.read_text()
+    controls = write_sto(
+        tmp_path / "c.sto", sim.controls_table(ours, study_model), name="c", in_degrees=False
+    )
+    run_reference(
+        "forward",
+        "--osim",
+        str(osim),
+        "--controls",
+        str(controls),
+        "--initial-angle-deg",
+        "16",
+        "--out",
+        str(tmp_path / "o.csv"),
+        "--accuracy",
+        "1e-8",
+    )
+    ref = pd.read_csv(tmp_path / "o.csv")
+    rms = float(np.sqrt(np.mean((np.rad2deg(ref["angle_rad"]) - ours["angle_deg"]) ** 2)))
+    print(f"study model (rigid, damping 0.1, floor 0.01): angle RMS {rms:.5f} deg")
+    assert rms <= 0.01
+    np.testing.assert_allclose(ref["BRA_activation"], 0.01, atol=1e-9)
+    for m in study_model.muscles:
+        np.testing.assert_allclose(ref[f"{m}_activation"], ours[f"{m}_activation"], atol=1e-6)
+
+
+def test_export_refuses_what_opensim_would_integrate_differently(study_model, tmp_path):
+    damped_compliant = _with_tendon(study_model, "compliant")
+    with pytest.raises(ValueError, match="fiber_damping = 0.1 with a compliant tendon"):
+        write_osim(damped_compliant, tmp_path / "x.osim")
+    # on request (e.g. to look at it in the GUI), and the study's rigid model without complaint
+    assert write_osim(damped_compliant, tmp_path / "x.osim", allow_differences=True).is_file()
+    assert write_osim(study_model, tmp_path / "y.osim").is_file()

@@ -208,6 +208,7 @@ def final_outputs():
         + calibration_outputs()
         + [f for mode in MODES for f in all_excitations(mode) + all_simulations(mode)]
         + all_opensim_files()
+        + opensim_outputs()
         + outcomes
         + paper_outputs()
         + notebook_outputs()
@@ -439,3 +440,60 @@ def family_outputs(family, kind):
         "states": "results/simulations/{{mode}}/{{participant}}/{scenario}_states.sto",
     }[kind]
     return expand(pattern, scenario=family_scenarios(family))
+
+
+# (opensim stage)
+def opensim_runs_list():
+    """Every simulation of the study as a row of results/opensim/runs.tsv: mode, participant, scenario and
+    family (the baseline's family is 'baseline'), in the order of simulation_keys() per mode.
+    """
+    return [
+        {
+            "mode": mode,
+            "participant_id": p,
+            "scenario": s,
+            "family": SCENARIOS[s].family or "baseline",
+        }
+        for mode in MODES
+        for p in mode_participants(mode)
+        for s in SCENARIOS.names
+    ]
+
+
+# (opensim stage)
+def opensim_run_outputs(kind):
+    """Outputs of rule opensim_runs (mode and participant stay wildcards): one file per scenario."""
+    return expand(
+        "results/opensim/{{mode}}/{{participant}}/{scenario}_{kind}.sto",
+        scenario=SCENARIOS.names,
+        kind=kind,
+    )
+
+
+# (opensim stage)
+def opensim_outputs():
+    """results/opensim/: each participant's model.osim, each run's controls and states, runs.tsv, README.md."""
+    runs = opensim_runs_list()
+    return (
+        expand("results/opensim/{participant}/model.osim", participant=PARTICIPANTS)
+        + [
+            f"results/opensim/{r['mode']}/{r['participant_id']}/{r['scenario']}_{kind}.sto"
+            for r in runs
+            for kind in ("controls", "states")
+        ]
+        + ["results/opensim/runs.tsv", "results/opensim/README.md"]
+    )
+
+
+# (opensim stage)
+def opensim_example_run():
+    """The run README.md of results/opensim shows: the first of the mode the notebooks show."""
+    return next(r for r in opensim_runs_list() if r["mode"] == SHOWN_MODE)
+
+
+# (opensim stage)
+def opensim_example_states():
+    r = opensim_example_run()
+    return (
+        f"results/opensim/{r['mode']}/{r['participant_id']}/{r['scenario']}_states.sto"
+    )

@@ -12,6 +12,15 @@ with undefined symbols). Everything is exchanged through files:
   [--repeats N] [--timing timing.json]``: forward dynamics (``Manager``, RK-Merson with the given
   accuracy) driven by piecewise-linear excitations from ``c.sto``; one configuration per process (OpenSim
   keeps the activation time constants of the first muscle evaluated).
+* ``roundtrip --root results/opensim [--select all|one-per-family] [--modes paper,calibrated]
+  [--participants P01,...] [--accuracy 1e-8] [--max-rms-deg 0.5] [--out table.tsv]``: the OpenSim round
+  trip of the study's runs from ``results/opensim/`` alone (its ``runs.tsv`` index): per run, the
+  participant's ``model.osim`` driven by ``{scenario}_controls.sto`` (``PrescribedController`` reading the
+  file, linear between samples) from the first row of ``{scenario}_states.sto``
+  (``StatesTrajectory.createFromStatesTable``: the file must hold exactly the model's state variables), then
+  the elbow angle compared with the rest of that file (emgsim's simulation). Prints one row per run and the
+  worst per family, participant and mode; exit status 1 when a run fails or its angle RMS difference exceeds
+  ``--max-rms-deg``. ``one-per-family``: the baseline and the last (strongest) level of every family.
 """
 
 from __future__ import annotations
@@ -170,6 +179,175 @@ def forward(
         )
 
 
+def _read_index(root: Path) -> list[dict[str, str]]:
+    """The rows of ``root/runs.tsv`` (written by rule ``opensim_index``)."""
+    path = root / "runs.tsv"
+    if not path.is_file():
+        raise SystemExit(f"{path}: not found (the index of results/opensim/, written by rule opensim_index)")
+    lines = path.read_text(encoding="utf-8").splitlines()
+    header = lines[0].split("\t")
+    return [dict(zip(header, line.split("\t"), strict=True)) for line in lines[1:] if line.strip()]
+
+
+def select_runs(rows: list[dict[str, str]], select: str) -> list[dict[str, str]]:
+    """``all`` rows, or ``one-per-family``: per mode x participant the baseline and each family's last."""
+    if select == "all":
+        return rows
+    if select != "one-per-family":
+        raise SystemExit(f"--select: expected 'all' or 'one-per-family', got {select!r}")
+    last: dict[tuple[str, str, str], dict[str, str]] = {}
+    for r in rows:  # the index lists a family's levels in config order: the last one wins
+        last[(r["mode"], r["participant_id"], r["family"])] = r
+    keep = {id(r) for r in last.values()}
+    return [r for r in rows if id(r) in keep]
+
+
+def _time_constants(model) -> tuple[float, float]:
+    """The activation and deactivation time constants shared by every muscle of ``model``."""
+    osim = _opensim()
+    muscles = model.getMuscles()
+    values = set()
+    for i in range(muscles.getSize()):
+        mu = osim.DeGrooteFregly2016Muscle.safeDownCast(muscles.get(i))
+        values.add((mu.get_activation_time_constant(), mu.get_deactivation_time_constant()))
+    if len(values) != 1:
+        raise SystemExit(
+            f"muscles with different activation time constants {sorted(values)}: OpenSim 4.6 keeps "
+            "the first muscle's (static) in its activation dynamics; run one muscle set per process"
+        )
+    return values.pop()
+
+
+def roundtrip_run(root: Path, row: dict[str, str], *, accuracy: float) -> dict[str, float | str]:
+    """Re-simulate one run from its files in ``root`` and compare the elbow angle with the states file."""
+    osim = _opensim()
+    model = osim.Model(str(root / row["model"]))
+    model.addController(osim.PrescribedController(str(root / row["controls"])))
+    state = model.initSystem()
+    table = osim.TimeSeriesTable(str(root / row["states"]))
+    trajectory = osim.StatesTrajectory.createFromStatesTable(model, table)
+    coord = model.getCoordinateSet().get(0)
+    name = f"{coord.getAbsolutePathString()}/value"
+    times = np.array(table.getIndependentColumn(), dtype=float)
+    ours = table.getDependentColumn(name).to_numpy()
+    state = osim.State(trajectory.get(0))
+    manager = osim.Manager(model)
+    manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
+    manager.setIntegratorAccuracy(accuracy)
+    manager.initialize(state)
+    tic = time.perf_counter()
+    angle = [coord.getValue(state)]
+    for tk in times[1:]:
+        angle.append(coord.getValue(manager.integrate(float(tk))))
+    seconds = time.perf_counter() - tic
+    theirs_deg, ours_deg = np.rad2deg(np.array(angle)), np.rad2deg(ours)
+    diff = theirs_deg - ours_deg
+    lo, hi = np.rad2deg(coord.getRangeMin()), np.rad2deg(coord.getRangeMax())
+    return {
+        **{k: row[k] for k in ("mode", "participant_id", "scenario", "family")},
+        "n_samples": int(times.size),
+        "rms_deg": float(np.sqrt(np.mean(diff**2))),
+        "max_abs_deg": float(np.abs(diff).max()),
+        "peak_emgsim_deg": float(ours_deg.max()),
+        "peak_opensim_deg": float(theirs_deg.max()),
+        "min_emgsim_deg": float(ours_deg.min()),
+        # share of samples past the coordinate's range, where the stiff exponential limit moment acts
+        "beyond_range_fraction": float(np.mean((ours_deg < lo) | (ours_deg > hi))),
+        "seconds": seconds,
+    }
+
+
+def _summary(results: list[dict], key: str) -> list[str]:
+    worst: dict[str, dict] = {}
+    for r in results:
+        if key not in r or "rms_deg" not in r:
+            continue
+        if r[key] not in worst or r["rms_deg"] > worst[r[key]]["rms_deg"]:
+            worst[r[key]] = r
+    return [
+        f"worst by {key}: {k}: {w['rms_deg']:.4g} deg RMS ({w['mode']} {w['participant_id']} {w['scenario']})"
+        for k, w in worst.items()
+    ]
+
+
+def roundtrip(
+    root: Path,
+    *,
+    select: str,
+    modes: list[str],
+    participants: list[str],
+    accuracy: float,
+    max_rms_deg: float,
+    out: Path | None,
+) -> int:
+    """The round trip of the selected runs of ``root`` (module docstring); returns the exit status."""
+    rows = select_runs(_read_index(root), select)
+    rows = [r for r in rows if (not modes or r["mode"] in modes)]
+    rows = [r for r in rows if (not participants or r["participant_id"] in participants)]
+    if not rows:
+        raise SystemExit(f"{root}: no run selected")
+    results: list[dict] = []
+    constants: tuple[float, float] | None = None
+    columns = [
+        "mode",
+        "participant_id",
+        "scenario",
+        "family",
+        "n_samples",
+        "rms_deg",
+        "max_abs_deg",
+        "peak_emgsim_deg",
+        "peak_opensim_deg",
+        "min_emgsim_deg",
+        "beyond_range_fraction",
+        "seconds",
+    ]
+    print("\t".join([*columns, "status"]), flush=True)
+    status = 0
+    for row in rows:
+        osim = _opensim()
+        tc = _time_constants(osim.Model(str(root / row["model"])))
+        if constants is None:
+            constants = tc
+        elif tc != constants:
+            raise SystemExit(
+                f"{row['model']}: activation time constants {tc} differ from {constants}: OpenSim "
+                "4.6 keeps the first model's; run one muscle set per process"
+            )
+        try:
+            result = roundtrip_run(root, row, accuracy=accuracy)
+        except Exception as err:  # noqa: BLE001 - any OpenSim failure is a failed run, reported
+            result = {
+                **{k: row[k] for k in ("mode", "participant_id", "scenario", "family")},
+                "error": str(err),
+            }
+        ok = "error" not in result and float(result["rms_deg"]) <= max_rms_deg
+        status = status or (0 if ok else 1)
+        values = [result.get(c, "") for c in columns]
+        text = [f"{v:.6g}" if isinstance(v, float) else str(v) for v in values]
+        print("\t".join([*text, "ok" if ok else f"FAIL {result.get('error', '')}".strip()]), flush=True)
+        results.append(result)
+    for key in ("family", "participant_id", "mode"):
+        for line in _summary(results, key):
+            print(line)
+    done = [r for r in results if "rms_deg" in r]
+    if done:
+        w = max(done, key=lambda r: r["rms_deg"])
+        print(
+            f"worst: {w['rms_deg']:.4g} deg RMS ({w['mode']} {w['participant_id']} {w['scenario']}); "
+            f"{len(done)} of {len(results)} runs simulated, limit {max_rms_deg} deg, accuracy {accuracy:g}"
+        )
+    if out is not None:
+        lines = ["\t".join([*columns, "error"])]
+        for r in results:
+            values = [r.get(c, "") for c in columns]
+            text = [repr(v) if isinstance(v, float) else str(v) for v in values]
+            lines.append("\t".join([*text, str(r.get("error", ""))]))
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return status
+
+
 def read_sto_with_opensim(sto: Path, out: Path) -> None:
     """Load a ``.sto`` with OpenSim's ``TimeSeriesTable`` and write it back as CSV (``time`` + labels)."""
     osim = _opensim()
@@ -209,7 +387,25 @@ def main(argv: list[str] | None = None) -> int:
     p_fwd.add_argument("--accuracy", type=float, default=1e-8)
     p_fwd.add_argument("--repeats", type=int, default=1)
     p_fwd.add_argument("--timing", type=Path, default=None)
+    p_rt = sub.add_parser("roundtrip")
+    p_rt.add_argument("--root", type=Path, required=True)
+    p_rt.add_argument("--select", default="all", choices=["all", "one-per-family"])
+    p_rt.add_argument("--modes", default="")
+    p_rt.add_argument("--participants", default="")
+    p_rt.add_argument("--accuracy", type=float, default=1e-8)
+    p_rt.add_argument("--max-rms-deg", type=float, default=0.5)
+    p_rt.add_argument("--out", type=Path, default=None)
     args = parser.parse_args(argv)
+    if args.command == "roundtrip":
+        return roundtrip(
+            args.root,
+            select=args.select,
+            modes=[m for m in args.modes.split(",") if m],
+            participants=[p for p in args.participants.split(",") if p],
+            accuracy=args.accuracy,
+            max_rms_deg=args.max_rms_deg,
+            out=args.out,
+        )
     if args.command == "curves":
         curves(args.out)
     elif args.command == "read-sto":

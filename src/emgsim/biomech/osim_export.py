@@ -2,9 +2,16 @@
 
 The file is written as XML text (this module does not import ``opensim``): humerus welded to ground, the
 forearm on a ``PinJoint`` whose offset frames align their z axis with the elbow axis, the same fixed path
-points, ``DeGrooteFregly2016Muscle`` with the same parameters, and the passive joint moment as an
-``ExpressionBasedCoordinateForce`` with the same expression. Output is deterministic (fixed ``repr``
-number format).
+points, ``DeGrooteFregly2016Muscle`` with the same parameters (``min_control`` = the model's
+``min_excitation``), and the passive joint moment as an ``ExpressionBasedCoordinateForce`` with the same
+expression. Output is deterministic (fixed ``repr`` number format).
+
+Only what OpenSim 4.6 integrates the same way is exported (:func:`opensim_differences`): its
+``DeGrooteFregly2016Muscle`` drops ``fiber_damping`` with a compliant tendon in explicit mode (the fibre
+velocity comes from the force-velocity inverse alone) and its implicit mode cannot be time-stepped by a
+``Manager``, so a compliant tendon is exported only with zero damping; with a rigid tendon
+(``ignore_tendon_compliance``) the damping enters the fibre force as in
+:func:`emgsim.biomech.muscle.rigid_muscle`.
 """
 
 from __future__ import annotations
@@ -62,6 +69,28 @@ def _load_note(model: ElbowModel) -> str:
     )
 
 
+def opensim_differences(model: ElbowModel, *, tendon: str) -> list[str]:
+    """How OpenSim 4.6's forward integration of the exported model would differ from ours (empty: none).
+
+    Args:
+        model: the elbow model.
+        tendon: ``"compliant"`` or ``"rigid"``.
+
+    Returns:
+        One sentence per difference (names the muscle and the property).
+    """
+    out = []
+    if tendon == "compliant":
+        for name in model.muscles:
+            damping = model.parameters[name].fiber_damping
+            if damping != 0.0:
+                out.append(
+                    f"{name}: fiber_damping = {damping:g} with a compliant tendon: OpenSim 4.6's explicit "
+                    "DeGrooteFregly2016Muscle drops it (and its implicit mode cannot be time-stepped)"
+                )
+    return out
+
+
 def _body(name: str, body) -> str:
     return (
         f'        <Body name="{name}">\n'
@@ -99,28 +128,39 @@ def _properties(p, *, tendon: str, default_activation: float) -> str:
 def osim_xml(
     model: ElbowModel,
     *,
-    tendon: str = "compliant",
+    tendon: str | None = None,
     initial_angle_deg: float = 0.0,
     default_activation: float = 0.05,
+    allow_differences: bool = False,
 ) -> str:
     """The ``.osim`` XML text of the model.
 
     Args:
         model: the elbow model.
-        tendon: ``"compliant"`` or ``"rigid"`` (``ignore_tendon_compliance``).
+        tendon: ``"compliant"`` or ``"rigid"`` (``ignore_tendon_compliance``); ``None``: the model's
+            ``simulation.tendon``.
         initial_angle_deg: default value of the elbow coordinate (deg).
         default_activation: ``default_activation`` of every muscle (OpenSim requires > 0).
+        allow_differences: export even when OpenSim would integrate the model differently
+            (:func:`opensim_differences`), e.g. to look at the geometry in the GUI.
 
     Returns:
         The XML document.
 
     Raises:
-        ValueError: unknown ``tendon`` or non-positive ``default_activation``.
+        ValueError: unknown ``tendon``, non-positive ``default_activation``, or a model OpenSim would
+            integrate differently (unless ``allow_differences``).
     """
+    tendon = str(model.simulation.get("tendon", "compliant")) if tendon is None else tendon
     if tendon not in ("compliant", "rigid"):
         raise ValueError(f"osim_xml: tendon must be 'compliant' or 'rigid', got {tendon!r}")
     if not default_activation > 0:
         raise ValueError(f"osim_xml: default_activation must be > 0, got {default_activation}")
+    differences = opensim_differences(model, tendon=tendon)
+    if differences and not allow_differences:
+        raise ValueError(
+            "osim_xml: OpenSim 4.6 would not integrate this model as emgsim does: " + "; ".join(differences)
+        )
     orient = pin_frame_orientation(model.elbow_axis)
     coord = escape(model.elbow_name)
     lo, hi = np.deg2rad(model.range_deg[0]), np.deg2rad(model.range_deg[1])
@@ -138,7 +178,7 @@ def osim_xml(
             )
         muscles.append(
             f'        <DeGrooteFregly2016Muscle name="{escape(name)}">\n'
-            f"          <min_control>0</min_control>\n"
+            f"          <min_control>{_num(p.min_excitation)}</min_control>\n"
             f"          <max_control>1</max_control>\n"
             f'          <GeometryPath name="path">\n'
             f"            <PathPointSet>\n"
@@ -217,9 +257,10 @@ def write_osim(
     model: ElbowModel,
     path: Path | str,
     *,
-    tendon: str = "compliant",
+    tendon: str | None = None,
     initial_angle_deg: float = 0.0,
     default_activation: float = 0.05,
+    allow_differences: bool = False,
 ) -> Path:
     """Write the model as an OpenSim 4.6 ``.osim`` file (see :func:`osim_xml` for the arguments).
 
@@ -229,7 +270,11 @@ def write_osim(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     text = osim_xml(
-        model, tendon=tendon, initial_angle_deg=initial_angle_deg, default_activation=default_activation
+        model,
+        tendon=tendon,
+        initial_angle_deg=initial_angle_deg,
+        default_activation=default_activation,
+        allow_differences=allow_differences,
     )
     path.write_text(text, encoding="utf-8", newline="\n")
     return path

@@ -21,6 +21,9 @@ STEPS: dict[str, str] = {
     "paper_audit": "emgsim.pipeline.paper:paper_audit",
     "paper_comparison": "emgsim.pipeline.paper:paper_comparison",
     "paper_figures": "emgsim.pipeline.paper:paper_figures",
+    "opensim_model": "emgsim.pipeline.opensim:opensim_model",
+    "opensim_runs": "emgsim.pipeline.opensim:opensim_runs",
+    "opensim_index": "emgsim.pipeline.opensim:opensim_index",
     "notebooks": "emgsim.pipeline.notebooks:notebooks",
     "provenance": "emgsim.pipeline.provenance:provenance",
 }

@@ -118,7 +118,7 @@ def simulate_family_step(
     so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
     from emgsim.biomech.model import load_model, with_overrides
-    from emgsim.biomech.simulate import SimulationOptions, simulate, states_table
+    from emgsim.biomech.simulate import SimulationOptions, muscle_model_metadata, simulate, states_table
     from emgsim.biomech.sto import write_sto
     from emgsim.datafiles import read_parquet
     from emgsim.study.scenarios import apply_scenario, load_scenarios
@@ -167,7 +167,13 @@ def simulate_family_step(
             initial_angle_deg=float(selection["initial_angle_deg"]),
             options=options,
         )
-        write_parquet(sim, paths["simulation"], metadata=meta)
+        # the muscle model beyond the model file: tendon, damping, the excitation floor and how much of each
+        # muscle's excitation it raised (absent muscles: all of it)
+        muscle_model = {
+            **muscle_model_metadata(model, tendon=options.tendon),
+            "raised_to_min_excitation": sim.attrs["min_excitation"]["raised_fraction"],
+        }
+        write_parquet(sim, paths["simulation"], metadata={**meta, "muscle_model": muscle_model})
         write_sto(
             paths["states"],
             states_table(sim, model),
