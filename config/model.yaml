@@ -61,7 +61,10 @@ muscle_defaults:
   # with max(excitation, min_excitation), and the OpenSim exports (results/opensim/) carry the same values
   # (and min_control = this). 0.01 = OpenSim 4.6's minimum_activation default of Thelen2003Muscle (Thelen 2003,
   # J Biomech Eng 125:70) and Millard2012EquilibriumMuscle (Millard et al. 2013), the field's usual floor.
-  # Explicit compliant DeGrooteFregly2016Muscle divides by activation, so OpenSim cannot integrate it at 0.
+  # Explicit compliant DeGrooteFregly2016Muscle divides by activation, so OpenSim cannot integrate it at 0; the
+  # rigid tendon below does not need it (0 is valid and round-trips too). Measured: it raises the calibrated
+  # triceps for 48-64 % of the healthy cycle and puts P03's unrecorded BRA at a 1 % tonic level
+  # (docs/notes/opensim.md).
   min_excitation: 0.01
 
 muscles:

@@ -222,9 +222,9 @@ def readme_text(
 Written by the workflow (rules `opensim_model`, `opensim_runs`, `opensim_index`; docs/notes/opensim.md). Every
 simulation of the study can be re-run in OpenSim 4.6 from this folder alone.
 
-- `{{participant}}/model.osim`: the participant's elbow model. `DeGrooteFregly2016Muscle` muscles, {fibre}.
-  A participant's hand-held load is merged into the forearm body. The coordinate's default value is the angle
-  the participant's runs start from.
+- `{{participant}}/model.osim`: the participant's elbow model, `DeGrooteFregly2016Muscle` muscles with
+  {fibre}. A participant's hand-held load is merged into the forearm body. The coordinate's default value is
+  the angle the participant's runs start from.
 - `{{mode}}/{{participant}}/{{scenario}}_controls.sto`: the excitation of every muscle on the simulation grid,
   linear in between. This is what drove emgsim's simulation: the scenario's excitation raised to
   `min_excitation` = {floor_text} (the muscles' `min_control`; an unrecorded muscle sits at that floor).
@@ -238,9 +238,10 @@ excitations before the `min_excitation` floor, so drive OpenSim with the control
 
 ## OpenSim GUI
 File > Open Model: `{first["model"]}`. File > Load Motion: `{first["states"]}` (emgsim's motion).
-Tools > Forward Dynamics: controls `{first["controls"]}`, initial states `{first["states"]}`, the time range
-of the file, "Solve for equilibrium for actuator states" off, integrator tolerance 1e-8; then compare its
-states with the loaded motion.
+Tools > Forward Dynamics: controls `{first["controls"]}`,
+initial states `{first["states"]}`, the time range of the file,
+"Solve for equilibrium for actuator states" off, integrator tolerance 1e-8; then compare its states with the
+loaded motion.
 
 ## opensim-cmd
 Save this as `results/opensim/forward_example.xml` (paths are relative to the setup file) and run
