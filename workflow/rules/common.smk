@@ -462,7 +462,7 @@ def opensim_runs_list():
 
 # (opensim stage)
 def opensim_run_outputs(kind):
-    """Outputs of rule opensim_runs (mode and participant stay wildcards): one file per scenario."""
+    """The outputs of the opensim_runs jobs (mode and participant stay wildcards), one file per scenario."""
     return expand(
         "results/opensim/{{mode}}/{{participant}}/{scenario}_{kind}.sto",
         scenario=SCENARIOS.names,
