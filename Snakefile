@@ -3,6 +3,10 @@
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
+from emgsim.startup import skip_unused_format_checkers
+
+skip_unused_format_checkers()  # before jsonschema is first imported (emgsim.startup): 2 CPU-s less
+
 from emgsim.config import check_config_files
 from emgsim.pipeline.runner import load_or_exit
 from emgsim.resources import schema_path

@@ -20,6 +20,7 @@ Example:
 from __future__ import annotations
 
 import copy
+import os
 from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -198,6 +199,30 @@ def check_config_consistency(config: Mapping[str, Any], *, source: str = "config
 
 #: The config key that allows a ``raw_root`` outside the working directory (documented in config/README.md).
 EXTERNAL_ROOT_KEY = "allow_external_data_root"
+
+
+def study_relative(path: str | os.PathLike[str], *, workdir: str | os.PathLike[str] | None = None) -> str:
+    """``path`` as a rule names it: relative to ``workdir`` (the study folder) when it lies inside it.
+
+    Snakemake compares a job's input files and parameters as text to decide re-runs, so an absolute path
+    (the bundled reference data, the notebooks, the interpreter) would re-run jobs in a moved or re-cloned
+    checkout whose results were copied (issue 17). Symbolic links are not followed (``.venv/bin/python`` must
+    stay the venv's interpreter); a path outside ``workdir`` stays absolute.
+
+    Args:
+        path: a file or folder, absolute or relative to the current working directory.
+        workdir: the study folder; default the current working directory (Snakemake's ``--directory``).
+
+    >>> study_relative("/study/src/emgsim/data/reference/table4.csv", workdir="/study")
+    'src/emgsim/data/reference/table4.csv'
+    >>> study_relative("/elsewhere/table4.csv", workdir="/study")
+    '/elsewhere/table4.csv'
+    """
+    base = os.path.abspath(os.getcwd() if workdir is None else os.fspath(workdir))
+    full = os.path.abspath(os.fspath(path))
+    if os.path.commonpath([base, full]) != base:
+        return full
+    return Path(os.path.relpath(full, base)).as_posix()
 
 
 def data_root(config: Mapping[str, Any], *, workdir: Path | None = None, source: str = "config") -> Path:

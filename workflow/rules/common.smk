@@ -4,7 +4,13 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 from emgsim.biomech.model_config import read_model_config
-from emgsim.config import STUDY_REFERENCE_FILES, config_block, data_root, reference_file
+from emgsim.config import (
+    STUDY_REFERENCE_FILES,
+    config_block,
+    data_root,
+    reference_file,
+    study_relative,
+)
 from emgsim.report.provenance import config_input_files, relative_posix
 from emgsim.study.scenarios import load_scenarios
 from emgsim.study.screening import measurement_settings
@@ -24,9 +30,10 @@ participants = load_or_exit(
 PARTICIPANTS = list(participants["participant_id"])
 
 # The published reference files the study reads (config reference_data, default the bundled copy): every rule
-# that reads one declares it as an input, so editing one re-runs exactly its dependants.
+# that reads one declares it as an input, so editing one re-runs exactly its dependants. Named relative to the
+# study folder when inside it (emgsim.config.study_relative), so a moved checkout re-runs nothing.
 REFERENCE = {
-    name: str(load_or_exit(reference_file, config, name))
+    name: study_relative(load_or_exit(reference_file, config, name))
     for name in STUDY_REFERENCE_FILES
 }
 
@@ -414,8 +421,9 @@ def notebook_outputs():
 
 # (notebooks stage)
 def notebook_source(wildcards):
-    """The source notebook in the repository (next to the Snakefile, so --directory runs find it)."""
-    return str(
+    """The source notebook in the repository (next to the Snakefile, so --directory runs find it), relative to
+    the study folder when inside it (a moved checkout re-runs nothing)."""
+    return study_relative(
         Path(workflow.main_snakefile).parent
         / "notebooks"
         / f"{wildcards.notebook}.ipynb"

@@ -7,8 +7,9 @@ rule rulegraph:
     log:
         "results/logs/rulegraph.log",
     params:
-        python=sys.executable,
-        snakefile=workflow.main_snakefile,
+        # relative to the study folder when inside it, so a moved checkout re-runs nothing
+        python=study_relative(sys.executable),
+        snakefile=study_relative(workflow.main_snakefile),
         # the output's creation record names this rule (emgsim.report.records)
         record="rulegraph",
     shell:

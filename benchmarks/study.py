@@ -1,0 +1,246 @@
+"""Paired benchmark of the whole study: two code versions run side by side from clean on the same cohort.
+
+    python benchmarks/study.py --before REV --after REV [--cores 2] [--repeats 1]
+
+Each revision is exported with ``git archive`` into a fresh folder (a clean checkout without results) and runs
+``snakemake --cores N`` there with this interpreter (its own ``src`` first on ``PYTHONPATH``, as the tests do),
+alternating before/after ``--repeats`` times. For every run it records:
+
+* wall seconds and CPU seconds of the whole process tree (``resource.getrusage(RUSAGE_CHILDREN)``: Snakemake
+  and every job it waited for; not Snakemake's sampled ``cpu_time``), the number of jobs, the load average;
+* then a no-op rerun (``snakemake --cores N`` again): wall, CPU-s and the jobs it ran;
+* then a moved checkout (the folder renamed, results and ``.snakemake`` with it) and a re-cloned one (a fresh
+  export with ``results/`` copied in): the jobs ``snakemake -n`` plans in each.
+
+Finally it compares the two revisions' result files: byte-identical, identical data apart from the recorded
+code version (Parquet frames equal, JSON equal without its version keys), or different. It writes the section
+``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections kept). Not a test: nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS_MD = REPO / "benchmarks" / "RESULTS.md"
+SECTION = "## Whole study, paired"
+#: Result folders that hold run bookkeeping, not study results (logs, timings, creation records).
+BOOKKEEPING = ("results/logs/", "results/benchmarks/", "results/.hashes/")
+#: Keys of a result's recorded metadata that name the code version (they differ between revisions).
+VERSION_KEYS = ("code_version", "code_version_string", "emgsim_version", "source_tree_sha256", "git_state")
+
+
+@dataclass(frozen=True)
+class Run:
+    """One snakemake invocation: wall and CPU seconds of its process tree, the jobs it ran, the load."""
+
+    wall_s: float
+    cpu_s: float
+    jobs: int
+    load_before: float
+    load_after: float
+
+
+def export(rev: str, where: Path) -> Path:
+    """A clean copy of revision ``rev`` (``git archive``) in ``where``."""
+    where.mkdir(parents=True)
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", rev], check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(where)], input=archive, check=True)
+    return where
+
+
+def snakemake(checkout: Path, cores: int, *args: str) -> tuple[Run, str]:
+    """Run Snakemake in ``checkout`` with its own package; return the measured run and its stderr."""
+    exe = Path(sys.executable).with_name("snakemake")
+    env = dict(os.environ, PYTHONPATH=str(checkout / "src"))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [str(exe), "--cores", str(cores), *args], cwd=checkout, env=env, capture_output=True, text=True
+    )
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise SystemExit(f"snakemake {' '.join(args)} failed in {checkout}:\n{proc.stderr[-3000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return Run(wall, cpu, jobs_of(proc.stderr + proc.stdout), load0, os.getloadavg()[0]), proc.stderr
+
+
+def jobs_of(log: str) -> int:
+    """The job total of Snakemake's "Job stats" table (0 when there was nothing to be done)."""
+    totals = re.findall(r"^total\s+(\d+)\s*$", log, flags=re.MULTILINE)
+    return int(totals[0]) if totals else 0
+
+
+def planned(checkout: Path, cores: int) -> int:
+    """The jobs ``snakemake -n`` plans in ``checkout``."""
+    return snakemake(checkout, cores, "-n")[0].jobs
+
+
+def _without_versions(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _without_versions(v) for k, v in value.items() if k not in VERSION_KEYS}
+    if isinstance(value, list):
+        return [_without_versions(v) for v in value]
+    return value
+
+
+def _parquet_meta(path: Path) -> object:
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(path).metadata or {}
+    decoded = {}
+    for k, v in meta.items():
+        try:
+            decoded[k.decode()] = json.loads(v)
+        except ValueError:
+            decoded[k.decode()] = v.decode(errors="replace")
+    decoded.pop("pandas", None)
+    return _without_versions(decoded)
+
+
+def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
+    """Result files of two runs, by kind of agreement (bookkeeping folders and the manifest left out)."""
+
+    def files(root: Path) -> set[str]:
+        return {
+            p.relative_to(root).as_posix()
+            for p in (root / "results").rglob("*")
+            if p.is_file() and not p.relative_to(root).as_posix().startswith(BOOKKEEPING)
+        }
+
+    fa, fb = files(a), files(b)
+    out: dict[str, list[str]] = {"identical": [], "same data": [], "different": [], "only in one": []}
+    out["only in one"] = sorted(fa ^ fb)
+    for name in sorted(fa & fb):
+        pa, pb = a / name, b / name
+        if pa.read_bytes() == pb.read_bytes():
+            out["identical"].append(name)
+            continue
+        same = False
+        if name.endswith(".parquet"):
+            same = pd.read_parquet(pa).equals(pd.read_parquet(pb)) and _parquet_meta(pa) == _parquet_meta(pb)
+        elif name.endswith(".json"):
+            try:
+                same = _without_versions(json.loads(pa.read_text())) == _without_versions(
+                    json.loads(pb.read_text())
+                )
+            except ValueError:
+                same = False
+        out["same data" if same else "different"].append(name)
+    return out
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+
+
+def write_section(text: str) -> None:
+    old = RESULTS_MD.read_text() if RESULTS_MD.exists() else "# Benchmark results\n"
+    start = old.find(SECTION)
+    if start == -1:
+        new = old.rstrip("\n") + "\n\n" + text
+    else:
+        nxt = old.find("\n## ", start + len(SECTION))
+        new = old[:start] + text + (old[nxt + 1 :] if nxt != -1 else "")
+    RESULTS_MD.write_text(new.rstrip("\n") + "\n")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--before", required=True, help="git revision before the change")
+    parser.add_argument("--after", required=True, help="git revision after the change")
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
+    args = parser.parse_args()
+
+    revs = {"before": args.before, "after": args.after}
+    commits = {
+        k: subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", r], check=True, capture_output=True,
+                          text=True).stdout.strip()
+        for k, r in revs.items()
+    }
+    base = args.keep or Path(tempfile.mkdtemp(prefix="emgsim-study-bench-"))
+    rows = []
+    last: dict[str, Path] = {}
+    for i in range(args.repeats):
+        for label, rev in revs.items():
+            checkout = export(rev, base / f"{label}{i}" / "repo")
+            clean, _ = snakemake(checkout, args.cores)
+            noop, _ = snakemake(checkout, args.cores)
+            moved = checkout.parent / "moved"
+            checkout.rename(moved)
+            moved_jobs = planned(moved, args.cores)
+            recloned = export(rev, checkout.parent / "recloned")
+            shutil.copytree(moved / "results", recloned / "results")
+            recloned_jobs = planned(recloned, args.cores)
+            rows.append((label, commits[label], i, clean, noop, moved_jobs, recloned_jobs))
+            last[label] = moved
+            print(f"{label} {commits[label]} #{i}: {clean} no-op {noop} moved {moved_jobs} re-cloned {recloned_jobs}",
+                  flush=True)
+    agreement = compare_results(last["before"], last["after"])
+
+    lines = [
+        SECTION,
+        "",
+        f"<!-- produced by `python benchmarks/study.py --before {args.before} --after {args.after} --cores "
+        f"{args.cores} --repeats {args.repeats}`; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} -->",
+        "",
+        f"Machine: {machine()}; shared, so wall time follows the load (1-min load average shown); CPU-s is the "
+        "whole process tree's user + system time (`getrusage(RUSAGE_CHILDREN)`). Each revision is a clean "
+        "`git archive` export running `snakemake --cores "
+        f"{args.cores}` on the committed cohort, before and after alternating.",
+        "",
+        "| revision | run | clean: jobs | wall (s) | CPU-s | load | no-op: jobs | wall (s) | CPU-s | moved checkout: jobs "
+        "planned | re-cloned + results copied: jobs planned |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, commit, i, clean, noop, moved_jobs, recloned_jobs in rows:
+        lines.append(
+            f"| {label} ({commit}) | {i + 1} | {clean.jobs} | {clean.wall_s:.1f} | {clean.cpu_s:.1f} | "
+            f"{clean.load_before:.1f}-{clean.load_after:.1f} | {noop.jobs} | {noop.wall_s:.1f} | {noop.cpu_s:.1f} | "
+            f"{moved_jobs} | {recloned_jobs} |"
+        )
+    lines += [
+        "",
+        "Result files of the last before and after runs (bookkeeping folders `"
+        + "`, `".join(BOOKKEEPING)
+        + "` left out):",
+        "",
+    ]
+    for kind, names in agreement.items():
+        shown = ", ".join(f"`{n}`" for n in names[:12]) + (f" and {len(names) - 12} more" if len(names) > 12 else "")
+        lines.append(f"- {kind}: {len(names)}" + (f" ({shown})" if names and kind != "identical" else ""))
+    write_section("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    if not args.keep:
+        shutil.rmtree(base, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
