@@ -21,7 +21,6 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import brentq
 
 from emgsim.biomech.model import MuscleParameters
 
@@ -376,6 +375,10 @@ def equilibrium_norm_tendon_force(p: MuscleParameters, *, mt_length_m: float, ac
         )
     if r0 == 0.0:
         return 0.0
+    # imported here: scipy.optimize costs 0.6 s of every simulation job's start-up, and the rigid-tendon study
+    # model never needs this equilibrium (issue 17)
+    from scipy.optimize import brentq
+
     return float(brentq(residual, 0.0, upper, xtol=1e-15, rtol=1e-15, maxiter=200))
 
 
