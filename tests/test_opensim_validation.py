@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import subprocess
 import sys
@@ -276,7 +277,15 @@ def test_study_model_forward_equals_opensim(study_model, tmp_path):
         str(tmp_path / "o.csv"),
         "--accuracy",
         "1e-8",
+        "--repeats",
+        "2",
+        "--timing",
+        str(tmp_path / "timing.json"),
     )
+    # the timings benchmarks/bench_engine.py reads (values not asserted: no timing is a test)
+    timing = json.loads((tmp_path / "timing.json").read_text())
+    assert len(timing["seconds"]) == len(timing["cpu_seconds"]) == 2
+    assert {"import_seconds", "load_seconds", "accuracy", "opensim"} <= set(timing)
     ref = pd.read_csv(tmp_path / "o.csv")
     rms = float(np.sqrt(np.mean((np.rad2deg(ref["angle_rad"]) - ours["angle_deg"]) ** 2)))
     print(f"study model (rigid, damping 0.1, floor 0.01): angle RMS {rms:.5f} deg")

@@ -109,8 +109,17 @@ def forward(
     repeats: int,
     timing: Path | None,
 ) -> None:
-    """Forward simulation; writes time, angle, speed and per-muscle activation, tendon force and moment."""
+    """Forward simulation; writes time, angle, speed and per-muscle activation, tendon force and moment.
+
+    ``timing`` (JSON): per repeat the wall (``seconds``) and CPU (``cpu_seconds``, ``time.process_time``) time
+    of the stepping loop (``Manager.integrate`` to every sample time; repeat 0 also reads the outputs), and
+    the wall time of importing ``opensim`` (``import_seconds``) and of building the model with its
+    controller (``load_seconds``).
+    """
+    tic0 = time.perf_counter()
     osim = _opensim()
+    import_seconds = time.perf_counter() - tic0
+    tic0 = time.perf_counter()
     columns, values = _read_sto(controls)
     t = values[:, 0]
     model = osim.Model(str(osim_path))
@@ -130,7 +139,9 @@ def forward(
     model.addController(controller)
     model.finalizeConnections()
     coord_name = model.getCoordinateSet().get(0).getName()
+    load_seconds = time.perf_counter() - tic0
     elapsed = []
+    cpu = []
     rows = []
     for rep in range(max(1, repeats)):
         state = model.initSystem()
@@ -146,7 +157,7 @@ def forward(
         manager.setIntegratorAccuracy(accuracy)
         manager.initialize(state)
         record = rep == 0
-        tic = time.perf_counter()
+        tic, cpu0 = time.perf_counter(), time.process_time()
         out_rows = []
         for k, tk in enumerate(t):
             if k > 0:
@@ -164,6 +175,7 @@ def forward(
                 row.append(net)
                 out_rows.append(row)
         elapsed.append(time.perf_counter() - tic)
+        cpu.append(time.process_time() - cpu0)
         if record:
             rows = out_rows
     header = ["time_s", "angle_rad", "speed_rad_s"]
@@ -174,7 +186,16 @@ def forward(
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
     if timing is not None:
         timing.write_text(
-            json.dumps({"seconds": elapsed, "accuracy": accuracy, "opensim": osim.__version__}),
+            json.dumps(
+                {
+                    "seconds": elapsed,
+                    "cpu_seconds": cpu,
+                    "import_seconds": import_seconds,
+                    "load_seconds": load_seconds,
+                    "accuracy": accuracy,
+                    "opensim": osim.__version__,
+                }
+            ),
             encoding="utf-8",
         )
 
