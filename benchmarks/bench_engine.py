@@ -1,36 +1,72 @@
-"""Benchmark of the emgsim forward-dynamics engine versus OpenSim 4.6 on the same (exported) model.
+"""Benchmark of the emgsim forward-dynamics engine versus OpenSim 4.6 on the study's own model and inputs.
 
-Run from the repository root:  ``PYTHONPATH=src python benchmarks/bench_engine.py [--repeats 5]``
+Run from the repository root (a checkout whose ``results/`` holds a study run, e.g. the main checkout's)::
 
-Prints a Markdown report (machine, per-setting median wall time of one 3 s simulation, accuracy against a
-tight reference solution, RHS evaluations and steps, speed ratio) and the healthy-baseline plausibility
-figures of issue 4 §5 for a synthetic, physiologically shaped excitation pattern. Not a test: no timing
-is asserted anywhere. OpenSim runs in its own process (``python -m emgsim.biomech.opensim_reference``); its
-times are measured inside that process around ``Manager.integrate`` only (model loading excluded).
+    PYTHONPATH=src python benchmarks/bench_engine.py --results /path/to/results [--repeats 5]
+
+What is compared (issue 17):
+
+* **The study's model and settings**: ``config/model.yaml`` loaded as rule ``simulate_<family>`` loads it
+  (``load_model`` + the participant's ``model_overrides`` from
+  ``results/preprocessed/{p}/activations.parquet``; rigid tendon, fibre damping 0.1, ``min_excitation``
+  0.01), ``SimulationOptions.from_model`` and ``Simulator.run`` (the entry points of
+  ``emgsim.pipeline.simulate``), exported with ``write_osim`` as rule ``opensim_model`` exports it.
+* **The study's excitations**: a real healthy run, ``results/scenarios/{mode}/{p}/healthy.sto`` (the
+  excitations the study's simulation was driven by, before the floor) from its selected cycle
+  (``results/screening/selected_cycles.tsv``: the initial angle). OpenSim gets ``controls_table`` of them
+  (``max(excitation, min_excitation)``, what emgsim integrates), as rule ``opensim_runs`` writes them.
+* **Matched achieved accuracy**: each tool against its own tight reference (emgsim rtol = atol = 1e-12,
+  OpenSim accuracy 1e-12), max |angle error| in degrees, over a tolerance sweep of both; the speed ratio at
+  given achieved errors is interpolated log-log between the sweep points that bracket it.
+* **Paired, alternating runs**: in every repeat, each sweep level is run as emgsim then OpenSim, so both
+  see the same machine load; medians; wall and CPU seconds. emgsim runs in this process (the graph and the
+  integrator built once per tolerance, outside the timing; ``simulate()`` in a study job builds them for
+  every scenario, which the whole-process breakdown shows);
+  OpenSim runs in its own process per run (``python -m emgsim.biomech.opensim_reference forward``), which
+  times its stepping loop inside (model building excluded) and reports its CPU seconds; the child's whole
+  CPU time is taken from ``getrusage(RUSAGE_CHILDREN)``.
+* **Whole process**: a fresh interpreter that imports emgsim, loads the model, builds and runs one study
+  simulation, against a fresh interpreter that loads the ``.osim`` and runs one OpenSim forward simulation;
+  alternating, medians, wall and CPU seconds, and emgsim's breakdown (import, model, graph, integrator,
+  integration).
+* **Code generation and imports**: emgsim's run with the right-hand side JIT-compiled by CasADi (a
+  ``Function`` with ``jit: True``) and its compile time; the import-time breakdown (``python -X importtime``)
+  and a whole process without ``rfc3987_syntax`` (blocked in ``sys.modules``, a measurement only).
+
+Prints a Markdown report. Not a test: no timing is asserted anywhere. ``--plausibility`` and ``--cohort``
+print the healthy-baseline plausibility sections of issue 4 §5 instead (unchanged).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from emgsim import MUSCLES
 from emgsim.biomech import simulate as sim
-from emgsim.biomech.model import load_model, with_muscle_parameters
-from emgsim.biomech.osim_export import write_osim
-from emgsim.biomech.sto import write_sto
+from emgsim.biomech.model import ElbowModel, load_model, with_overrides
+from emgsim.biomech.osim_export import opensim_differences, write_osim
+from emgsim.biomech.sto import read_sto, write_sto
+from emgsim.datafiles import read_parquet
 
 ROOT = Path(__file__).resolve().parents[1]
+MODEL_FILE = ROOT / "config" / "model.yaml"
+SWEEP = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+TARGETS_DEG = (1e-4, 1e-6)
 
 
 def flexion_extension(t: np.ndarray) -> dict[str, np.ndarray]:
@@ -68,140 +104,575 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} logical cores, {system}, Python {platform.python_version()}"
 
 
-def run_opensim(
-    osim: Path, controls: Path, q0: float, accuracy: float, repeats: int, work: Path
-) -> tuple[float, np.ndarray]:
-    out, timing = work / f"osim_{accuracy:g}.csv", work / f"osim_{accuracy:g}.json"
+def load_text() -> str:
+    one, five, fifteen = os.getloadavg()
+    return f"{one:.2f} / {five:.2f} / {fifteen:.2f}"
+
+
+def children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+# --- the study's case -----------------------------------------------------------------------------------
+
+
+@dataclass
+class StudyCase:
+    """One study run's inputs: the participant's model, its excitations (before the floor), initial angle."""
+
+    label: str
+    model: ElbowModel
+    overrides: dict
+    time_s: np.ndarray
+    excitation: dict[str, np.ndarray]  # the recorded muscles, as the study passes them (absent: floor only)
+    initial_angle_deg: float
+    source: str
+    sto: Path
+
+
+def study_case(results: Path, *, mode: str, participant: str, scenario: str = "healthy") -> StudyCase:
+    """The inputs of one of the study's runs, as ``pipeline.simulate.simulate_family_step`` has them."""
+    sto = results / "scenarios" / mode / participant / f"{scenario}.sto"
+    activations = results / "preprocessed" / participant / "activations.parquet"
+    selected = results / "screening" / "selected_cycles.tsv"
+    for path in (sto, activations, selected):
+        if not path.is_file():
+            raise SystemExit(f"{path}: not found (--results must be a study run's results/ directory)")
+    _, meta = read_parquet(activations)
+    overrides = dict(meta.get("model_overrides") or {})
+    absent = tuple(meta.get("absent_muscles", ()))
+    model = with_overrides(load_model(MODEL_FILE), overrides)
+    table = read_sto(sto)
+    rows = pd.read_csv(selected, sep="\t", dtype={"participant_id": str, "trial": str})
+    row = rows[rows["participant_id"] == participant].iloc[0]
+    return StudyCase(
+        label=f"{participant} {scenario} {mode}",
+        model=model,
+        overrides=overrides,
+        time_s=table["time"].to_numpy(),
+        excitation={m: table[m].to_numpy() for m in MUSCLES if m not in absent},
+        initial_angle_deg=float(row["initial_angle_deg"]),
+        source=f"`{sto}` (trial {row['trial']} cycle {row['cycle']}, initial angle "
+        f"{row['initial_angle_deg']} deg)",
+        sto=sto,
+    )
+
+
+def write_opensim_inputs(case: StudyCase, work: Path) -> tuple[Path, Path]:
+    """The ``.osim`` (as rule ``opensim_model``) and the controls (as rule ``opensim_runs``) of the case."""
+    model = case.model
+    differences = opensim_differences(model, tendon=str(model.simulation["tendon"]))
+    if differences:
+        raise SystemExit(f"the study's model is not exactly representable in OpenSim: {differences}")
+    floor = min(model.parameters[m].min_excitation for m in model.muscles)
+    osim = write_osim(
+        model,
+        work / "model.osim",
+        initial_angle_deg=case.initial_angle_deg,
+        default_activation=floor if floor > 0 else 0.05,
+    )
+    prescribed = pd.DataFrame(
+        {
+            "time_s": case.time_s,
+            **{f"{m}_excitation": case.excitation.get(m, 0.0 * case.time_s) for m in model.muscles},
+        }
+    )
+    controls = write_sto(
+        work / "controls.sto", sim.controls_table(prescribed, model), name="controls", in_degrees=False
+    )
+    return osim, controls
+
+
+# --- the two tools --------------------------------------------------------------------------------------
+
+
+@dataclass
+class Level:
+    """One tolerance setting of one tool: its samples (wall, CPU) and achieved error."""
+
+    tool: str
+    tolerance: float
+    wall: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)
+    process_wall: list[float] = field(default_factory=list)  # OpenSim: the whole child process
+    process_cpu: list[float] = field(default_factory=list)
+    angle_deg: np.ndarray | None = None
+    error_deg: float = float("nan")
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def wall_median(self) -> float:
+        return statistics.median(self.wall)
+
+    @property
+    def cpu_median(self) -> float:
+        return statistics.median(self.cpu)
+
+
+class EmgsimRunner:
+    """The study's ``Simulator`` at one tolerance; graph and integrator built once (outside the timing)."""
+
+    def __init__(self, case: StudyCase, tol: float) -> None:
+        self.case = case
+        opts = sim.SimulationOptions.from_model(case.model, rtol=tol, atol=tol, label=case.label)
+        tic = time.perf_counter()
+        self.simulator = sim.Simulator(case.model, opts)
+        self.build_s = time.perf_counter() - tic
+        tic = time.perf_counter()
+        self.simulator._integrator(np.asarray(case.time_s, dtype=float))  # noqa: SLF001 - timed apart
+        self.integrator_s = time.perf_counter() - tic
+
+    def run(self, level: Level) -> None:
+        c = self.case
+        tic, cpu0 = time.perf_counter(), time.process_time()
+        df = self.simulator.run(
+            time_s=c.time_s, excitation=c.excitation, initial_angle_deg=c.initial_angle_deg
+        )
+        level.wall.append(time.perf_counter() - tic)
+        level.cpu.append(time.process_time() - cpu0)
+        if level.angle_deg is None:
+            level.angle_deg = df["angle_deg"].to_numpy()
+            level.stats = dict(self.simulator.last_stats)
+
+
+def opensim_forward(
+    osim: Path, controls: Path, q0: float, accuracy: float, work: Path
+) -> tuple[dict, np.ndarray, float, float]:
+    """One OpenSim forward simulation in its own process.
+
+    Returns the child's timing JSON, the angle (deg), the child's wall and CPU seconds.
+    """
+    out, timing = work / "osim_out.csv", work / "osim_timing.json"
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "emgsim.biomech.opensim_reference",
-            "forward",
-            "--osim",
-            str(osim),
-            "--controls",
-            str(controls),
-            "--initial-angle-deg",
-            str(q0),
-            "--out",
-            str(out),
-            "--accuracy",
-            str(accuracy),
-            "--repeats",
-            str(repeats),
-            "--timing",
-            str(timing),
-        ],
+    cmd = [
+        sys.executable,
+        "-m",
+        "emgsim.biomech.opensim_reference",
+        "forward",
+        "--osim",
+        str(osim),
+        "--controls",
+        str(controls),
+        "--initial-angle-deg",
+        repr(q0),
+        "--out",
+        str(out),
+        "--accuracy",
+        repr(accuracy),
+        "--repeats",
+        "1",
+        "--timing",
+        str(timing),
+    ]
+    cpu0, tic = children_cpu(), time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+    wall, cpu = time.perf_counter() - tic, children_cpu() - cpu0
+    angle = np.rad2deg(pd.read_csv(out)["angle_rad"].to_numpy())
+    return json.loads(timing.read_text()), angle, wall, cpu
+
+
+def run_opensim_level(level: Level, osim: Path, controls: Path, q0: float, work: Path) -> None:
+    info, angle, wall, cpu = opensim_forward(osim, controls, q0, level.tolerance, work)
+    level.wall.append(info["seconds"][0])
+    level.cpu.append(info["cpu_seconds"][0])
+    level.process_wall.append(wall)
+    level.process_cpu.append(cpu)
+    if level.angle_deg is None:
+        level.angle_deg = angle
+        level.stats = {
+            "import_s": info["import_seconds"],
+            "load_s": info["load_seconds"],
+            "version": info["opensim"],
+        }
+
+
+# --- matching the achieved accuracy ---------------------------------------------------------------------
+
+
+def seconds_at_error(levels: list[Level], target: float, *, cpu: bool = False) -> tuple[float, str]:
+    """Time at an achieved error of ``target`` deg: log-log interpolation between the bracketing sweep points.
+
+    ``levels`` in sweep order (loose to tight). Returns (seconds, how); NaN when no pair brackets the target.
+    When even the loosest level is more accurate than ``target``, its time is returned (the tool cannot be
+    made cheaper by the sweep), marked as such.
+    """
+    pts = [(lv.error_deg, lv.cpu_median if cpu else lv.wall_median, lv.tolerance) for lv in levels]
+    if pts and pts[0][0] <= target:
+        return pts[0][1], f"its loosest setting {pts[0][2]:g} already reaches {pts[0][0]:.1e} deg"
+    for (e1, s1, t1), (e2, s2, t2) in zip(pts, pts[1:], strict=False):
+        if e1 >= target >= e2 and e1 > e2 > 0:
+            w = (math.log(e1) - math.log(target)) / (math.log(e1) - math.log(e2))
+            seconds = math.exp((1 - w) * math.log(s1) + w * math.log(s2))
+            return seconds, f"interpolated between {t1:g} ({e1:.1e} deg) and {t2:g} ({e2:.1e} deg)"
+    return float("nan"), "not bracketed by the sweep"
+
+
+# --- whole process --------------------------------------------------------------------------------------
+
+EMGSIM_PROCESS = r"""
+import json, sys
+args = json.loads(sys.argv[1])
+for name in args["block"]:
+    sys.modules[name] = None  # measurement only: that import then fails (ImportError) and is skipped
+import time
+w0, c0 = time.perf_counter(), time.process_time()
+from emgsim import MUSCLES
+from emgsim.biomech import simulate as sim
+from emgsim.biomech.model import load_model, with_overrides
+from emgsim.biomech.sto import read_sto
+w1, c1 = time.perf_counter(), time.process_time()
+model = with_overrides(load_model(args["model"]), args["overrides"])
+table = read_sto(args["sto"])
+t = table["time"].to_numpy()
+exc = {m: table[m].to_numpy() for m in MUSCLES if m in args["muscles"]}
+w2, c2 = time.perf_counter(), time.process_time()
+simulator = sim.Simulator(model, sim.SimulationOptions.from_model(model, label="bench"))
+w3, c3 = time.perf_counter(), time.process_time()
+simulator._integrator(t)
+w4, c4 = time.perf_counter(), time.process_time()
+df = simulator.run(time_s=t, excitation=exc, initial_angle_deg=args["q0"])
+w5, c5 = time.perf_counter(), time.process_time()
+walls, cpus = [w0, w1, w2, w3, w4, w5], [c0, c1, c2, c3, c4, c5]
+names = ["import", "model", "graph", "integrator", "run"]
+print(json.dumps({
+    "wall": {n: walls[i + 1] - walls[i] for i, n in enumerate(names)},
+    "cpu": {n: cpus[i + 1] - cpus[i] for i, n in enumerate(names)},
+    "cpu_before_main": c0,
+    "angle_deg": df["angle_deg"].tolist(),
+}))
+"""
+
+
+def emgsim_process(case: StudyCase, *, block: tuple[str, ...] = ()) -> tuple[dict, float, float]:
+    """One fresh interpreter: import, build and run the study simulation. Returns its report, wall, CPU."""
+    args = {
+        "model": str(MODEL_FILE),
+        "overrides": case.overrides,
+        "sto": str(case.sto),
+        "muscles": sorted(case.excitation),
+        "q0": case.initial_angle_deg,
+        "block": list(block),
+    }
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    cpu0, tic = children_cpu(), time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", EMGSIM_PROCESS, json.dumps(args)],
         env=env,
         check=True,
         capture_output=True,
         text=True,
     )
-    seconds = json.loads(timing.read_text())["seconds"]
-    return statistics.median(seconds), np.rad2deg(pd.read_csv(out)["angle_rad"].to_numpy())
+    wall, cpu = time.perf_counter() - tic, children_cpu() - cpu0
+    return json.loads(proc.stdout.strip().splitlines()[-1]), wall, cpu
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument(
-        "--cohort",
-        type=Path,
-        default=None,
-        help="results/preprocessed directory: also simulate the first 3 cycles of every participant",
+def import_breakdown() -> list[tuple[str, float]]:
+    """``python -X importtime -c 'import emgsim.biomech.simulate'``: the largest cumulative imports (s)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-c", "import emgsim.biomech.simulate"],
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
     )
-    args = parser.parse_args()
-    base = load_model(ROOT / "config" / "model.yaml")
-    model = with_muscle_parameters(base, fiber_damping=0.0)  # identical to what OpenSim integrates
-    t = np.round(np.arange(0.0, 3.0 + 1e-9, 0.01), 10)
-    exc = flexion_extension(t)
-    q0 = 20.0
-    ref = sim.simulate(
-        model,
-        time_s=t,
-        excitation=exc,
-        initial_angle_deg=q0,
-        options=sim.SimulationOptions.from_model(model, rtol=1e-12, atol=1e-12),
-    )["angle_deg"].to_numpy()
-    rows = []
-    for engine in ("symbolic", "callback"):
-        for tol in (1e-6, 1e-8):
-            opts = sim.SimulationOptions.from_model(model, engine=engine, rtol=tol, atol=tol)
-            tic = time.perf_counter()
-            simulator = sim.Simulator(model, opts)
-            build = time.perf_counter() - tic
-            times = []
-            for _ in range(args.repeats):
-                tic = time.perf_counter()
-                df = simulator.run(time_s=t, excitation=exc, initial_angle_deg=q0)
-                times.append(time.perf_counter() - tic)
-            err = float(np.abs(df["angle_deg"].to_numpy() - ref).max())
-            stats = simulator.last_stats
-            rows.append(
-                (
-                    f"emgsim {engine}",
-                    f"rtol=atol={tol:g}",
-                    statistics.median(times),
-                    build,
-                    err,
-                    stats["n_rhs"],
-                    stats["n_steps"],
-                )
-            )
+    cumulative: dict[str, float] = {}
+    for line in proc.stderr.splitlines():
+        if not line.startswith("import time:") or "cumulative" in line:
+            continue
+        _, cum, name = (p.strip() for p in line[len("import time:") :].split("|"))
+        cumulative[name] = int(cum) / 1e6
+    wanted = [
+        "emgsim.biomech.simulate",
+        "emgsim.biomech.model_config",
+        "jsonschema",
+        "rfc3987_syntax",
+        "emgsim.biomech.muscle",
+        "scipy.optimize",
+        "pandas",
+        "casadi",
+        "pinocchio",
+        "numpy",
+    ]
+    return [(n, cumulative[n]) for n in wanted if n in cumulative]
+
+
+# --- code generation ------------------------------------------------------------------------------------
+
+
+def jit_measurement(case: StudyCase, repeats: int) -> dict:
+    """emgsim's run with the right-hand side JIT-compiled by CasADi (``jit: True``, system C compiler, -O2).
+
+    The study's ``elbow_ode`` (SX) is wrapped in a jitted ``Function``; CVODES then evaluates compiled C for
+    it and for its Jacobian. CasADi 3.8 compiles when the function and the integrator are created, in every
+    process (no cache between processes). (``common_options: {jit: True}`` on the integrator itself fails in
+    CasADi 3.8: its Jacobian factory rejects the ``compiler`` option.)
+    """
+    ca = sim.ca
+    c = case
+    t = np.asarray(c.time_s, dtype=float)
+    tol = float(c.model.simulation["rtol"])
+    plain = EmgsimRunner(c, tol)
+    jitted = EmgsimRunner(c, tol)
+    sm = jitted.simulator
+    built = sm._built  # noqa: SLF001 - the benchmark swaps the right-hand side
+    n = len(c.model.muscles)
+    xs, es = ca.SX.sym("x", built.n_state), ca.SX.sym("e", n)
+    jit_opts = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"]}}
+    tic = time.perf_counter()
+    ode = ca.Function("elbow_ode_jit", [xs, es], [built.ode(xs, es)], ["x", "excitation"], ["xdot"], jit_opts)
+    compile_ode = time.perf_counter() - tic
+    x, u, tt = ca.MX.sym("x", built.n_state), ca.MX.sym("u", 2 * n + 1), ca.MX.sym("t")
+    e = u[:n] + u[n : 2 * n] * (tt - u[2 * n])
+    sm._dae = {"x": x, "u": u, "t": tt, "ode": ode(x, e)}  # noqa: SLF001
+    sm._integrators = {}  # noqa: SLF001
+    tic = time.perf_counter()
+    sm._integrator(t)  # noqa: SLF001
+    create = time.perf_counter() - tic
+    lv_plain, lv_jit = Level("plain", tol), Level("jit", tol)
+    for _ in range(repeats):
+        plain.run(lv_plain)
+        jitted.run(lv_jit)
+    assert lv_plain.angle_deg is not None and lv_jit.angle_deg is not None
+    return {
+        "plain_wall": lv_plain.wall_median,
+        "plain_cpu": lv_plain.cpu_median,
+        "jit_wall": lv_jit.wall_median,
+        "jit_cpu": lv_jit.cpu_median,
+        "compile_ode_s": compile_ode,
+        "jit_create_s": create,
+        "plain_create_s": plain.integrator_s,
+        "max_diff_deg": float(np.abs(lv_jit.angle_deg - lv_plain.angle_deg).max()),
+        "plain_steps": lv_plain.stats["n_steps"],
+        "jit_steps": lv_jit.stats["n_steps"],
+    }
+
+
+# --- the report -----------------------------------------------------------------------------------------
+
+
+def _median(values: list[float]) -> float:
+    return statistics.median(values)
+
+
+def engine_report(args: argparse.Namespace) -> None:
+    load_start = load_text()
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    case = study_case(args.results, mode=args.mode, participant=args.participant)
+    sweep_e = [float(x) for x in args.emgsim_sweep.split(",")]
+    sweep_o = [float(x) for x in args.opensim_sweep.split(",")]
+    repeats = args.repeats
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        osim = write_osim(model, work / "elbow.osim", initial_angle_deg=q0)
-        controls = write_sto(
-            work / "controls.sto", pd.DataFrame({"time": t, **exc}), name="controls", in_degrees=False
-        )
-        for acc in (1e-6, 1e-8):
-            med, angle = run_opensim(osim, controls, q0, acc, max(1, min(args.repeats, 3)), work)
-            rows.append(
-                (
-                    "OpenSim 4.6 Manager (RK-Merson)",
-                    f"accuracy={acc:g}",
-                    med,
-                    float("nan"),
-                    float(np.abs(angle - ref).max()),
-                    -1,
-                    -1,
-                )
-            )
-    print("## Engine benchmark (issue 4 §4)\n")
+        osim, controls = write_opensim_inputs(case, work)
+        q0 = case.initial_angle_deg
+
+        # each tool's own tight reference
+        ref_e = Level("emgsim", args.emgsim_reference)
+        EmgsimRunner(case, args.emgsim_reference).run(ref_e)
+        ref_o = Level("OpenSim", args.opensim_reference)
+        run_opensim_level(ref_o, osim, controls, q0, work)
+        assert ref_e.angle_deg is not None and ref_o.angle_deg is not None
+
+        # the paired, alternating sweep
+        runners = {tol: EmgsimRunner(case, tol) for tol in sweep_e}
+        emg = [Level("emgsim", tol) for tol in sweep_e]
+        ops = [Level("OpenSim", tol) for tol in sweep_o]
+        for _ in range(repeats):
+            for k in range(max(len(emg), len(ops))):
+                if k < len(emg):
+                    runners[emg[k].tolerance].run(emg[k])
+                if k < len(ops):
+                    run_opensim_level(ops[k], osim, controls, q0, work)
+        for lv in emg:
+            assert lv.angle_deg is not None
+            lv.error_deg = float(np.abs(lv.angle_deg - ref_e.angle_deg).max())
+        for lv in ops:
+            assert lv.angle_deg is not None
+            lv.error_deg = float(np.abs(lv.angle_deg - ref_o.angle_deg).max())
+        load_sweep = load_text()
+
+        # whole process: emgsim as the study runs it (model.yaml's tolerance) vs OpenSim at the loosest
+        # sweep accuracy that is at least as accurate; plus emgsim without rfc3987_syntax (measurement only)
+        study_tol = float(case.model.simulation["rtol"])
+        study = next((lv for lv in emg if lv.tolerance == study_tol), None)
+        study_err = study.error_deg if study is not None else float("nan")
+        ok = [lv for lv in ops if lv.error_deg <= study_err]
+        whole = ok[0] if ok else ops[-1]
+        whole_e: list[tuple[dict, float, float]] = []
+        whole_b: list[tuple[dict, float, float]] = []
+        whole_o: list[tuple[dict, float, float]] = []
+        for _ in range(args.process_repeats):
+            whole_e.append(emgsim_process(case))
+            info, _, wall, cpu = opensim_forward(osim, controls, q0, whole.tolerance, work)
+            whole_o.append((info, wall, cpu))
+            whole_b.append(emgsim_process(case, block=("rfc3987_syntax",)))
+        load_whole = load_text()
+        first = np.asarray(whole_e[0][0]["angle_deg"])
+        same = [np.array_equal(np.asarray(r["angle_deg"]), first) for r, _, _ in whole_b + whole_e]
+
+        jit = jit_measurement(case, repeats) if not args.no_jit else None
+        imports = import_breakdown()
+    load_end = load_text()
+    muscle0 = case.model.parameters[case.model.muscles[0]]
+
+    print("## Engine benchmark (issue 17: the study's model and run, matched accuracy, paired runs)\n")
     print(
-        f"Machine: {machine()}. Shared with other jobs; medians of {args.repeats} runs (OpenSim: "
-        f"{max(1, min(args.repeats, 3))}).\n"
+        f"Measured {started}: `PYTHONPATH=src python benchmarks/bench_engine.py --results {args.results} "
+        f"--repeats {repeats} --process-repeats {args.process_repeats}`. Machine: {machine()}, shared with "
+        f"other jobs. Load average (1/5/15 min): start {load_start}; after the sweep {load_sweep}; after the "
+        f"whole-process runs {load_whole}; end {load_end}. OpenSim {ref_o.stats['version']} (its own "
+        f"process), CasADi {sim.ca.__version__}.\n"
     )
     print(
-        "3 s flexion-extension simulation (4 muscles, compliant tendon, 100 Hz excitation grid, zero fibre "
-        "damping so both integrate the same equations). Error = max |angle - reference| with the reference "
-        "= emgsim symbolic at rtol=atol=1e-12.\n"
+        f"- **Input**: the study's run {case.label}, {case.source}: {case.time_s.size} samples "
+        f"({case.time_s[-1] - case.time_s[0]:.3f} s on the 5 ms grid), recorded muscles "
+        f"{', '.join(sorted(case.excitation))}."
     )
     print(
-        "| engine | setting | median run (s) | graph build (s) | max angle error (deg) | RHS evals | steps |"
+        "- **Model**: `config/model.yaml` as the study loads it (`load_model` + the participant's "
+        f"`model_overrides`: {case.overrides or 'none'}): tendon {case.model.simulation['tendon']}, fibre "
+        f"damping {muscle0.fiber_damping}, min_excitation {muscle0.min_excitation}. emgsim: "
+        "`SimulationOptions.from_model` + `Simulator.run` (the calls of `emgsim.pipeline.simulate`). "
+        "OpenSim: `write_osim` (as rule `opensim_model`), `controls_table` (as rule `opensim_runs`), "
+        "`Manager` RK-Merson stepping to every sample time (as `make opensim-check`)."
+    )
+    agree = ref_e.angle_deg - ref_o.angle_deg
+    print(
+        f"- **References**: emgsim rtol = atol = {args.emgsim_reference:g} ({ref_e.wall[0]:.2f} s, "
+        f"{ref_e.stats['n_steps']} steps); OpenSim accuracy {args.opensim_reference:g} ({ref_o.wall[0]:.2f} "
+        f"s). The two references differ by {np.abs(agree).max():.1e} deg max, "
+        f"{np.sqrt(np.mean(agree**2)):.1e} deg RMS (the model difference: the Chebyshev length surrogate "
+        "against OpenSim's exact path). **Error** = max |angle - the tool's own reference| over all "
+        f"{case.time_s.size} samples."
+    )
+    print(
+        f"- **Timing**: {repeats} repeats; in each, every sweep level runs as emgsim then OpenSim "
+        "(alternating, so both see the same load); medians. emgsim: `Simulator.run` in this process "
+        "(integration + outputs; the graph and the integrator are built before, once per tolerance; the "
+        "study's `simulate()` builds them for every scenario: see the whole-process breakdown). OpenSim: its "
+        "stepping loop "
+        "(`Manager.integrate` to each sample, reading the outputs) timed inside its process, wall and "
+        "`process_time`; and that whole child process (wall; CPU from `getrusage(RUSAGE_CHILDREN)`).\n"
+    )
+    print(
+        "| tolerance | emgsim error (deg) | emgsim wall / CPU (s) | CVODES steps | OpenSim error (deg) "
+        "| OpenSim wall / CPU (s) | OpenSim whole process wall / CPU (s) |"
     )
     print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        rhs = "" if r[5] < 0 else str(r[5])
-        steps = "" if r[6] < 0 else str(r[6])
-        build = "" if np.isnan(r[3]) else f"{r[3]:.3f}"
-        print(f"| {r[0]} | {r[1]} | {r[2]:.4f} | {build} | {r[4]:.2e} | {rhs} | {steps} |")
-    by = {(r[0], r[1]): r for r in rows}
-    osim8 = by[("OpenSim 4.6 Manager (RK-Merson)", "accuracy=1e-08")]
-    sym6 = by[("emgsim symbolic", "rtol=atol=1e-06")]
-    sym8 = by[("emgsim symbolic", "rtol=atol=1e-08")]
+    by_e = {lv.tolerance: lv for lv in emg}
+    by_o = {lv.tolerance: lv for lv in ops}
+    for tol in sorted(set(by_e) | set(by_o), reverse=True):
+        cells = ["", "", ""]
+        if tol in by_e:
+            e = by_e[tol]
+            cells = [
+                f"{e.error_deg:.2e}",
+                f"{e.wall_median:.4f} / {e.cpu_median:.4f}",
+                str(e.stats["n_steps"]),
+            ]
+        cells_o = ["", "", ""]
+        if tol in by_o:
+            o = by_o[tol]
+            cells_o = [
+                f"{o.error_deg:.2e}",
+                f"{o.wall_median:.3f} / {o.cpu_median:.3f}",
+                f"{_median(o.process_wall):.2f} / {_median(o.process_cpu):.2f}",
+            ]
+        print(f"| {tol:g} | " + " | ".join(cells + cells_o) + " |")
+    spread_e = max(max(lv.wall) / min(lv.wall) for lv in emg)
+    spread_o = max(max(lv.wall) / min(lv.wall) for lv in ops)
     print(
-        f"\nRatio OpenSim (accuracy 1e-8, error {osim8[4]:.1e} deg) / emgsim symbolic "
-        f"(1e-8, error {sym8[4]:.1e} deg): **{osim8[2] / sym8[2]:.1f}x** (run only), "
-        f"{osim8[2] / (sym8[2] + sym8[3]):.1f}x including graph build."
+        f"\nLargest max/min ratio of one level's {repeats} repeats: emgsim {spread_e:.2f}, OpenSim "
+        f"{spread_o:.2f}.\n"
     )
-    osim6 = by[("OpenSim 4.6 Manager (RK-Merson)", "accuracy=1e-06")]
+    targets = [*TARGETS_DEG, ops[0].error_deg]
     print(
-        f"Ratio OpenSim (1e-6, error {osim6[4]:.1e} deg) / emgsim symbolic (1e-6, error {sym6[4]:.1e} deg): "
-        f"**{osim6[2] / sym6[2]:.1f}x**."
+        "**At matched achieved accuracy**: each tool's time at that error, log-log interpolated between "
+        "the two sweep levels whose errors bracket it (or, when even the tool's loosest level is more "
+        "accurate, that level's time: the sweep cannot make it cheaper). Ratio = OpenSim / emgsim.\n"
     )
+    print(
+        "| achieved error (deg) | emgsim wall (s) | OpenSim wall (s) | ratio, wall | ratio, CPU | emgsim "
+        "| OpenSim |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for i, target in enumerate(targets):
+        we, how_e = seconds_at_error(emg, target)
+        wo, how_o = seconds_at_error(ops, target)
+        ce, _ = seconds_at_error(emg, target, cpu=True)
+        co, _ = seconds_at_error(ops, target, cpu=True)
+        name = f"{target:.0e}" if i < len(TARGETS_DEG) else f"{target:.1e} (OpenSim's loosest)"
+        print(f"| {name} | {we:.4f} | {wo:.3f} | **{wo / we:.1f}x** | {co / ce:.1f}x | {how_e} | {how_o} |")
+
+    pw_e, pc_e = _median([w for _, w, _ in whole_e]), _median([c for _, _, c in whole_e])
+    pw_b, pc_b = _median([w for _, w, _ in whole_b]), _median([c for _, _, c in whole_b])
+    pw_o, pc_o = _median([w for _, w, _ in whole_o]), _median([c for _, _, c in whole_o])
+    print(
+        f"\n**Whole process, one simulation** ({args.process_repeats} alternating triples, medians): a fresh "
+        "`python -c` that imports emgsim, loads `config/model.yaml` and the run's excitations, builds and "
+        f"runs the study's simulation (rtol = atol = {study_tol:g}: error {study_err:.1e} deg), against a "
+        "fresh `python -m emgsim.biomech.opensim_reference forward` that imports opensim, loads the `.osim` "
+        f"and the controls, and runs one forward simulation at accuracy {whole.tolerance:g} (the loosest "
+        f"sweep accuracy at least as accurate: {whole.error_deg:.1e} deg) and writes its outputs. Third: the "
+        "emgsim process with `sys.modules['rfc3987_syntax'] = None` set first (a measurement, not a change: "
+        "jsonschema then skips its `iri` format checker, which the model schema does not use; angle "
+        f"identical: {all(same)}). CPU = `getrusage(RUSAGE_CHILDREN)` of each child.\n"
+    )
+    print("| process | wall (s) | CPU (s) |")
+    print("|---|---|---|")
+    print(f"| emgsim (study simulation) | {pw_e:.2f} | {pc_e:.2f} |")
+    print(f"| OpenSim (forward simulation) | {pw_o:.2f} | {pc_o:.2f} |")
+    print(f"| **ratio OpenSim / emgsim** | **{pw_o / pw_e:.2f}x** | **{pc_o / pc_e:.2f}x** |")
+    print(f"| emgsim without `rfc3987_syntax` (measurement) | {pw_b:.2f} | {pc_b:.2f} |")
+    print(f"| ratio OpenSim / that | {pw_o / pw_b:.2f}x | {pc_o / pc_b:.2f}x |")
+    print("\nemgsim's whole process by phase (medians, wall / CPU s; OpenSim's from its own timers):\n")
+    print("| phase | emgsim wall (s) | emgsim CPU (s) | emgsim without rfc3987_syntax, wall (s) |")
+    print("|---|---|---|---|")
+    phases = {
+        "import": "import emgsim.biomech.simulate, .model, .sto",
+        "model": "load_model (YAML, schema, Pinocchio, Chebyshev fits) + read the excitations",
+        "graph": "`Simulator`: the CasADi graph",
+        "integrator": "CVODES integrator creation",
+        "run": "`Simulator.run`: integration + outputs",
+    }
+    inner = inner_b = 0.0
+    for key, text in phases.items():
+        w = _median([r["wall"][key] for r, _, _ in whole_e])
+        c = _median([r["cpu"][key] for r, _, _ in whole_e])
+        wb = _median([r["wall"][key] for r, _, _ in whole_b])
+        inner, inner_b = inner + w, inner_b + wb
+        print(f"| {text} | {w:.3f} | {c:.3f} | {wb:.3f} |")
+    print(f"| interpreter start-up and exit (the rest) | {pw_e - inner:.3f} | | {pw_b - inner_b:.3f} |")
+    o_imp = _median([i["import_seconds"] for i, _, _ in whole_o])
+    o_load = _median([i["load_seconds"] for i, _, _ in whole_o])
+    o_run = _median([i["seconds"][0] for i, _, _ in whole_o])
+    o_cpu = _median([i["cpu_seconds"][0] for i, _, _ in whole_o])
+    print(
+        f"\nOpenSim's process: import opensim {o_imp:.3f} s, model + controller {o_load:.3f} s, stepping "
+        f"loop {o_run:.3f} s wall / {o_cpu:.3f} s CPU; the rest (interpreter, `initSystem`, writing the "
+        f"outputs) {pw_o - o_imp - o_load - o_run:.3f} s.\n"
+    )
+    print("Imports (`python -X importtime -c 'import emgsim.biomech.simulate'`, cumulative s, one run):\n")
+    print("| module | s |")
+    print("|---|---|")
+    for name, s in imports:
+        print(f"| {name} | {s:.3f} |")
+    if jit is not None:
+        print(
+            "\n**JIT** (the study's right-hand side as a CasADi `Function` with `jit: True`, system gcc -O2; "
+            f"study tolerance; {repeats} alternating repeats, medians): `Simulator.run` "
+            f"{jit['plain_wall']:.4f} -> {jit['jit_wall']:.4f} s wall ({jit['plain_cpu']:.4f} -> "
+            f"{jit['jit_cpu']:.4f} s CPU); the compile costs {jit['compile_ode_s']:.2f} s (function) + "
+            f"{jit['jit_create_s']:.2f} s (integrator with its Jacobian; plain: "
+            f"{jit['plain_create_s']:.3f} s) in every process; angle difference "
+            f"{jit['max_diff_deg']:.1e} deg; steps {jit['plain_steps']} vs {jit['jit_steps']}."
+        )
+
+
+def plausibility_report() -> None:
+    base = load_model(MODEL_FILE)
     print("\n## Healthy-baseline plausibility (issue 4 §5), default model (fibre damping 0.1)\n")
     print(
         "Synthetic 2.7 s cycle (`healthy_cycle`), start at 10 deg. Criteria: peak flexion 60-140 deg, return "
@@ -227,11 +698,8 @@ def main() -> None:
             f"{100 * r['fraction_at_limit']:.1f} |"
         )
 
-    if args.cohort is not None:
-        cohort_report(base, args.cohort)
 
-
-def cohort_report(model, preprocessed: Path) -> None:
+def cohort_report(model: ElbowModel, preprocessed: Path) -> None:
     """Healthy baseline from each participant's normalised envelopes versus the recorded goniometer angle."""
     print("\n## Healthy baseline from preprocessed envelopes (first 3 cycles per participant)\n")
     print(
@@ -258,6 +726,30 @@ def cohort_report(model, preprocessed: Path) -> None:
                 f"| {r['peak_flexion_deg']:.1f} | {r['min_angle_deg']:.1f} | {r['return_error_deg']:.1f} "
                 f"| {100 * r['fraction_at_limit']:.1f} | {rms:.1f} |"
             )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--results", type=Path, default=ROOT / "results", help="a study run's results/")
+    parser.add_argument("--mode", default="calibrated", choices=["calibrated", "paper"])
+    parser.add_argument("--participant", default="P01")
+    parser.add_argument("--repeats", type=int, default=5, help="paired repeats of the sweep")
+    parser.add_argument("--process-repeats", type=int, default=5, help="alternating whole-process pairs")
+    sweep = ",".join(f"{x:g}" for x in SWEEP)
+    parser.add_argument("--emgsim-sweep", default=sweep, help="emgsim rtol = atol values, loose to tight")
+    parser.add_argument("--opensim-sweep", default=sweep, help="OpenSim accuracies, loose to tight")
+    parser.add_argument("--emgsim-reference", type=float, default=1e-12)
+    parser.add_argument("--opensim-reference", type=float, default=1e-12)
+    parser.add_argument("--no-jit", action="store_true", help="skip the JIT measurement")
+    parser.add_argument("--plausibility", action="store_true", help="the issue 4 §5 sections instead")
+    parser.add_argument("--cohort", type=Path, default=None, help="with --plausibility: results/preprocessed")
+    args = parser.parse_args()
+    if args.plausibility:
+        plausibility_report()
+        if args.cohort is not None:
+            cohort_report(load_model(MODEL_FILE), args.cohort)
+        return
+    engine_report(args)
 
 
 if __name__ == "__main__":
