@@ -1,12 +1,13 @@
 """Start-up of emgsim's own processes: the Snakefile, every job (``workflow/scripts/run.py``) and the CLI.
 
 ``jsonschema`` (which validates every config file) imports the optional format checker ``rfc3987_syntax``
-whenever it is installed; it is, for ``jupyter_server`` (via ``jupyter-events``' ``jsonschema[format-nongpl]``),
-and importing it compiles its Lark grammars: measured 2.0 of the 2.3 CPU-s that ``import emgsim.config``
-costs, paid again by each of a study's ~100 job processes (issue 17). emgsim's schemas use no ``format``
-keyword and validate without a format checker, so the checker is never used. :func:`skip_unused_format_checkers`
-marks that module unavailable in the calling process only, which is what jsonschema does when it is not
-installed (the ``iri`` formats are then not checked); Jupyter's own processes are not affected.
+whenever it is installed; it is, for ``jupyter_server`` (via ``jupyter-events``'
+``jsonschema[format-nongpl]``), and importing it compiles its Lark grammars: measured 2.0 of the 2.3 CPU-s
+that ``import emgsim.config`` costs, paid again by each of a study's ~100 job processes (issue 17).
+emgsim's schemas use no ``format`` keyword and validate without a format checker, so the checker is never
+used. :func:`skip_unused_format_checkers` marks that module unavailable in the calling process only, which
+is what jsonschema does when it is not installed (the ``iri`` formats are then not checked); Jupyter's own
+processes are not affected.
 """
 
 from __future__ import annotations

@@ -468,10 +468,16 @@ class Simulator:
         return self._integrators[key]
 
     def run(
-        self, *, time_s: np.ndarray, excitation: Mapping[str, np.ndarray], initial_angle_deg: float
+        self,
+        *,
+        time_s: np.ndarray,
+        excitation: Mapping[str, np.ndarray],
+        initial_angle_deg: float,
+        label: str | None = None,
     ) -> pd.DataFrame:
-        """Simulate; see :func:`simulate`."""
-        label = self.options.label
+        """Simulate; see :func:`simulate`. ``label`` names this run in errors (default ``options.label``), so
+        one simulator (its graph and integrator built once) can run several scenarios."""
+        label = self.options.label if label is None else label
         model = self.model
         t, e = _validate_inputs(model, time_s, excitation, initial_angle_deg, label)
         n = len(model.muscles)

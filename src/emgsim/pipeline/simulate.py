@@ -118,7 +118,7 @@ def simulate_family_step(
     so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
     from emgsim.biomech.model import load_model, with_overrides
-    from emgsim.biomech.simulate import SimulationOptions, muscle_model_metadata, simulate, states_table
+    from emgsim.biomech.simulate import SimulationOptions, Simulator, muscle_model_metadata, states_table
     from emgsim.biomech.sto import write_sto
     from emgsim.datafiles import read_parquet
     from emgsim.study.scenarios import apply_scenario, load_scenarios
@@ -130,6 +130,10 @@ def simulate_family_step(
     overrides = dict(act_meta.get("model_overrides") or {})
     model = with_overrides(load_model(model_file), overrides)
     absent = tuple(act_meta.get("absent_muscles", ()))
+    # one simulator for the family: its CasADi graph and integrator are built once (the scenarios share the
+    # model and the cycle's time grid); each run gets its own label for errors
+    options = SimulationOptions.from_model(model, label=f"{participant} {family} {mode} ({activations})")
+    simulator = Simulator(model, options)
     for name, paths in outputs.items():
         scenario = scenarios[name]
         envelopes, scen_meta = apply_scenario(
@@ -159,13 +163,11 @@ def simulate_family_step(
             name=f"{participant}_{name}_{mode}_controls",
             in_degrees=False,
         )
-        options = SimulationOptions.from_model(model, label=f"{participant} {name} {mode} ({activations})")
-        sim = simulate(
-            model,
+        sim = simulator.run(
             time_s=excitations["time_s"].to_numpy(),
             excitation={m: excitations[m].to_numpy() for m in MUSCLES if m not in absent},
             initial_angle_deg=float(selection["initial_angle_deg"]),
-            options=options,
+            label=f"{participant} {name} {mode} ({activations})",
         )
         # the muscle model beyond the model file: tendon, damping, the excitation floor and how much of each
         # muscle's excitation it raised (absent muscles: all of it)
