@@ -2,9 +2,9 @@
 
     python benchmarks/study.py --before REV --after REV [--cores 2] [--repeats 1]
 
-Each revision is exported with ``git archive`` into a fresh folder (a clean checkout without results) and runs
-``snakemake --cores N`` there with this interpreter (its own ``src`` first on ``PYTHONPATH``, as the tests do),
-alternating before/after ``--repeats`` times. For every run it records:
+Each revision is exported with ``git archive`` into a fresh folder (a clean checkout without results) and
+runs ``snakemake --cores N`` there with this interpreter (its own ``src`` first on ``PYTHONPATH``, as the
+tests do), alternating before/after ``--repeats`` times. For every run it records:
 
 * wall seconds and CPU seconds of the whole process tree (``resource.getrusage(RUSAGE_CHILDREN)``: Snakemake
   and every job it waited for; not Snakemake's sampled ``cpu_time``), the number of jobs, the load average;
@@ -13,8 +13,9 @@ alternating before/after ``--repeats`` times. For every run it records:
   export with ``results/`` copied in): the jobs ``snakemake -n`` plans in each.
 
 Finally it compares the two revisions' result files: byte-identical, identical data apart from the recorded
-code version (Parquet frames equal, JSON equal without its version keys), or different. It writes the section
-``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections kept). Not a test: nothing is asserted.
+code version (Parquet frames equal, JSON equal without its version keys), or different. It writes the
+section ``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections kept). Not a test: nothing
+is asserted.
 """
 
 from __future__ import annotations
@@ -155,7 +156,8 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    system = f"{platform.system()} {platform.release()}"
+    return f"{cpu}, {os.cpu_count()} logical cores, {system}, Python {platform.python_version()}"
 
 
 def write_section(text: str) -> None:
@@ -180,8 +182,9 @@ def main() -> int:
 
     revs = {"before": args.before, "after": args.after}
     commits = {
-        k: subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", r], check=True, capture_output=True,
-                          text=True).stdout.strip()
+        k: subprocess.run(
+            ["git", "-C", str(REPO), "rev-parse", "--short", r], check=True, capture_output=True, text=True
+        ).stdout.strip()
         for k, r in revs.items()
     }
     base = args.keep or Path(tempfile.mkdtemp(prefix="emgsim-study-bench-"))
@@ -200,8 +203,11 @@ def main() -> int:
             recloned_jobs = planned(recloned, args.cores)
             rows.append((label, commits[label], i, clean, noop, moved_jobs, recloned_jobs))
             last[label] = moved
-            print(f"{label} {commits[label]} #{i}: {clean} no-op {noop} moved {moved_jobs} re-cloned {recloned_jobs}",
-                  flush=True)
+            print(
+                f"{label} {commits[label]} #{i}: {clean} no-op {noop} moved {moved_jobs} "
+                f"re-cloned {recloned_jobs}",
+                flush=True,
+            )
     agreement = compare_results(last["before"], last["after"])
 
     lines = [
@@ -210,19 +216,20 @@ def main() -> int:
         f"<!-- produced by `python benchmarks/study.py --before {args.before} --after {args.after} --cores "
         f"{args.cores} --repeats {args.repeats}`; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} -->",
         "",
-        f"Machine: {machine()}; shared, so wall time follows the load (1-min load average shown); CPU-s is the "
-        "whole process tree's user + system time (`getrusage(RUSAGE_CHILDREN)`). Each revision is a clean "
-        "`git archive` export running `snakemake --cores "
+        f"Machine: {machine()}; shared, so wall time follows the load (1-min load average shown); "
+        "CPU-s is the whole process tree's user + system time (`getrusage(RUSAGE_CHILDREN)`). "
+        "Each revision is a clean `git archive` export running `snakemake --cores "
         f"{args.cores}` on the committed cohort, before and after alternating.",
         "",
-        "| revision | run | clean: jobs | wall (s) | CPU-s | load | no-op: jobs | wall (s) | CPU-s | moved checkout: jobs "
-        "planned | re-cloned + results copied: jobs planned |",
+        "| revision | run | clean: jobs | wall (s) | CPU-s | load | no-op: jobs | wall (s) | CPU-s "
+        "| moved checkout: jobs planned | re-cloned + results copied: jobs planned |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, commit, i, clean, noop, moved_jobs, recloned_jobs in rows:
         lines.append(
             f"| {label} ({commit}) | {i + 1} | {clean.jobs} | {clean.wall_s:.1f} | {clean.cpu_s:.1f} | "
-            f"{clean.load_before:.1f}-{clean.load_after:.1f} | {noop.jobs} | {noop.wall_s:.1f} | {noop.cpu_s:.1f} | "
+            f"{clean.load_before:.1f}-{clean.load_after:.1f} | {noop.jobs} | {noop.wall_s:.1f} | "
+            f"{noop.cpu_s:.1f} | "
             f"{moved_jobs} | {recloned_jobs} |"
         )
     lines += [
@@ -233,7 +240,9 @@ def main() -> int:
         "",
     ]
     for kind, names in agreement.items():
-        shown = ", ".join(f"`{n}`" for n in names[:12]) + (f" and {len(names) - 12} more" if len(names) > 12 else "")
+        shown = ", ".join(f"`{n}`" for n in names[:12]) + (
+            f" and {len(names) - 12} more" if len(names) > 12 else ""
+        )
         lines.append(f"- {kind}: {len(names)}" + (f" ({shown})" if names and kind != "identical" else ""))
     write_section("\n".join(lines) + "\n")
     print("\n".join(lines))
