@@ -27,16 +27,15 @@ from pathlib import Path
 from typing import Any
 
 import jsonschema
-import yaml
 
 from emgsim.errors import ConfigError
 from emgsim.resources import reference_path, schema_path
-from emgsim.yamlio import read_yaml
+from emgsim.yamlio import load_bundled, read_yaml
 
 
 @lru_cache(maxsize=8)
 def _schema(name: str) -> dict[str, Any]:
-    return yaml.safe_load(schema_path(name).read_text(encoding="utf-8"))
+    return load_bundled(schema_path(name).read_text(encoding="utf-8"))
 
 
 #: The published reference files a study run reads (config ``reference_data``).

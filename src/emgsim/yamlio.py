@@ -224,3 +224,19 @@ def read_yaml(
     except OSError as err:
         raise error(f"{path}: cannot read {what}: {err.strerror or err}") from None
     return parse_yaml(text, source=str(path), error=error, templates=templates)
+
+
+#: libyaml's C parser with PyYAML's safe constructor when PyYAML was built with libyaml, else the Python one.
+_FAST_SAFE_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def load_bundled(text: str) -> Any:
+    """Parse a YAML file shipped with emgsim (a JSON schema of the package): ``yaml.safe_load``'s result,
+    with libyaml's C parser when available (every job reads two or three schemas; issue 17).
+
+    Not for user-edited files, which :func:`read_yaml` checks strictly.
+
+    >>> load_bundled("type: object\\nrequired: [a]\\n")
+    {'type': 'object', 'required': ['a']}
+    """
+    return yaml.load(text, Loader=_FAST_SAFE_LOADER)  # noqa: S506 - a safe loader (C or Python)

@@ -15,11 +15,10 @@ from typing import Any
 
 import jsonschema
 import numpy as np
-import yaml
 
 from emgsim.errors import ConfigError, ModelError
 from emgsim.resources import schema_path
-from emgsim.yamlio import read_yaml
+from emgsim.yamlio import load_bundled, read_yaml
 
 #: JSON Schema of the model file (package data ``emgsim/schemas/model.schema.yaml``).
 SCHEMA_PATH = schema_path("model")
@@ -31,7 +30,7 @@ class ModelConfigError(ModelError, ConfigError):
 
 @lru_cache(maxsize=2)
 def _validator(path: Path) -> jsonschema.Draft202012Validator:
-    return jsonschema.Draft202012Validator(yaml.safe_load(path.read_text(encoding="utf-8")))
+    return jsonschema.Draft202012Validator(load_bundled(path.read_text(encoding="utf-8")))
 
 
 def read_model_config(path: Path | str) -> dict[str, Any]:

@@ -18,11 +18,11 @@ from typing import Any
 
 import jsonschema
 import pandas as pd
-import yaml
 
 from emgsim import MUSCLES
 from emgsim.errors import ConfigError, InputError
 from emgsim.resources import schema_path
+from emgsim.yamlio import load_bundled
 
 #: JSON Schema of one participants-sheet row (package data ``emgsim/schemas/participants.schema.yaml``).
 SCHEMA_PATH: Path = schema_path("participants")
@@ -119,7 +119,7 @@ class ParticipantSpec:
 def _load_schema(path: Path) -> dict[str, Any]:
     """Load and check a JSON Schema written in YAML."""
     try:
-        schema = yaml.safe_load(path.read_text(encoding="utf-8"))
+        schema = load_bundled(path.read_text(encoding="utf-8"))
     except FileNotFoundError as exc:
         raise ConfigError(f"{path}: participants schema not found") from exc
     jsonschema.Draft202012Validator.check_schema(schema)

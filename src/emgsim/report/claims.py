@@ -20,7 +20,6 @@ from typing import Any
 import jsonschema
 import numpy as np
 import pandas as pd
-import yaml
 
 from emgsim import EXTENSORS, FLEXORS
 from emgsim.config import config_block
@@ -35,7 +34,7 @@ from emgsim.reference import (
 from emgsim.report.render import render_table
 from emgsim.resources import reference_path, schema_path
 from emgsim.study.mqi import COMPONENTS
-from emgsim.yamlio import read_yaml
+from emgsim.yamlio import load_bundled, read_yaml
 
 # ----------------------------------------------------------------------------------------------------------
 # tolerances of the decision rules, and our results addressed by the paper's condition ids
@@ -914,7 +913,7 @@ def load_claims(
     if not path.is_file():
         raise ClaimsFileError(f"{path}: claims file not found")
     data = read_yaml(path, what="claims file", error=ClaimsFileError)
-    schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+    schema = load_bundled(SCHEMA_PATH.read_text(encoding="utf-8"))
     error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(data))
     if error is not None:
         claim_id, field = _schema_problem(error, data)

@@ -48,7 +48,6 @@ from typing import Any, Literal
 import casadi as ca
 import numpy as np
 import pandas as pd
-from scipy import optimize
 
 from emgsim.biomech import muscle as mus
 from emgsim.biomech.model import (
@@ -60,7 +59,6 @@ from emgsim.biomech.model import (
 )
 from emgsim.biomech.simulate import SimulationError, SimulationOptions, Simulator
 from emgsim.config import config_block
-from emgsim.emg.preprocess import low_pass
 from emgsim.errors import ConfigError, EmgsimError
 from emgsim.study.excitation import (
     ExcitationMapping,
@@ -489,6 +487,8 @@ def moments_along_angle(
     dt = float(t[1] - t[0])
     q_deg = np.asarray(angle_deg, dtype=float)
     if lowpass_hz is not None and q_deg.size >= 16:
+        from emgsim.emg.preprocess import low_pass  # scipy.signal: only here (issue 17)
+
         q_deg = low_pass(q_deg, sampling_rate_hz=1.0 / dt, cutoff_hz=lowpass_hz, order=4)
     q = np.deg2rad(q_deg)
     qd = np.gradient(q, dt)
@@ -597,6 +597,8 @@ def inverse_moment_fit(
             rows.append(np.column_stack(cols) * w)
             rhs.append(mom.required_active_moment_nm * w)
         a_mat, b = np.vstack(rows), np.concatenate(rhs)
+        from scipy import optimize  # imported here: the simulation jobs import this module (issue 17)
+
         res = optimize.lsq_linear(a_mat, b, bounds=(lo_g, hi_g))
         rms = float(np.sqrt(np.sum((a_mat @ res.x - b) ** 2) / len(data)))
         return {g: float(v) for g, v in zip(groups, res.x, strict=True)}, rms
@@ -786,6 +788,8 @@ def calibrate(
     # finite-difference steps (scipy: h = diff_step * max(1, |x|)): 0.2 % of a gain, 0.02 in A, >= 0.2 ms
     diff_step = [2e-3] * len(groups) + ([2e-2] if spec.fit_shape else []) + [2e-2]
     x0 = np.clip(x0, np.array(lower) + 1e-9, np.array(upper) - 1e-9)
+    from scipy import optimize
+
     fit = optimize.least_squares(
         problem.residuals,
         x0,

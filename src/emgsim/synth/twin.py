@@ -78,7 +78,7 @@ from emgsim.synth.cohort import (
     sheet_row,
     write_trial_file,
 )
-from emgsim.yamlio import read_yaml
+from emgsim.yamlio import load_bundled, read_yaml
 
 #: JSON schema of ``config/twin.yaml`` (package data).
 SCHEMA_PATH = schema_path("twin")
@@ -108,7 +108,7 @@ def load_config(path: Path | str) -> dict[str, Any]:
 
 def validate_config(cfg: Any, *, source: str = "<twin config>") -> None:
     """Schema and consistency checks of a twin config mapping (raises :class:`TwinConfigError`)."""
-    schema = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+    schema = load_bundled(SCHEMA_PATH.read_text(encoding="utf-8"))
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(cfg), key=lambda e: list(e.absolute_path))
     if errors:
