@@ -13,9 +13,9 @@ tests do), alternating before/after ``--repeats`` times. For every run it record
   export with ``results/`` copied in): the jobs ``snakemake -n`` plans in each.
 
 Finally it compares the two revisions' result files: byte-identical, identical data apart from the recorded
-code version (Parquet frames equal, JSON equal without its version keys), or different. It writes the
-section ``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections kept). Not a test: nothing
-is asserted.
+code version (Parquet frames equal, JSON without its version keys or text without its version lines equal),
+or different. It writes the section ``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections
+kept). Not a test: nothing is asserted.
 """
 
 from __future__ import annotations
@@ -101,6 +101,11 @@ def _without_versions(value: object) -> object:
     return value
 
 
+def _text_without_versions(path: Path) -> list[str]:
+    """A text result's lines, without those that record the code version."""
+    return [line for line in path.read_text().splitlines() if not any(k in line for k in VERSION_KEYS)]
+
+
 def _parquet_meta(path: Path) -> object:
     import pyarrow.parquet as pq
 
@@ -136,6 +141,8 @@ def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
         same = False
         if name.endswith(".parquet"):
             same = pd.read_parquet(pa).equals(pd.read_parquet(pb)) and _parquet_meta(pa) == _parquet_meta(pb)
+        elif name.endswith((".txt", ".md", ".tsv")):
+            same = _text_without_versions(pa) == _text_without_versions(pb)
         elif name.endswith(".json"):
             try:
                 same = _without_versions(json.loads(pa.read_text())) == _without_versions(
