@@ -18,6 +18,7 @@ FOUNDATION = {
     "emgsim.config",
     "emgsim.resources",
     "emgsim.yamlio",
+    "emgsim.startup",
 }
 #: Subpackage (or top-level module) -> the other parts of emgsim it may import (besides FOUNDATION).
 ALLOWED: dict[str, set[str]] = {
@@ -26,6 +27,7 @@ ALLOWED: dict[str, set[str]] = {
     "datafiles": set(),
     "resources": set(),
     "yamlio": set(),
+    "startup": set(),
     "config": set(),
     "reference": set(),
     "emg": set(),

@@ -1,0 +1,141 @@
+"""Start-up and path helpers of issue 17: emgsim's processes skip jsonschema's unused ``rfc3987_syntax``
+(emgsim.startup), the bundled schemas parse as with ``yaml.safe_load`` (emgsim.yamlio.load_bundled), rule
+paths are relative to the study folder (emgsim.config.study_relative), and one simulator runs several
+scenarios exactly as fresh ones do (emgsim.biomech.simulate.Simulator.run)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from emgsim.config import study_relative
+from emgsim.resources import schema_path
+from emgsim.yamlio import load_bundled
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _python(code: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+
+
+def test_skipping_the_format_checker_keeps_config_validation_working() -> None:
+    """After the call, jsonschema imports without rfc3987_syntax, and a bad config value is still refused."""
+    proc = _python(
+        "import sys\n"
+        "from emgsim.startup import skip_unused_format_checkers\n"
+        "skip_unused_format_checkers()\n"
+        "import jsonschema, emgsim.config as c\n"
+        "assert sys.modules['rfc3987_syntax'] is None\n"
+        "v = jsonschema.Draft202012Validator(c.schema('config'))\n"
+        "print(len(list(v.iter_errors({'participants': 3}))) > 0)\n"
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "True"
+
+
+def test_without_the_call_jsonschema_would_import_it() -> None:
+    """The call is what keeps it out: a plain import of emgsim.config loads rfc3987_syntax when installed."""
+    pytest.importorskip("rfc3987_syntax")
+    proc = _python("import sys, emgsim.config\nprint(sys.modules.get('rfc3987_syntax') is not None)")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "True"
+
+
+@pytest.mark.parametrize("entry", ["Snakefile", "workflow/scripts/run.py"])
+def test_entry_points_skip_it_before_anything_imports_jsonschema(entry: str) -> None:
+    text = (REPO / entry).read_text()
+    call = text.index("skip_unused_format_checkers()")
+    first_emgsim_import = min(
+        text.index(m) for m in ("from emgsim.config", "from emgsim.pipeline") if m in text
+    )
+    assert call < first_emgsim_import
+
+
+def test_bundled_schemas_parse_as_with_safe_load() -> None:
+    folder = schema_path("config").parent
+    files = sorted(folder.glob("*.yaml"))
+    assert len(files) >= 4
+    for f in files:
+        text = f.read_text(encoding="utf-8")
+        assert load_bundled(text) == yaml.safe_load(text), f.name
+
+
+def test_study_relative_inside_outside_and_symlinks(tmp_path: Path) -> None:
+    study = tmp_path / "study"
+    (study / "src").mkdir(parents=True)
+    target = tmp_path / "elsewhere" / "python3"
+    target.parent.mkdir()
+    target.write_text("")
+    link = study / ".venv" / "bin" / "python"
+    link.parent.mkdir(parents=True)
+    link.symlink_to(target)
+    assert study_relative(study / "src" / "a.csv", workdir=study) == "src/a.csv"
+    # a symbolic link is named as itself, not as its target (the venv's interpreter stays the venv's)
+    assert study_relative(link, workdir=study) == ".venv/bin/python"
+    assert study_relative(target, workdir=study) == str(target)
+    # a sibling whose name starts like the study folder is outside it
+    assert study_relative(tmp_path / "study2" / "x", workdir=study) == str(tmp_path / "study2" / "x")
+    assert study_relative(study, workdir=study) == "."
+
+
+def test_relative_paths_are_resolved_against_the_working_directory(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert study_relative("data/x.csv") == "data/x.csv"
+    assert study_relative(tmp_path / "data" / "x.csv") == "data/x.csv"
+
+
+@pytest.mark.workflow
+def test_a_checkout_plans_no_job_with_an_absolute_path_of_its_own(tiny_raw: Path, tmp_path: Path) -> None:
+    """Inside a checkout (the study folder holds the Snakefile, the notebooks and the package), no job's
+    inputs or shell command name the checkout's absolute path, so a moved checkout re-runs nothing."""
+    from conftest import make_tiny_study
+
+    checkout = make_tiny_study(REPO, tiny_raw, tmp_path / "checkout")
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", ".ipynb_checkpoints")
+    for name in ("Snakefile", "workflow", "notebooks", "src"):
+        src = REPO / name
+        (shutil.copytree(src, checkout / name, ignore=ignore) if src.is_dir() else shutil.copy(src, checkout))
+    exe = Path(sys.executable).with_name("snakemake")
+    env = {**os.environ, "PYTHONPATH": str(checkout / "src")}
+    proc = subprocess.run(
+        [str(exe), "-n", "--forceall", "-p", "--cores", "2"],
+        cwd=checkout,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = proc.stdout + proc.stderr
+    plan = log[log.index("Building DAG of jobs") :]  # the jobs (Snakemake's header names the folders)
+    assert "rule notebooks" in plan and "rule rulegraph" in plan and "table4.csv" in plan
+    assert str(checkout) not in plan, [line for line in plan.splitlines() if str(checkout) in line][:5]
+
+
+def test_one_simulator_runs_scenarios_as_fresh_simulators_do() -> None:
+    from emgsim.biomech.model import load_model
+    from emgsim.biomech.simulate import SimulationError, SimulationOptions, Simulator, simulate
+
+    model = load_model(REPO / "config" / "model.yaml")
+    options = SimulationOptions.from_model(model, label="family")
+    t = np.arange(0, 1.0, 0.005)
+    flexion = [0.05 + 0.3 * k * np.sin(np.pi * t) ** 2 for k in (1.0, 0.5)]
+    runs = [{"BIClong": f, "BRA": f, "BRD": f, "TRIlong": 0.05 + 0 * t} for f in flexion]
+    shared = Simulator(model, options)
+    for exc in runs:
+        reused = shared.run(time_s=t, excitation=exc, initial_angle_deg=16.0, label="scenario")
+        fresh = simulate(model, time_s=t, excitation=exc, initial_angle_deg=16.0, options=options)
+        assert reused.equals(fresh)
+    # the run's label, not the simulator's, names it in errors
+    bad = {"BIClong": t * 0 + 2.0}
+    with pytest.raises((ValueError, SimulationError), match="weakness_20"):
+        shared.run(time_s=t, excitation=bad, initial_angle_deg=16.0, label="T01 weakness_20 paper")
