@@ -43,7 +43,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import resource
 import statistics
 import subprocess
@@ -55,6 +54,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from machine import machine  # benchmarks/machine.py (this script's folder is on sys.path)
 
 from emgsim import MUSCLES
 from emgsim.biomech import simulate as sim
@@ -89,19 +89,6 @@ def healthy_cycle(t: np.ndarray, *, flexor_peak: float) -> dict[str, np.ndarray]
     flex = np.clip(0.03 + (flexor_peak - 0.03) * bump(0.55, 0.22) + 0.2 * flexor_peak * bump(1.75, 0.3), 0, 1)
     tri = np.clip(0.03 + 0.45 * bump(1.15, 0.15) + 0.3 * bump(1.8, 0.25), 0, 1)
     return {"BIClong": flex, "BRA": flex, "BRD": flex, "TRIlong": tri}
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    system = f"{platform.system()} {platform.release()}"
-    return f"{cpu}, {os.cpu_count()} logical cores, {system}, Python {platform.python_version()}"
 
 
 def load_text() -> str:
