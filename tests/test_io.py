@@ -375,6 +375,21 @@ def test_missing_channel_in_file(csv_trial):
         readers.read_trial(sheet_row(channels="BIClong=EMG9"), path, max_gap_samples=0)
 
 
+def test_missing_channel_in_a_garbled_header_lists_an_excerpt(tmp_path):
+    """A header of 400 names, one holding a terminal escape sequence: the message lists the first names,
+    escaped, and how many it left out, not the whole line."""
+    names = [chr(27) + "[2J"] + [f"junk{i}" for i in range(399)]
+    path = tmp_path / "garbled.csv"
+    path.write_text(",".join(names) + "\n" + ",".join("1" for _ in names) + "\n")
+    with pytest.raises(InputError) as info:
+        readers.read_trial(sheet_row(channels="BIClong=EMG1"), path, max_gap_samples=0)
+    message = str(info.value)
+    assert "'EMG1'" in message and "missing in the header" in message
+    assert "(388 more)" in message and "junk10" in message and "junk11" not in message
+    assert chr(27) not in message and "\\x1b[2J" in message
+    assert len(message) < 400
+
+
 def test_missing_trial_file(tmp_path):
     with raises_input_error("nope.csv", "not found"):
         readers.read_trial(sheet_row(), tmp_path / "nope.csv", max_gap_samples=0)

@@ -18,10 +18,12 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from os import PathLike
 
 __all__ = [
     "excerpt",
+    "names_excerpt",
     "EmgsimError",
     "ConfigError",
     "InputError",
@@ -44,6 +46,27 @@ def excerpt(text: object, limit: int = 60) -> str:
     """
     value = str(text)
     return repr(value[:limit]) + ("..." if len(value) > limit else "")
+
+
+def names_excerpt(names: Sequence[object], limit: int = 12, name_limit: int = 40) -> str:
+    """The names of a file's columns or channels for an error message: at most ``limit`` of them, a name
+    that is long or holds non-printable characters shown as :func:`excerpt`, and how many were left out, so a
+    garbled or binary header is never echoed whole.
+
+    Example:
+        >>> names_excerpt(["time", "BIC", "TRI"])
+        'time, BIC, TRI'
+        >>> names_excerpt([f"c{i}" for i in range(20)], limit=3)
+        'c0, c1, c2, ... (17 more)'
+        >>> print(names_excerpt(["ok", chr(27) + "[2J"]))
+        ok, '\\x1b[2J'
+    """
+    shown = [
+        str(n) if len(str(n)) <= name_limit and str(n).isprintable() else excerpt(n, name_limit)
+        for n in list(names)[:limit]
+    ]
+    more = f", ... ({len(names) - limit} more)" if len(names) > limit else ""
+    return ", ".join(shown) + more
 
 
 class EmgsimError(ValueError):

@@ -52,7 +52,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.emg.gaps import ANGLE, ChannelGaps, GapReport, _fill_channel
 from emgsim.emg.sheet import AUTO_RATE, MISSING_TOKENS, ParticipantSpec, participant_spec
-from emgsim.errors import ConfigError, InputError
+from emgsim.errors import ConfigError, InputError, names_excerpt
 
 _HEADER_DELIMITERS = {"csv": ",", "tsv": "\t"}
 _RAD_TO_DEG = 180.0 / math.pi
@@ -373,7 +373,7 @@ def _read_text_table(
         if count != 1:
             problem = "is missing" if count == 0 else f"appears {count} times"
             raise InputError(
-                f"channel {problem} {where}; columns are: {', '.join(names)}", file=path, column=name
+                f"channel {problem} {where}; columns are: {names_excerpt(names)}", file=path, column=name
             )
     if not body:
         raise InputError("file has no data lines", file=path)
@@ -560,7 +560,7 @@ def _read_c3d(
         if count != 1:
             problem = "is missing" if count == 0 else f"appears {count} times"
             raise InputError(
-                f"channel {problem} in the analog labels; labels are: {', '.join(labels)}",
+                f"channel {problem} in the analog labels; labels are: {names_excerpt(labels)}",
                 file=path,
                 column=name,
             )
