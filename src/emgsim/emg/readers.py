@@ -52,7 +52,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.emg.gaps import ANGLE, ChannelGaps, GapReport, _fill_channel
 from emgsim.emg.sheet import AUTO_RATE, MISSING_TOKENS, ParticipantSpec, participant_spec
-from emgsim.errors import ConfigError, InputError, names_excerpt
+from emgsim.errors import ConfigError, InputError, excerpt, names_excerpt
 
 _HEADER_DELIMITERS = {"csv": ",", "tsv": "\t"}
 _RAD_TO_DEG = 180.0 / math.pi
@@ -325,7 +325,7 @@ def _locate_bad_cell(
         return InputError(f"cannot parse the numbers: {parser_message}", file=file)
     i, position, cell = best
     return InputError(
-        f"expected a number or a missing field, got {cell!r}",
+        f"expected a number or a missing field, got {excerpt(cell)}",
         file=file,
         line=first_line + i,
         column=names[usecols[position]],
