@@ -6,14 +6,27 @@ import os
 import shutil
 import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 import yaml
 
+from emgsim.errors import InputError
 from emgsim.synth import twin
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+@contextmanager
+def raises_input_error(*fragments: str) -> Iterator[pytest.ExceptionInfo[InputError]]:
+    """Expect an InputError whose message contains every fragment."""
+    with pytest.raises(InputError) as info:
+        yield info
+    message = str(info.value)
+    for fragment in fragments:
+        assert fragment in message, f"{fragment!r} not in {message!r}"
 
 
 @pytest.fixture(scope="session")

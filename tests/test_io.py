@@ -11,12 +11,11 @@ from __future__ import annotations
 import doctest
 import math
 import pickle
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import raises_input_error
 
 import emgsim
 import emgsim.errors
@@ -91,16 +90,6 @@ def write_sheet(root: Path, rows: list[dict[str, str]], *, name: str = "particip
     lines = ["\t".join(columns)] + ["\t".join(r.get(c, "") for c in columns) for r in rows]
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-@contextmanager
-def raises_input_error(*fragments: str) -> Iterator[pytest.ExceptionInfo[InputError]]:
-    """Expect an InputError whose message contains every fragment."""
-    with pytest.raises(InputError) as info:
-        yield info
-    message = str(info.value)
-    for fragment in fragments:
-        assert fragment in message, f"{fragment!r} not in {message!r}"
 
 
 @pytest.fixture

@@ -15,8 +15,6 @@ import dataclasses
 import importlib.util
 import math
 import re
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -25,11 +23,12 @@ import pandas as pd
 import pytest
 import scipy.io
 import yaml
+from conftest import raises_input_error
 
 from emgsim.config import config_block
 from emgsim.emg import readers
 from emgsim.emg import sheet as sheets
-from emgsim.errors import ConfigError, InputError
+from emgsim.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[1]
 FIXTURES = REPO / "tests" / "fixtures" / "lab_exports"
@@ -50,16 +49,6 @@ def analytic_angle_deg(t_s: np.ndarray) -> np.ndarray:
 def n_slow(n_rows: int, rate_hz: float) -> int:
     """Samples at k / rate_hz up to the last row's time (n_rows - 1) / FS_HZ."""
     return int(np.count_nonzero(np.arange(n_rows) / rate_hz <= (n_rows - 1) / FS_HZ + 1e-12))
-
-
-@contextmanager
-def raises_input_error(*fragments: str) -> Iterator[pytest.ExceptionInfo[InputError]]:
-    """Expect an InputError whose message contains every fragment."""
-    with pytest.raises(InputError) as info:
-        yield info
-    message = str(info.value)
-    for fragment in fragments:
-        assert fragment in message, f"{fragment!r} not in {message!r}"
 
 
 def write_mixed_rate(
