@@ -126,6 +126,13 @@ muscles:
       - {frame: radius, location_m: [0.03577, -0.12742, 0.02315]}
       - {frame: radius, location_m: [0.0419, -0.221, 0.0224]}
 
+scaling:
+  # Per-participant segment scaling (participants sheet columns humerus_scale, forearm_scale, forearm_mass_kg),
+  # as OpenSim's ScaleTool (emgsim.biomech.model.with_segment_scaling). Optimal fibre and tendon slack lengths
+  # keep their share of the musculotendon length at this angle: OpenSim Muscle::postScale at the model's
+  # default pose, arm26 r_elbow_flex default_value 0.
+  reference_angle_deg: 0.0
+
 surrogate:
   # Chebyshev polynomial fits of musculotendon length versus elbow angle (used inside CasADi).
   degree: 24                         # TRIlong needs >= 20 for < 0.03 % moment-arm error (co-contraction is sensitive)

@@ -604,6 +604,9 @@ def sheet_root(tmp_path: Path) -> Path:
         ),
         ({"hand_load_kg": "2", "hand_load_distance_m": "0"}, ("column 'hand_load_distance_m'",)),
         ({"hand_load_kg": "2", "hand_load_distance_m": "1.5"}, ("column 'hand_load_distance_m'", "maximum")),
+        ({"forearm_scale": "0.2"}, ("column 'forearm_scale'", "minimum")),
+        ({"humerus_scale": "x"}, ("column 'humerus_scale'",)),
+        ({"forearm_mass_kg": "0"}, ("column 'forearm_mass_kg'",)),
         ({"sampling_rate_hz": "0"}, ("column 'sampling_rate_hz'", "less than or equal to the minimum")),
         ({"sampling_rate_hz": "-2000"}, ("column 'sampling_rate_hz'",)),
         ({"sampling_rate_hz": ""}, ("column 'sampling_rate_hz'", "required")),
@@ -740,6 +743,9 @@ def test_schema_documents_every_design_column():
         "start_angle_deg",
         "hand_load_kg",
         "hand_load_distance_m",
+        "humerus_scale",
+        "forearm_scale",
+        "forearm_mass_kg",
     ]
     assert list(schema["properties"]) == design_columns
     for name, prop in schema["properties"].items():

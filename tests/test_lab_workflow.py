@@ -56,6 +56,8 @@ ROWS = [
         "channels": "BIClong=data.Biceps;TRIlong=data.Triceps",
         "segmentation": "emg",
         "start_angle_deg": "15",
+        "forearm_scale": "0.95",
+        "forearm_mass_kg": "1.4",
     },
     {
         "participant_id": "L03",
@@ -178,6 +180,12 @@ def test_emg_only_participant_starts_from_its_start_angle(lab_study) -> None:
     assert l03["initial_angle_source"] == "config simulation.start_angle_deg"
     sim = pd.read_parquet(work / "results" / "simulations" / "paper" / "L02" / "healthy.parquet")
     assert sim["angle_deg"].iloc[0] == pytest.approx(15.0)
+    # L02's forearm is scaled (sheet forearm_scale, forearm_mass_kg): in the metadata and the exported model
+    meta = json.loads(pq_metadata(work / "results" / "simulations" / "paper" / "L02" / "healthy.parquet"))
+    assert meta["model_overrides"] == {"forearm_scale": 0.95, "forearm_mass_kg": 1.4}
+    osim = (work / "results" / "opensim" / "L02" / "model.osim").read_text(encoding="utf-8")
+    assert "r_ulna_radius_hand x0.95, forearm + hand mass set to 1.4 kg" in osim
+    assert "<mass>1.4</mass>" in osim
     assert not (work / "results" / "simulations" / "calibrated" / "L02").exists()
     representative = (work / "results" / "screening" / "representative.txt").read_text().splitlines()[0]
     assert representative not in ("L02", "L03")  # no goniometer: cannot represent the kinematic claims

@@ -232,3 +232,64 @@ def test_hand_load_refuses_bad_values(model):
         mdl.with_hand_load(
             mdl.with_hand_load(model, mass_kg=1.0, distance_m=0.3), mass_kg=1.0, distance_m=0.3
         )
+
+
+def test_segment_scaling_of_similar_segments_is_a_similarity(model):
+    """Both segments by s and the scapula points excluded from the check: a muscle between humerus and
+    forearm (BRA, BRD) is the same path magnified, so its length and moment arm scale by s, and so do its
+    optimal fibre and tendon slack lengths; the forearm's mass scales by s^3, its inertia by s^5, the gravity
+    moment of the forearm by s^4 (mass s^3 times lever s)."""
+    s = 1.12
+    scaled = mdl.with_segment_scaling(model, humerus_scale=s, forearm_scale=s)
+    assert scaled.scaling == mdl.SegmentScaling(s, s, None, 0.0)
+    angles = np.array([0.0, 40.0, 90.0, 130.0])
+    lengths, lengths_s = mdl.musculotendon_length_m(model, angles), mdl.musculotendon_length_m(scaled, angles)
+    arms, arms_s = mdl.moment_arm_m(model, angles), mdl.moment_arm_m(scaled, angles)
+    for m in ("BRA", "BRD"):
+        np.testing.assert_allclose(lengths_s[m], s * lengths[m], rtol=1e-6)
+        np.testing.assert_allclose(arms_s[m], s * arms[m], rtol=1e-5)
+        for field in ("optimal_fiber_length_m", "tendon_slack_length_m"):
+            assert getattr(scaled.parameters[m], field) == pytest.approx(
+                s * getattr(model.parameters[m], field)
+            )
+        assert scaled.parameters[m].max_isometric_force_n == model.parameters[m].max_isometric_force_n
+    assert scaled.forearm.mass_kg == pytest.approx(s**3 * model.forearm.mass_kg)
+    np.testing.assert_allclose(scaled.forearm.inertia_kgm2, np.asarray(model.forearm.inertia_kgm2) * s**5)
+    base, big = mdl.dynamics_terms(model), mdl.dynamics_terms(scaled)
+    assert big.gravity_sin_nm == pytest.approx(s**4 * base.gravity_sin_nm, rel=1e-9)
+
+
+def test_segment_scaling_keeps_scapula_points_and_records_itself(model):
+    scaled = mdl.with_segment_scaling(model, humerus_scale=1.1, forearm_scale=0.95, forearm_mass_kg=1.2)
+    for m in ("BIClong", "TRIlong"):
+        for before, after in zip(model.parameters[m].path, scaled.parameters[m].path, strict=True):
+            factor = {"base": 1.0, "humerus": 1.1, "forearm": 0.95}[before.body]
+            np.testing.assert_allclose(after.location_m, np.asarray(before.location_m) * factor)
+    assert scaled.forearm.mass_kg == 1.2
+    # the fibre keeps its share of the musculotendon length at the reference angle (0 deg)
+    ref = np.array([model.scaling_reference_angle_deg])
+    for m in model.muscles:
+        share = model.parameters[m].optimal_fiber_length_m / mdl.musculotendon_length_m(model, ref)[m]
+        share_s = scaled.parameters[m].optimal_fiber_length_m / mdl.musculotendon_length_m(scaled, ref)[m]
+        assert share_s == pytest.approx(share, rel=1e-12)
+    # the surrogates were refitted on the new geometry
+    errors = mdl.surrogate_errors(scaled)
+    assert max(e["length_mm"] for e in errors.values()) < 1e-3
+    assert max(e["moment_arm_pct"] for e in errors.values()) < 0.05
+    assert (
+        mdl.with_overrides(model, {"humerus_scale": 1.1, "forearm_scale": 0.95, "forearm_mass_kg": 1.2})
+        == scaled
+    )
+
+
+def test_segment_scaling_then_load_and_refusals(model):
+    assert mdl.with_segment_scaling(model) is model
+    both = mdl.with_overrides(model, {"forearm_scale": 0.9, "hand_load_kg": 2.0, "hand_load_distance_m": 0.3})
+    assert both.scaling is not None and both.hand_load == mdl.HandLoad(2.0, 0.3)
+    scaled_only = mdl.with_segment_scaling(model, forearm_scale=0.9)
+    assert both.forearm.mass_kg == pytest.approx(scaled_only.forearm.mass_kg + 2.0)
+    for kwargs in ({"humerus_scale": 0.0}, {"forearm_scale": float("nan")}, {"forearm_mass_kg": -1.0}):
+        with pytest.raises(ValueError):
+            mdl.with_segment_scaling(model, **kwargs)
+    with pytest.raises(ValueError, match="before any scaling or hand load"):
+        mdl.with_segment_scaling(mdl.with_hand_load(model, mass_kg=1.0, distance_m=0.3), forearm_scale=0.9)

@@ -302,3 +302,62 @@ def test_export_refuses_what_opensim_would_integrate_differently(study_model, tm
     # on request (e.g. to look at it in the GUI), and the study's rigid model without complaint
     assert write_osim(damped_compliant, tmp_path / "x.osim", allow_differences=True).is_file()
     assert write_osim(study_model, tmp_path / "y.osim").is_file()
+
+
+@pytest.mark.parametrize(
+    ("humerus", "forearm", "forearm_mass_kg", "compared"),
+    [
+        (1.0, 0.9, 1.3, ("BIClong", "TRIlong", "BRA", "BRD")),
+        # OpenSim scales the exported humerus-frame copies of the scapula points too; we keep them (the
+        # scapula is not scaled), so the humerus factor is compared on the humerus-forearm muscles only
+        (1.08, 1.05, None, ("BRA", "BRD")),
+    ],
+)
+def test_segment_scaling_equals_opensim_scaling(
+    study_model, tmp_path, humerus, forearm, forearm_mass_kg, compared
+):
+    """with_segment_scaling against OpenSim's own Model::scale (+ Body::scaleMass) of the exported model at
+    the reference pose: bodies, fibre and tendon slack lengths, musculotendon lengths and moment arms."""
+    from emgsim.biomech.model import with_segment_scaling
+
+    ref_angle = study_model.scaling_reference_angle_deg
+    osim = write_osim(study_model, tmp_path / "elbow.osim", initial_angle_deg=ref_angle)
+    args = ["--factor", f"r_humerus={humerus}", "--factor", f"r_ulna_radius_hand={forearm}"]
+    if forearm_mass_kg is not None:
+        args += ["--mass", f"r_ulna_radius_hand={forearm_mass_kg}"]
+    scaled_osim, table = tmp_path / "scaled.osim", tmp_path / "scaled.csv"
+    run_reference("scale", "--osim", str(osim), "--out", str(scaled_osim), "--table", str(table), *args)
+    props = pd.read_csv(table).set_index(["kind", "name", "property"])["value"]
+    ours = with_segment_scaling(
+        study_model, humerus_scale=humerus, forearm_scale=forearm, forearm_mass_kg=forearm_mass_kg
+    )
+    for body, name in ((ours.humerus, "r_humerus"), (ours.forearm, "r_ulna_radius_hand")):
+        assert body.mass_kg == pytest.approx(props["body", name, "mass_kg"], rel=1e-12)
+        for k in range(3):
+            assert body.com_m[k] == pytest.approx(props["body", name, f"com_m_{k}"], abs=1e-12)
+            assert body.inertia_kgm2[k] == pytest.approx(props["body", name, f"inertia_kgm2_{k}"], rel=1e-12)
+    for m in compared:
+        p = ours.parameters[m]
+        assert p.optimal_fiber_length_m == pytest.approx(
+            props["muscle", m, "optimal_fiber_length_m"], rel=1e-9
+        )
+        assert p.tendon_slack_length_m == pytest.approx(props["muscle", m, "tendon_slack_length_m"], rel=1e-9)
+        assert p.max_isometric_force_n == props["muscle", m, "max_isometric_force_n"]
+    angles = np.arange(0.0, 130.1, 10.0)
+    out = tmp_path / "geometry.csv"
+    run_reference(
+        "geometry", "--osim", str(scaled_osim), "--out", str(out), "--angles-deg", ",".join(map(str, angles))
+    )
+    geo = pd.read_csv(out)
+    lengths, arms = musculotendon_length_m(ours, angles), moment_arm_m(ours, angles)
+    for m in compared:
+        assert np.abs(lengths[m] - geo[f"{m}_length_m"]).max() < 1e-5, m
+        assert np.abs(arms[m] - geo[f"{m}_moment_arm_m"]).max() < 1e-5, m
+    # our own export of the scaled model is what OpenSim's scaling wrote (same check through the file)
+    run_reference("geometry", "--osim", str(write_osim(ours, tmp_path / "ours.osim")), "--out", str(out))
+    mine = pd.read_csv(out)
+    for m in ours.muscles:
+        np.testing.assert_allclose(
+            mine[f"{m}_length_m"], musculotendon_length_m(ours, mine["angle_deg"])[m], atol=1e-9
+        )
+    assert "r_ulna_radius_hand x" in (tmp_path / "ours.osim").read_text(encoding="utf-8")

@@ -41,6 +41,9 @@ class PathPoint:
 
     frame: str
     location_m: tuple[float, float, float]
+    #: The frame the model file gives the point in (``base``, ``humerus``, ``forearm`` or ``radius``), before
+    #: it is carried into ``frame``; segment scaling (:func:`with_segment_scaling`) scales by that body.
+    body: str = ""
 
 
 @dataclass(frozen=True)
@@ -89,6 +92,26 @@ class HandLoad:
 
 
 @dataclass(frozen=True)
+class SegmentScaling:
+    """A participant's segment scaling (:func:`with_segment_scaling`), as OpenSim's ScaleTool applies it.
+
+    Attributes:
+        humerus_scale: uniform geometric scale factor of the humerus (its path points, centre of mass and
+            the elbow joint centre in the humerus frame).
+        forearm_scale: uniform geometric scale factor of the forearm + hand body.
+        forearm_mass_kg: the forearm + hand mass given for the participant (kg); ``None``: the model's mass
+            scaled with the forearm's volume.
+        reference_angle_deg: elbow angle at which optimal fibre and tendon slack lengths keep their share of
+            the musculotendon length (the model's ``scaling.reference_angle_deg``).
+    """
+
+    humerus_scale: float
+    forearm_scale: float
+    forearm_mass_kg: float | None
+    reference_angle_deg: float
+
+
+@dataclass(frozen=True)
 class PassiveJoint:
     """Passive elbow moment: exponential range-limit torques plus viscous damping (see model.yaml)."""
 
@@ -125,6 +148,12 @@ class ElbowModel:
         source: the file the model was loaded from.
         hand_load: the participant's hand-held load already merged into ``forearm``
             (:func:`with_hand_load`), or ``None``.
+        scaling: the participant's segment scaling already applied (:func:`with_segment_scaling`), or
+            ``None``.
+        surrogate_fit: (fit range low deg, high deg, degree, number of fit angles) of ``surrogates``, so
+            that a changed path geometry can be refitted the same way.
+        scaling_reference_angle_deg: ``scaling.reference_angle_deg`` of the model file (default 0, the
+            default pose of OpenSim Arm26).
     """
 
     muscles: tuple[str, ...]
@@ -141,6 +170,9 @@ class ElbowModel:
     simulation: Mapping[str, Any] = field(repr=False)
     source: str = ""
     hand_load: HandLoad | None = None
+    scaling: SegmentScaling | None = None
+    surrogate_fit: tuple[float, float, int, int] = (-30.0, 155.0, 24, 381)
+    scaling_reference_angle_deg: float = 0.0
 
     def pinocchio_model(self) -> pin.Model:
         """Build the Pinocchio model (see :func:`build_pinocchio_model`)."""
@@ -195,12 +227,12 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         points = []
         for point in m["path"]:
             loc = np.asarray(point["location_m"], dtype=float)
-            frame = point["frame"]
+            frame = body = point["frame"]
             if frame == "base":
                 loc, frame = loc - shoulder, "humerus"
             elif frame == "radius":
                 loc, frame = loc + radius, "forearm"
-            points.append(PathPoint(frame=frame, location_m=_vec3(loc)))
+            points.append(PathPoint(frame=frame, location_m=_vec3(loc), body=body))
         parameters[name] = MuscleParameters(
             name=name,
             max_isometric_force_n=float(m["max_isometric_force_n"]),
@@ -247,6 +279,8 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         surrogates={},
         simulation=MappingProxyType(dict(config["simulation"])),
         source=source,
+        surrogate_fit=(fit_lo, fit_hi, int(sur["degree"]), int(sur["n_fit_points"])),
+        scaling_reference_angle_deg=float(config.get("scaling", {}).get("reference_angle_deg", 0.0)),
     )
     surrogates = fit_length_surrogates(
         model, fit_range_deg=(fit_lo, fit_hi), degree=int(sur["degree"]), n_points=int(sur["n_fit_points"])
@@ -620,11 +654,116 @@ def with_hand_load(model: ElbowModel, *, mass_kg: float, distance_m: float) -> E
     return dataclasses.replace(model, forearm=forearm, hand_load=HandLoad(float(mass_kg), float(distance_m)))
 
 
+#: Frames of model-file path points -> the segment whose scale factor scales them (``base``, the scapula,
+#: is not scaled: the shoulder girdle is not part of the elbow model).
+_SCALED_BY: Mapping[str, str] = MappingProxyType(
+    {"base": "", "humerus": "humerus", "forearm": "forearm", "radius": "forearm"}
+)
+
+
+def with_segment_scaling(
+    model: ElbowModel,
+    *,
+    humerus_scale: float = 1.0,
+    forearm_scale: float = 1.0,
+    forearm_mass_kg: float | None = None,
+) -> ElbowModel:
+    """A copy of the model scaled to a participant's segments, as OpenSim's ScaleTool scales a model.
+
+    Uniform geometric factors per body (OpenSim ``Scale`` with equal x, y, z factors and no mass
+    preservation): every path point given on the humerus (or the forearm / radius) is multiplied by that
+    body's factor, as are the elbow joint centre in the humerus frame and each body's centre of mass;
+    points on the scapula (``base``) keep their place. A body's mass scales with its volume (factor cubed)
+    and its inertia with mass times factor squared (OpenSim ``Model::scale`` without mass-distribution
+    preservation); a given ``forearm_mass_kg`` then sets the forearm's mass, its inertia scaled by the same
+    ratio (OpenSim ``Body::scaleMass``). Optimal fibre and tendon slack lengths are multiplied by the ratio
+    of the new to the old musculotendon length at ``model.scaling_reference_angle_deg`` (OpenSim
+    ``Muscle::postScale`` at the model's default pose), so that their share of it is kept; maximal isometric
+    forces are not scaled (as ScaleTool). The length surrogates are refitted on the new geometry. The
+    scaling is recorded in ``model.scaling`` (and named in the exported ``.osim``).
+
+    Apply it before a hand load (:func:`with_overrides` does): the load's distance is measured on the
+    participant, so it is not scaled.
+
+    Args:
+        model: the study model (not yet scaled, without a hand load).
+        humerus_scale: humerus factor (> 0).
+        forearm_scale: forearm + hand factor (> 0).
+        forearm_mass_kg: the participant's forearm + hand mass (kg, > 0), or ``None``: the model's mass
+            times ``forearm_scale`` cubed.
+
+    Returns:
+        The scaled model (``model`` itself when every factor is 1 and no mass is given).
+
+    Raises:
+        ValueError: a non-positive or non-finite factor or mass, or a model already scaled or loaded.
+    """
+    import dataclasses
+
+    for name, value in (("humerus_scale", humerus_scale), ("forearm_scale", forearm_scale)):
+        if not (np.isfinite(value) and value > 0.0):
+            raise ValueError(f"with_segment_scaling: {name} must be finite and > 0, got {value}")
+    if forearm_mass_kg is not None and not (np.isfinite(forearm_mass_kg) and forearm_mass_kg > 0.0):
+        raise ValueError(
+            f"with_segment_scaling: forearm_mass_kg must be finite and > 0, got {forearm_mass_kg}"
+        )
+    if model.scaling is not None or model.hand_load is not None:
+        raise ValueError("with_segment_scaling: scale the study model, before any scaling or hand load")
+    if humerus_scale == 1.0 and forearm_scale == 1.0 and forearm_mass_kg is None:
+        return model
+    factor = {"": 1.0, "humerus": float(humerus_scale), "forearm": float(forearm_scale)}
+
+    def scaled(v: tuple[float, float, float], f: float) -> tuple[float, float, float]:
+        return _vec3(np.asarray(v) * f)
+
+    def scaled_body(body: Body, f: float, mass_kg: float | None) -> Body:
+        mass = body.mass_kg * f**3 if mass_kg is None else float(mass_kg)
+        inertia = np.asarray(body.inertia_kgm2) * f**2 * (mass / body.mass_kg)
+        return Body(float(mass), scaled(body.com_m, f), _vec3(inertia))
+
+    parameters = {}
+    for name, p in model.parameters.items():
+        path = tuple(
+            dataclasses.replace(pt, location_m=scaled(pt.location_m, factor[_SCALED_BY[pt.body or pt.frame]]))
+            for pt in p.path
+        )
+        parameters[name] = dataclasses.replace(p, path=path)
+    record = SegmentScaling(
+        float(humerus_scale), float(forearm_scale), forearm_mass_kg, model.scaling_reference_angle_deg
+    )
+    out = dataclasses.replace(
+        model,
+        parameters=MappingProxyType(parameters),
+        humerus=scaled_body(model.humerus, factor["humerus"], None),
+        forearm=scaled_body(model.forearm, factor["forearm"], forearm_mass_kg),
+        elbow_location_m=scaled(model.elbow_location_m, factor["humerus"]),
+        surrogates={},
+        scaling=record,
+    )
+    q_ref = np.deg2rad(np.array([model.scaling_reference_angle_deg]))
+    before, after = _length_and_derivative(model, q_ref)[0], _length_and_derivative(out, q_ref)[0]
+    for name, p in out.parameters.items():
+        ratio = float(after[name][0] / before[name][0])
+        parameters[name] = dataclasses.replace(
+            p,
+            optimal_fiber_length_m=p.optimal_fiber_length_m * ratio,
+            tendon_slack_length_m=p.tendon_slack_length_m * ratio,
+        )
+    lo, hi, degree, n_points = model.surrogate_fit
+    out = dataclasses.replace(out, parameters=MappingProxyType(parameters))
+    surrogates = fit_length_surrogates(out, fit_range_deg=(lo, hi), degree=degree, n_points=n_points)
+    object.__setattr__(out, "surrogates", MappingProxyType(surrogates))
+    return out
+
+
 #: Keys of a participant's model overrides (participants sheet columns of the same names) -> meaning.
 OVERRIDE_KEYS: Mapping[str, str] = MappingProxyType(
     {
         "hand_load_kg": "mass of a load held in the hand (kg)",
         "hand_load_distance_m": "distance of that load from the elbow along the forearm (m)",
+        "humerus_scale": "uniform scale factor of the humerus (OpenSim ScaleTool)",
+        "forearm_scale": "uniform scale factor of the forearm + hand (OpenSim ScaleTool)",
+        "forearm_mass_kg": "the participant's forearm + hand mass (kg; default: scaled with the volume)",
     }
 )
 
@@ -638,7 +777,8 @@ def with_overrides(model: ElbowModel, overrides: Mapping[str, Any] | None) -> El
             no ``hand_load_kg``) is no load.
 
     Returns:
-        The participant's model (:func:`with_hand_load`).
+        The participant's model: segment scaling first (:func:`with_segment_scaling`; absent factors 1),
+        then the hand load (:func:`with_hand_load`).
 
     Raises:
         ValueError: an unknown key, a load without its distance, or a bad value.
@@ -647,6 +787,13 @@ def with_overrides(model: ElbowModel, overrides: Mapping[str, Any] | None) -> El
     unknown = sorted(set(overrides) - set(OVERRIDE_KEYS))
     if unknown:
         raise ValueError(f"unknown model override(s) {unknown}; expected {sorted(OVERRIDE_KEYS)}")
+    forearm_mass = overrides.get("forearm_mass_kg")
+    model = with_segment_scaling(
+        model,
+        humerus_scale=float(overrides.get("humerus_scale", 1.0)),
+        forearm_scale=float(overrides.get("forearm_scale", 1.0)),
+        forearm_mass_kg=None if forearm_mass is None else float(forearm_mass),
+    )
     mass = float(overrides.get("hand_load_kg") or 0.0)
     if mass == 0.0:
         return model

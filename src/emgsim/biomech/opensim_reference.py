@@ -7,6 +7,10 @@ with undefined symbols). Everything is exchanged through files:
 * ``curves --out curves.csv``: OpenSim's own DeGrooteFregly2016Muscle curve functions on fixed grids.
 * ``geometry --osim M --out g.csv [--angles-deg a,b,...]``: musculotendon length and moment arm of every
   muscle versus elbow angle (``GeometryPath.getLength``, ``computeMomentArm``).
+* ``scale --osim M --out scaled.osim --table t.csv --factor BODY=F [...] [--mass BODY=KG ...]``: OpenSim's
+  own scaling (``Model::scale`` with uniform ``Scale`` factors, mass distribution not preserved, at the
+  model's default pose, as the ScaleTool's manual scaling; then ``Body::scaleMass`` to each given mass); the
+  scaled model and a table ``kind, name, property, value`` of its bodies and muscles.
 * ``read-sto --sto f.sto --out f.csv``: OpenSim's ``TimeSeriesTable`` reading of a ``.sto`` file.
 * ``forward --osim M --controls c.sto --initial-angle-deg A --out states.csv [--accuracy 1e-8]
   [--repeats N] [--timing timing.json]``: forward dynamics (``Manager``, RK-Merson with the given
@@ -97,6 +101,54 @@ def geometry(osim_path: Path, out: Path, angles_deg: list[float], coordinate: st
         arms = [muscles.get(i).getGeometryPath().computeMomentArm(state, coord) for i in range(len(names))]
         lines.append(",".join(repr(float(v)) for v in [a, *lengths, *arms]))
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def scale(
+    osim_path: Path, out: Path, table: Path, factors: dict[str, float], masses: dict[str, float]
+) -> None:
+    """Scale a model with OpenSim (module docstring, ``scale``) and write it and its properties' table."""
+    osim = _opensim()
+    model = osim.Model(str(osim_path))
+    state = model.initSystem()
+    scale_set = osim.ScaleSet()
+    for body, f in factors.items():
+        sc = osim.Scale()
+        sc.setSegmentName(body)
+        sc.setScaleFactors(osim.Vec3(f, f, f))
+        sc.setApply(True)
+        scale_set.cloneAndAppend(sc)
+    if not model.scale(state, scale_set, False, -1.0):
+        raise RuntimeError(f"{osim_path}: OpenSim Model::scale failed")
+    bodies = model.updBodySet()
+    for body, mass in masses.items():
+        b = bodies.get(body)
+        b.scaleMass(mass / b.getMass())
+    model.finalizeConnections()
+    model.printToXML(str(out))
+    lines = ["kind,name,property,value"]
+    for i in range(bodies.getSize()):
+        b = bodies.get(i)
+        com, inertia = b.getMassCenter(), b.getInertia().getMoments()
+        lines.append(f"body,{b.getName()},mass_kg,{b.getMass()!r}")
+        lines += [f"body,{b.getName()},com_m_{k},{com.get(k)!r}" for k in range(3)]
+        lines += [f"body,{b.getName()},inertia_kgm2_{k},{inertia.get(k)!r}" for k in range(3)]
+    muscles = model.getMuscles()
+    for i in range(muscles.getSize()):
+        m = muscles.get(i)
+        lines.append(f"muscle,{m.getName()},optimal_fiber_length_m,{m.getOptimalFiberLength()!r}")
+        lines.append(f"muscle,{m.getName()},tendon_slack_length_m,{m.getTendonSlackLength()!r}")
+        lines.append(f"muscle,{m.getName()},max_isometric_force_n,{m.getMaxIsometricForce()!r}")
+    table.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def _assignments(items: list[str], flag: str) -> dict[str, float]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"{flag} expects BODY=VALUE, got {item!r}")
+        out[name] = float(value)
+    return out
 
 
 def forward(
@@ -397,6 +449,12 @@ def main(argv: list[str] | None = None) -> int:
     p_geo.add_argument("--out", type=Path, required=True)
     p_geo.add_argument("--angles-deg", default=",".join(str(a) for a in range(0, 131, 5)))
     p_geo.add_argument("--coordinate", default="r_elbow_flex")
+    p_scale = sub.add_parser("scale")
+    p_scale.add_argument("--osim", type=Path, required=True)
+    p_scale.add_argument("--out", type=Path, required=True)
+    p_scale.add_argument("--table", type=Path, required=True)
+    p_scale.add_argument("--factor", action="append", default=[])
+    p_scale.add_argument("--mass", action="append", default=[])
     p_sto = sub.add_parser("read-sto")
     p_sto.add_argument("--sto", type=Path, required=True)
     p_sto.add_argument("--out", type=Path, required=True)
@@ -429,6 +487,14 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.command == "curves":
         curves(args.out)
+    elif args.command == "scale":
+        scale(
+            args.osim,
+            args.out,
+            args.table,
+            _assignments(args.factor, "--factor"),
+            _assignments(args.mass, "--mass"),
+        )
     elif args.command == "read-sto":
         read_sto_with_opensim(args.sto, args.out)
     elif args.command == "geometry":

@@ -69,6 +69,19 @@ def _load_note(model: ElbowModel) -> str:
     )
 
 
+def _scaling_note(model: ElbowModel) -> str:
+    """The participant's segment scaling already applied to the exported geometry (or nothing)."""
+    sc = model.scaling
+    if sc is None:
+        return ""
+    mass = "" if sc.forearm_mass_kg is None else f", forearm + hand mass set to {_num(sc.forearm_mass_kg)} kg"
+    return (
+        f"; scaled to the participant (emgsim.biomech.model.with_segment_scaling, as OpenSim's ScaleTool): "
+        f"r_humerus x{_num(sc.humerus_scale)}, r_ulna_radius_hand x{_num(sc.forearm_scale)}{mass}, fibre and "
+        f"tendon slack lengths at {_num(sc.reference_angle_deg)} deg"
+    )
+
+
 def opensim_differences(model: ElbowModel, *, tendon: str) -> list[str]:
     """How OpenSim 4.6's forward integration of the exported model would differ from ours (empty: none).
 
@@ -194,6 +207,7 @@ def osim_xml(
         '  <Model name="emgsim_elbow">\n'
         "    <credits>emgsim elbow model (exported by emgsim.biomech.osim_export); geometry and inertia from "
         "OpenSim Arm26 (Holzbaur et al. 2005), BRD from MoBL-ARMS (Saul et al. 2014)"
+        + _scaling_note(model)
         + _load_note(model)
         + "</credits>\n"
         f"    <gravity>{_vec(model.gravity_m_s2)}</gravity>\n"

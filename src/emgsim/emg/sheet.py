@@ -89,6 +89,8 @@ class ParticipantSpec:
         hand_load_kg: Mass held in the hand (kg), 0 without a load.
         hand_load_distance_m: Distance of the hand load from the elbow along the forearm (m); given exactly
             when ``hand_load_kg > 0``, else ``None``.
+        humerus_scale, forearm_scale: Uniform segment scale factors (1: the model's segment).
+        forearm_mass_kg: The participant's forearm + hand mass (kg), or ``None`` (scaled with the volume).
     """
 
     participant_id: str
@@ -110,6 +112,9 @@ class ParticipantSpec:
     start_angle_deg: float | None
     hand_load_kg: float
     hand_load_distance_m: float | None
+    humerus_scale: float = 1.0
+    forearm_scale: float = 1.0
+    forearm_mass_kg: float | None = None
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -489,6 +494,9 @@ def participant_spec(
         start_angle_deg=_optional_float(rec.get("start_angle_deg")),
         hand_load_kg=float(rec["hand_load_kg"]),  # type: ignore[arg-type]
         hand_load_distance_m=_optional_float(rec.get("hand_load_distance_m")),
+        humerus_scale=float(rec["humerus_scale"]),  # type: ignore[arg-type]
+        forearm_scale=float(rec["forearm_scale"]),  # type: ignore[arg-type]
+        forearm_mass_kg=_optional_float(rec.get("forearm_mass_kg")),
     )
 
 
@@ -558,8 +566,9 @@ def load_participants(
         One row per participant, indexed by ``participant_id`` (also kept as a column), every column of the
         schema in schema order, all cells text (``dtype=str``), empty optional cells replaced by the schema
         default (``emg_scale_to_mv`` "1", ``angle_unit`` "deg", ``angle_sign`` "1", ``segmentation`` "angle",
-        ``hand_load_kg`` "0") or left empty (``age_years``, ``delimiter``, ``columns``, ``channel_rates``,
-        ``angle_channel``, ``angle_calibration``, ``start_angle_deg``, ``hand_load_distance_m``).
+        ``hand_load_kg`` "0", ``humerus_scale`` and ``forearm_scale`` "1") or left empty (``age_years``,
+        ``delimiter``, ``columns``, ``channel_rates``, ``angle_channel``, ``angle_calibration``,
+        ``start_angle_deg``, ``hand_load_distance_m``, ``forearm_mass_kg``).
 
     Raises:
         InputError: naming the sheet, the row (participant id), the column and what was expected.

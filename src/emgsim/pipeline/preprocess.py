@@ -43,15 +43,19 @@ def participants_table(path: Path, *, root: Path) -> pd.DataFrame:
 def model_overrides(participant: sheet.ParticipantSpec) -> dict[str, float]:
     """The participant's changes to the study model (sheet columns of
     :data:`emgsim.biomech.model.OVERRIDE_KEYS`): recorded in the activations' metadata, from which every
-    model-using step of this participant applies them (:func:`emgsim.biomech.model.with_overrides`). Empty
-    without a hand load."""
-    if not participant.hand_load_kg:
-        return {}
-    assert participant.hand_load_distance_m is not None  # required with a load by participant_spec
-    return {
-        "hand_load_kg": participant.hand_load_kg,
-        "hand_load_distance_m": participant.hand_load_distance_m,
-    }
+    model-using step of this participant applies them (:func:`emgsim.biomech.model.with_overrides`). Only
+    what differs from the study model: empty without segment scaling and a hand load."""
+    out: dict[str, float] = {}
+    for key in ("humerus_scale", "forearm_scale"):
+        if getattr(participant, key) != 1.0:
+            out[key] = getattr(participant, key)
+    if participant.forearm_mass_kg is not None:
+        out["forearm_mass_kg"] = participant.forearm_mass_kg
+    if participant.hand_load_kg:
+        assert participant.hand_load_distance_m is not None  # required with a load by participant_spec
+        out["hand_load_kg"] = participant.hand_load_kg
+        out["hand_load_distance_m"] = participant.hand_load_distance_m
+    return out
 
 
 def start_angle(participant: sheet.ParticipantSpec, config: Mapping[str, Any]) -> dict[str, Any]:

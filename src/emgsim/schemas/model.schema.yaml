@@ -99,6 +99,20 @@ properties:
     type: object
     minProperties: 1
     additionalProperties: {$ref: "#/$defs/muscle"}
+  scaling:
+    type: object
+    additionalProperties: false
+    description: >
+      Per-participant segment scaling (participants sheet humerus_scale, forearm_scale, forearm_mass_kg;
+      emgsim.biomech.model.with_segment_scaling); optional.
+    properties:
+      reference_angle_deg:
+        type: number
+        minimum: -30
+        maximum: 180
+        description: >
+          elbow angle (deg) at which scaled optimal fibre and tendon slack lengths keep their share of the
+          musculotendon length (OpenSim Muscle::postScale at the default pose); default 0
   surrogate:
     type: object
     additionalProperties: false

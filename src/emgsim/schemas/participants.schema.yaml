@@ -133,6 +133,29 @@ properties:
       required when hand_load_kg > 0 and an error without a load.
     exclusiveMinimum: 0
     maximum: 1
+  humerus_scale:
+    type: number
+    description: >
+      Uniform scale factor of the model's humerus for this participant (0.5 to 2, default 1), as OpenSim's
+      ScaleTool (e.g. measured over model acromion-to-elbow length).
+    minimum: 0.5
+    maximum: 2
+    default: 1
+  forearm_scale:
+    type: number
+    description: >
+      Uniform scale factor of the model's forearm + hand (0.5 to 2, default 1), as OpenSim's ScaleTool (e.g.
+      measured over model elbow-to-wrist length); the mass scales with the volume unless forearm_mass_kg is given.
+    minimum: 0.5
+    maximum: 2
+    default: 1
+  forearm_mass_kg:
+    type: number
+    description: >
+      This participant's forearm + hand mass in kg (> 0, at most 10; e.g. from body mass and anthropometric
+      tables); empty - the model's mass scaled with forearm_scale cubed.
+    exclusiveMinimum: 0
+    maximum: 10
 
 required:
   - participant_id
