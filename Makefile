@@ -72,7 +72,7 @@ lock:
 	  --python-platform x86_64-manylinux_2_28 --generate-hashes -o environment.lock
 	rm -rf .uv-tool
 
-## Regenerate the committed synthetic cohort (the digital twin) in data/raw/ (not part of `reproduce`; ~25 min
+## Regenerate the committed synthetic cohort (the digital twin) in data/raw/ (not part of `reproduce`; ~28 min
 ## on 2 cores: one direct-collocation solve per cycle). The negative-control generator stays available as
 ## `emgsim synth --config config/synth.yaml --out DIR` (dynamically inconsistent data, used by the tests).
 cohort: $(STAMP)

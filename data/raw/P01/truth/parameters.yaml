@@ -2,10 +2,10 @@
 participant_id: P01
 mapping:
   gains:
-    BIClong: 0.08977046184965107
-    TRIlong: 0.16028294300013912
-    BRA: 0.08977046184965107
-    BRD: 0.08977046184965107
+    BIClong: 0.09063436488634079
+    TRIlong: 0.16028294628723808
+    BRA: 0.09063436488634079
+    BRD: 0.09063436488634079
   shape_a: -1.5723882476870206
   delay_s: 0.025
 note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipeline normalises each envelope to
@@ -14,21 +14,21 @@ note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipe
 drive_max:
   BIClong: 0.6246152102098024
   TRIlong: 0.7034064338978697
-  BRA: 0.45869368649342923
-  BRD: 0.3993953871714367
+  BRA: 0.43696744009178573
+  BRD: 0.3828249426774083
 normalised_gains:
-  BIClong: 0.05607199589885085
-  TRIlong: 0.11274405335038339
-  BRA: 0.041177144084034195
-  BRD: 0.03585390836700007
+  BIClong: 0.05661160287571368
+  TRIlong: 0.11274405566254993
+  BRA: 0.03960426640872917
+  BRD: 0.03469709554221672
 peak_drive:
   flexors: 0.6246152102098024
   triceps: 0.7034064338978697
 rest:
-  angle_deg: 16.30193746503815
+  angle_deg: 16.301937465034857
   excitation:
     BIClong: 0.01
-    TRIlong: 0.025930824350665866
+    TRIlong: 0.034446879969376
     BRA: 0.01
     BRD: 0.01
 movement:

@@ -2,10 +2,10 @@
 participant_id: P02
 mapping:
   gains:
-    BIClong: 0.08636821618231073
-    TRIlong: 0.12384697465092775
-    BRA: 0.08636821618231073
-    BRD: 0.08636821618231073
+    BIClong: 0.08720722209009782
+    TRIlong: 0.12384697745829941
+    BRA: 0.08720722209009782
+    BRD: 0.08720722209009782
   shape_a: -2.0938136325240193
   delay_s: 0.035
 note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipeline normalises each envelope to
@@ -14,21 +14,21 @@ note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipe
 drive_max:
   BIClong: 0.5457653350395406
   TRIlong: 0.764077164460361
-  BRA: 0.4015415072927796
-  BRD: 0.34624575270488034
+  BRA: 0.382492861310156
+  BRD: 0.33188000852988914
 normalised_gains:
-  BIClong: 0.047136778441506294
-  TRIlong: 0.09462864521827509
-  BRA: 0.03468042370803369
-  BRD: 0.029904628021822005
+  BIClong: 0.04759467878186986
+  TRIlong: 0.09462864736332366
+  BRA: 0.03335613990415175
+  BRD: 0.0289423336111296
 peak_drive:
   flexors: 0.5457653350395406
   triceps: 0.764077164460361
 rest:
-  angle_deg: 20.340824604527107
+  angle_deg: 20.340824604527192
   excitation:
     BIClong: 0.01
-    TRIlong: 0.017980531151436878
+    TRIlong: 0.026339268067064277
     BRA: 0.01
     BRD: 0.01
 movement:

@@ -2,10 +2,10 @@
 participant_id: P04
 mapping:
   gains:
-    BIClong: 0.0710781422539057
-    TRIlong: 0.10323937880799426
-    BRA: 0.0710781422539057
-    BRD: 0.0710781422539057
+    BIClong: 0.07123067810498018
+    TRIlong: 0.10323938134915184
+    BRA: 0.07123067810498018
+    BRD: 0.07123067810498018
   shape_a: -2.2490931770337417
   delay_s: 0.055
 note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipeline normalises each envelope to
@@ -14,21 +14,21 @@ note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipe
 drive_max:
   BIClong: 0.6232885451850618
   TRIlong: 0.8724293046089344
-  BRA: 0.4463206832558799
-  BRD: 0.3974135940642002
+  BRA: 0.42663175152055377
+  BRD: 0.38083027933017943
 normalised_gains:
-  BIClong: 0.04430219187989375
-  TRIlong: 0.0900690594617168
-  BRA: 0.03172364501532182
-  BRD: 0.028247419972531156
+  BIClong: 0.044397265728598534
+  TRIlong: 0.09006906167869713
+  BRA: 0.030389268961924454
+  BRD: 0.0271267990395977
 peak_drive:
   flexors: 0.6232885451850618
   triceps: 0.8724293046089344
 rest:
-  angle_deg: 14.971092634040279
+  angle_deg: 14.97109263404015
   excitation:
     BIClong: 0.01
-    TRIlong: 0.02852047032993472
+    TRIlong: 0.03704084028907664
     BRA: 0.01
     BRD: 0.01
 movement:

@@ -2,10 +2,10 @@
 participant_id: P05
 mapping:
   gains:
-    BIClong: 0.05986120226082234
-    TRIlong: 0.1968635906293525
-    BRA: 0.05986120226082234
-    BRD: 0.05986120226082234
+    BIClong: 0.060329671717942776
+    TRIlong: 0.1968635956176077
+    BRA: 0.060329671717942776
+    BRD: 0.060329671717942776
   shape_a: -1.9111429482382252
   delay_s: 0.04
 note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipeline normalises each envelope to
@@ -14,21 +14,21 @@ note: u = f_A(g e(t - d)) with e the drive (fraction of maximal drive). The pipe
 drive_max:
   BIClong: 0.8274188025007627
   TRIlong: 0.5102726565252548
-  BRA: 0.5964012374672768
-  BRD: 0.5313064693390864
+  BRA: 0.567752051483344
+  BRD: 0.5075109210494189
 normalised_gains:
-  BIClong: 0.04953028429090557
-  TRIlong: 0.10045410736353995
-  BRA: 0.03570129510463339
-  BRD: 0.031804644023590456
+  BIClong: 0.049917904728124345
+  TRIlong: 0.10045410990891018
+  BRA: 0.034252294883178686
+  BRD: 0.030617967260182215
 peak_drive:
   flexors: 0.8274188025007627
   triceps: 0.5102726565252548
 rest:
-  angle_deg: 17.746432133165175
+  angle_deg: 17.746432133166863
   excitation:
     BIClong: 0.01
-    TRIlong: 0.02313499648571462
+    TRIlong: 0.03161858003586971
     BRA: 0.01
     BRD: 0.01
 movement:
