@@ -32,23 +32,16 @@ def acceptance(repo, study_config, cohort_results) -> pd.DataFrame:
 #: (participant, criterion) pairs measured to miss the issue's threshold on the committed twin, with the
 #: measured value; each is a strict xfail, so that a change that meets it shows up (benchmarks/RESULTS.md).
 MISSED: dict[tuple[str, str], str] = {
-    # Measured with the study's rigid-tendon model (issue 15) on the twin, which was generated with the
-    # earlier compliant-tendon model without the excitation floor: no series-elastic lag, so the delay comes
-    # out longer and A drifts (P01, P03: A -0.39, -0.02 against true -1.57, -1.18), which moves the net
-    # drive; the angle holds for all five (docs/notes/opensim.md).
-    ("P01", "net_flexor_drive"): "net flexor drive 2.09x the truth (A fitted -0.39, true -1.57)",
-    ("P01", "triceps_excitation"): "net triceps excitation 1.18x the truth",
-    ("P01", "weakness"): "weakness ratios up to 0.047 from the twin's",
-    ("P02", "net_flexor_drive"): "net flexor drive 0.914x the truth",
-    ("P02", "triceps_excitation"): "net triceps excitation 1.21x the truth",
-    ("P02", "delay"): "delay +15.7 ms from the truth (rigid tendon: no series-elastic lag)",
-    ("P03", "net_flexor_drive"): "net flexor drive 2.79x the truth (BRA not recorded; A fitted -0.02)",
-    ("P03", "triceps_excitation"): "net triceps excitation 1.21x the truth (BRA not recorded)",
-    ("P03", "delay"): "delay -42 ms from the truth (BRA not recorded: the other flexors stand in)",
-    ("P03", "weakness"): "weakness ratios up to 0.032 from the twin's (BRA not recorded)",
-    ("P04", "triceps_excitation"): "net triceps excitation 1.105x the truth",
-    ("P04", "weakness"): "weakness ratios up to 0.041 from the twin's",
-    ("P05", "weakness"): "weakness ratios up to 0.033 from the twin's",
+    # Measured on the twin regenerated with the study's model (rigid tendon, fibre damping 0.1, floor 0.01):
+    # the angle holds for all five; what misses is what one joint angle cannot identify (the co-contraction
+    # level, the shape factor A) and P03's unrecorded brachialis (docs/notes/calibration.md).
+    ("P01", "weakness"): "weakness ratios up to 0.036 from the twin's (A fitted -2.21, true -1.57)",
+    ("P02", "net_flexor_drive"): "net flexor drive 0.928x the truth (A fitted -2.90, true -2.09)",
+    ("P02", "triceps_excitation"): "net triceps excitation 1.128x the truth",
+    ("P03", "net_flexor_drive"): "net flexor drive 1.87x the truth (BRA not recorded)",
+    ("P03", "triceps_excitation"): "net triceps excitation 1.121x the truth (BRA not recorded)",
+    ("P03", "delay"): "delay -48.6 ms from the truth (BRA not recorded: the other flexors stand in)",
+    ("P05", "weakness"): "weakness ratios up to 0.044 from the twin's (A fitted -2.95, true -1.91)",
 }
 CRITERIA = ("angle", "net_flexor_drive", "triceps_excitation", "delay", "weakness")
 
