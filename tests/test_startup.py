@@ -139,3 +139,24 @@ def test_one_simulator_runs_scenarios_as_fresh_simulators_do() -> None:
     bad = {"BIClong": t * 0 + 2.0}
     with pytest.raises((ValueError, SimulationError), match="weakness_20"):
         shared.run(time_s=t, excitation=bad, initial_angle_deg=16.0, label="T01 weakness_20 paper")
+
+
+def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
+    """Every Snakemake invocation (a no-op rerun, ``-n``, ``--report``, the rule graph) parses the Snakefile;
+    the emgsim modules it imports load ``scipy.signal`` (1-2 CPU-s) only inside the functions that filter, not
+    at import. The imports are taken from the workflow files themselves."""
+    import re
+
+    lines = []
+    for path in [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]:
+        lines += [
+            m.group(0) for m in re.finditer(r"^from emgsim[\w.]* import [^\n(]+$", path.read_text(), re.M)
+        ]
+    assert any("emgsim.study.screening" in line for line in lines)  # the module that used to pull it in
+    proc = _python(
+        "\n".join(
+            ["import sys", *lines, "print(sorted(m for m in sys.modules if m.startswith('scipy.signal')))"]
+        )
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"

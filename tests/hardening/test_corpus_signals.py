@@ -26,6 +26,7 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import re
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -135,6 +136,18 @@ def p01_bytes(
         return _p01_row(path, **overrides), path
 
     return make
+
+
+def _second_row_biceps(replacement: bytes) -> Callable[[bytes], bytes]:
+    """A transform: the Biceps cell of P01 trial01's second data row (line 3, time 0.0005 s) and its comma
+    replaced by ``replacement`` (``b""`` drops the field), whatever value the committed cohort holds there."""
+
+    def transform(b: bytes) -> bytes:
+        out, n = re.subn(rb"\n0\.0005,[^,\n]*,", b"\n0.0005," + replacement, b, count=1)
+        assert n == 1, "P01 trial01 has no data row at 0.0005 s"
+        return out
+
+    return transform
 
 
 def c3d_copy(cut: Callable[[bytes], bytes] | None = None) -> Callable[[Path], tuple[dict[str, str], Path]]:
@@ -315,7 +328,7 @@ CASES: list[Case] = [
     Case(
         "ragged_row",
         "a row with a field missing",
-        p01_bytes(lambda b: b.replace(b"\n0.0005,0.0104,", b"\n0.0005,", 1)),
+        p01_bytes(_second_row_biceps(b"")),
         fragments=("line 3", "expected 6 fields", "found 5"),
     ),
     Case(
@@ -364,7 +377,7 @@ CASES: list[Case] = [
     Case(
         "latin1_cell",
         "a Latin-1 byte in a numeric cell",
-        p01_bytes(lambda b: b.replace(b"\n0.0005,0.0104,", "\n0.0005,0.01µ,".encode("latin-1"), 1)),
+        p01_bytes(_second_row_biceps("0.01µ,".encode("latin-1"))),
         fragments=("line 3", "column 'Biceps_EMG'", "expected a number"),
     ),
     Case(

@@ -27,7 +27,6 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from emgsim import FLEXORS
 from emgsim.errors import PreprocessingError
@@ -136,6 +135,8 @@ def bandpass_sos(*, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
     Raises:
         PreprocessingError: the sampling rate is too low for the upper cut-off (Nyquist <= cut-off).
     """
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     nyquist = sampling_rate_hz / 2.0
     if nyquist <= spec.bandpass_high_hz:
         raise PreprocessingError(
@@ -163,6 +164,8 @@ def lowpass_sos(
     *, sampling_rate_hz: float, cutoff_hz: float, order: int, convention: CutoffConvention = "per_pass"
 ) -> np.ndarray:
     """Second-order sections of a Butterworth low-pass (the envelope filter)."""
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     if not 0 < cutoff_hz < sampling_rate_hz / 2.0:
         raise PreprocessingError(
             f"low-pass cut-off {cutoff_hz:g} Hz must lie between 0 and the Nyquist frequency "
@@ -176,6 +179,8 @@ def lowpass_sos(
 
 def band_pass(x: np.ndarray, *, sampling_rate_hz: float, spec: FilterSpec) -> np.ndarray:
     """Zero-lag band-pass of raw EMG (forward–backward second-order sections)."""
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     return signal.sosfiltfilt(bandpass_sos(sampling_rate_hz=sampling_rate_hz, spec=spec), x)
 
 
@@ -188,6 +193,8 @@ def low_pass(
     convention: CutoffConvention = "per_pass",
 ) -> np.ndarray:
     """Zero-lag Butterworth low-pass (forward–backward second-order sections)."""
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     sos = lowpass_sos(
         sampling_rate_hz=sampling_rate_hz, cutoff_hz=cutoff_hz, order=order, convention=convention
     )
@@ -345,6 +352,8 @@ def segment_cycles_from_angle(
         A table with ``cycle`` (1-based), ``start_sample``, ``end_sample`` (inclusive), ``peak_sample``,
         ``start_s``, ``end_s``, ``duration_s``.
     """
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     smooth = low_pass(
         np.asarray(angle_deg, dtype=float),
         sampling_rate_hz=sampling_rate_hz,

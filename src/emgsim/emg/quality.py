@@ -21,7 +21,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from emgsim.emg.preprocess import FilterSpec, band_pass, low_pass
 from emgsim.errors import EmgsimError
@@ -79,6 +78,8 @@ def baseline_drift_ratio(
     Returns:
         The ratio (-), ``nan`` if there are no rest or no active samples.
     """
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     detrended = signal.detrend(np.asarray(emg_mv, dtype=float), type="linear")
     baseline = low_pass(detrended, sampling_rate_hz=sampling_rate_hz, cutoff_hz=lowpass_hz, order=2)
     emg = band_pass(detrended, sampling_rate_hz=sampling_rate_hz, spec=filters)
@@ -90,6 +91,8 @@ def snr_db(
     emg_mv: np.ndarray, *, sampling_rate_hz: float, active: np.ndarray, rest: np.ndarray, filters: FilterSpec
 ) -> float:
     """Signal-to-noise ratio 20 log10(active / rest RMS), band-passed EMG (dB); ``nan`` without rest."""
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     emg = band_pass(
         signal.detrend(np.asarray(emg_mv, dtype=float)), sampling_rate_hz=sampling_rate_hz, spec=filters
     )
@@ -223,6 +226,8 @@ def saturation_fraction_within(
 
 
 def _welch(x: np.ndarray, *, sampling_rate_hz: float, segment_s: float) -> tuple[np.ndarray, np.ndarray]:
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     nperseg = min(len(x), int(round(segment_s * sampling_rate_hz)))
     return signal.welch(x, fs=sampling_rate_hz, nperseg=nperseg, detrend="linear", window="hann")
 

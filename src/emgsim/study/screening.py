@@ -62,7 +62,6 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from emgsim.datafiles import write_tsv
 from emgsim.emg.preprocess import FilterSpec, band_pass, linear_envelope
@@ -633,6 +632,8 @@ def loaded_rest(
 
     Then the active/rest ratio measures the load, not the noise, and the SNR is not evaluable.
     """
+    from scipy import signal  # imported here: the Snakefile imports this module (issue 17)
+
     level = rest_level_fraction(envelope, rest=rest)
     if not (math.isfinite(level) and level > spec.loaded_rest_level_frac):
         return None
