@@ -21,7 +21,13 @@ import pytest
 
 from emgsim.biomech import muscle as mus
 from emgsim.biomech import simulate as sim
-from emgsim.biomech.model import load_model, moment_arm_m, musculotendon_length_m, with_muscle_parameters
+from emgsim.biomech.model import (
+    load_model,
+    moment_arm_m,
+    musculotendon_length_m,
+    with_muscle_parameters,
+    with_segment_scaling,
+)
 from emgsim.biomech.osim_export import write_osim
 from emgsim.biomech.sto import write_sto
 from emgsim.resources import reference_path
@@ -318,8 +324,6 @@ def test_segment_scaling_equals_opensim_scaling(
 ):
     """with_segment_scaling against OpenSim's own Model::scale (+ Body::scaleMass) of the exported model at
     the reference pose: bodies, fibre and tendon slack lengths, musculotendon lengths and moment arms."""
-    from emgsim.biomech.model import with_segment_scaling
-
     ref_angle = study_model.scaling_reference_angle_deg
     osim = write_osim(study_model, tmp_path / "elbow.osim", initial_angle_deg=ref_angle)
     args = ["--factor", f"r_humerus={humerus}", "--factor", f"r_ulna_radius_hand={forearm}"]

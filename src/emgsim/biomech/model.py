@@ -282,9 +282,13 @@ def model_from_config(config: Mapping[str, Any], *, source: str = "<dict>") -> E
         surrogate_fit=(fit_lo, fit_hi, int(sur["degree"]), int(sur["n_fit_points"])),
         scaling_reference_angle_deg=float(config.get("scaling", {}).get("reference_angle_deg", 0.0)),
     )
-    surrogates = fit_length_surrogates(
-        model, fit_range_deg=(fit_lo, fit_hi), degree=int(sur["degree"]), n_points=int(sur["n_fit_points"])
-    )
+    return _with_fitted_surrogates(model)
+
+
+def _with_fitted_surrogates(model: ElbowModel) -> ElbowModel:
+    """``model`` with its length surrogates fitted on its own geometry, as ``model.surrogate_fit`` says."""
+    lo, hi, degree, n_points = model.surrogate_fit
+    surrogates = fit_length_surrogates(model, fit_range_deg=(lo, hi), degree=degree, n_points=n_points)
     object.__setattr__(model, "surrogates", MappingProxyType(surrogates))
     return model
 
@@ -654,13 +658,6 @@ def with_hand_load(model: ElbowModel, *, mass_kg: float, distance_m: float) -> E
     return dataclasses.replace(model, forearm=forearm, hand_load=HandLoad(float(mass_kg), float(distance_m)))
 
 
-#: Frames of model-file path points -> the segment whose scale factor scales them (``base``, the scapula,
-#: is not scaled: the shoulder girdle is not part of the elbow model).
-_SCALED_BY: Mapping[str, str] = MappingProxyType(
-    {"base": "", "humerus": "humerus", "forearm": "forearm", "radius": "forearm"}
-)
-
-
 def with_segment_scaling(
     model: ElbowModel,
     *,
@@ -711,7 +708,9 @@ def with_segment_scaling(
         raise ValueError("with_segment_scaling: scale the study model, before any scaling or hand load")
     if humerus_scale == 1.0 and forearm_scale == 1.0 and forearm_mass_kg is None:
         return model
-    factor = {"": 1.0, "humerus": float(humerus_scale), "forearm": float(forearm_scale)}
+    # by the frame the model file gives a point in; the scapula (base) is not part of the elbow model
+    factor = {"base": 1.0, "humerus": float(humerus_scale), "forearm": float(forearm_scale)}
+    factor["radius"] = factor["forearm"]
 
     def scaled(v: tuple[float, float, float], f: float) -> tuple[float, float, float]:
         return _vec3(np.asarray(v) * f)
@@ -724,7 +723,7 @@ def with_segment_scaling(
     parameters = {}
     for name, p in model.parameters.items():
         path = tuple(
-            dataclasses.replace(pt, location_m=scaled(pt.location_m, factor[_SCALED_BY[pt.body or pt.frame]]))
+            dataclasses.replace(pt, location_m=scaled(pt.location_m, factor[pt.body or pt.frame]))
             for pt in p.path
         )
         parameters[name] = dataclasses.replace(p, path=path)
@@ -742,18 +741,15 @@ def with_segment_scaling(
     )
     q_ref = np.deg2rad(np.array([model.scaling_reference_angle_deg]))
     before, after = _length_and_derivative(model, q_ref)[0], _length_and_derivative(out, q_ref)[0]
+    lengths = {}
     for name, p in out.parameters.items():
         ratio = float(after[name][0] / before[name][0])
-        parameters[name] = dataclasses.replace(
+        lengths[name] = dataclasses.replace(
             p,
             optimal_fiber_length_m=p.optimal_fiber_length_m * ratio,
             tendon_slack_length_m=p.tendon_slack_length_m * ratio,
         )
-    lo, hi, degree, n_points = model.surrogate_fit
-    out = dataclasses.replace(out, parameters=MappingProxyType(parameters))
-    surrogates = fit_length_surrogates(out, fit_range_deg=(lo, hi), degree=degree, n_points=n_points)
-    object.__setattr__(out, "surrogates", MappingProxyType(surrogates))
-    return out
+    return _with_fitted_surrogates(dataclasses.replace(out, parameters=MappingProxyType(lengths)))
 
 
 #: Keys of a participant's model overrides (participants sheet columns of the same names) -> meaning.
