@@ -3,7 +3,7 @@
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from emgsim.startup import skip_unused_format_checkers
+from emgsim.startup import cancel_pending_timers, skip_unused_format_checkers
 
 skip_unused_format_checkers()  # before jsonschema is first imported (emgsim.startup): 2 CPU-s less
 
@@ -50,3 +50,12 @@ rule all:
     default_target: True
     input:
         all_outputs(),
+
+
+# the scheduler's re-evaluation timers (profiles/default/config.yaml) would hold the finished run up to 5 s
+onsuccess:
+    cancel_pending_timers()
+
+
+onerror:
+    cancel_pending_timers()

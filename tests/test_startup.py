@@ -160,3 +160,35 @@ def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_cancel_pending_timers_stops_a_timer_before_it_fires() -> None:
+    """The Snakefile's onsuccess/onerror call: a pending timer (as Snakemake's scheduler leaves them) is
+    cancelled, so it neither fires nor keeps the process alive; a timer that has fired is not counted."""
+    import threading
+
+    from emgsim.startup import cancel_pending_timers
+
+    fired: list[str] = []
+    done = threading.Timer(0.0, lambda: fired.append("done"))
+    done.start()
+    done.join(timeout=30)
+    pending = threading.Timer(600.0, lambda: fired.append("pending"))
+    pending.start()
+    assert cancel_pending_timers() == 1
+    pending.join(timeout=30)
+    assert not pending.is_alive()
+    assert fired == ["done"]
+
+
+def test_the_snakefile_cancels_the_timers_at_the_end_of_every_run() -> None:
+    """Both end handlers call it (a failed run would otherwise also wait for the scheduler's timers), and the
+    workflow profile's rate limit is the one the timers' period comes from."""
+    text = (REPO / "Snakefile").read_text()
+    for handler in ("onsuccess:", "onerror:"):
+        body = text.split(handler, 1)[1].split("\n\n", 1)[0]
+        assert "cancel_pending_timers()" in body, handler
+    profile = yaml.safe_load((REPO / "profiles" / "default" / "config.yaml").read_text())
+    count, span = profile["max-jobs-per-timespan"].split("/")
+    slurm = yaml.safe_load((REPO / "profiles" / "slurm" / "config.yaml").read_text())
+    assert int(count) >= slurm["jobs"]  # no limit on what the cluster profile may queue
