@@ -7,7 +7,8 @@ runs ``snakemake --cores N`` there with this interpreter (its own ``src`` first 
 tests do), alternating before/after ``--repeats`` times. For every run it records:
 
 * wall seconds and CPU seconds of the whole process tree (``resource.getrusage(RUSAGE_CHILDREN)``: Snakemake
-  and every job it waited for; not Snakemake's sampled ``cpu_time``), the number of jobs, the load average;
+  and every job it waited for; not Snakemake's sampled ``cpu_time``), and of the Snakemake process alone (its
+  scheduler: ``RUSAGE_SELF`` at its exit), the number of jobs, the load average;
 * then a no-op rerun (``snakemake --cores N`` again): wall, CPU-s and the jobs it ran;
 * then a moved checkout (the folder renamed, results and ``.snakemake`` with it) and a re-cloned one (a fresh
   export with ``results/`` copied in): the jobs ``snakemake -n`` plans in each.
@@ -51,6 +52,8 @@ class Run:
 
     wall_s: float
     cpu_s: float
+    #: CPU seconds of the Snakemake process itself (DAG, scheduler, bookkeeping), without its jobs.
+    snakemake_cpu_s: float
     jobs: int
     load_before: float
     load_after: float
@@ -64,22 +67,44 @@ def export(rev: str, where: Path) -> Path:
     return where
 
 
+#: ``python -c`` program that is the ``snakemake`` command, and writes its own CPU seconds (user + system,
+#: without its children) to the file named by ``$EMGSIM_BENCH_OWN_CPU`` when it exits.
+SNAKEMAKE_MEASURED = (
+    "import atexit, os, resource, sys\n"
+    "def _own():\n"
+    "    r = resource.getrusage(resource.RUSAGE_SELF)\n"
+    "    with open(os.environ['EMGSIM_BENCH_OWN_CPU'], 'w') as f:\n"
+    "        f.write(repr(r.ru_utime + r.ru_stime))\n"
+    "atexit.register(_own)\n"
+    "sys.argv[0] = 'snakemake'\n"
+    "from snakemake.cli import main\n"
+    "main()\n"
+)
+
+
 def snakemake(checkout: Path, cores: int, *args: str) -> tuple[Run, str]:
     """Run Snakemake in ``checkout`` with its own package; return the measured run and its stderr."""
-    exe = Path(sys.executable).with_name("snakemake")
-    env = dict(os.environ, PYTHONPATH=str(checkout / "src"))
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    load0 = os.getloadavg()[0]
-    t0 = time.perf_counter()
-    proc = subprocess.run(
-        [str(exe), "--cores", str(cores), *args], cwd=checkout, env=env, capture_output=True, text=True
-    )
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
-        raise SystemExit(f"snakemake {' '.join(args)} failed in {checkout}:\n{proc.stderr[-3000:]}")
+    with tempfile.TemporaryDirectory() as tmp:
+        own = Path(tmp) / "own_cpu_s"
+        env = dict(os.environ, PYTHONPATH=str(checkout / "src"), EMGSIM_BENCH_OWN_CPU=str(own))
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        load0 = os.getloadavg()[0]
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-c", SNAKEMAKE_MEASURED, "--cores", str(cores), *args],
+            cwd=checkout,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode != 0:
+            raise SystemExit(f"snakemake {' '.join(args)} failed in {checkout}:\n{proc.stderr[-3000:]}")
+        own_cpu = float(own.read_text())
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return Run(wall, cpu, jobs_of(proc.stderr + proc.stdout), load0, os.getloadavg()[0]), proc.stderr
+    jobs = jobs_of(proc.stderr + proc.stdout)
+    return Run(wall, cpu, own_cpu, jobs, load0, os.getloadavg()[0]), proc.stderr
 
 
 def jobs_of(log: str) -> int:
@@ -215,13 +240,14 @@ def main() -> int:
         "Each revision is a clean `git archive` export running `snakemake --cores "
         f"{args.cores}` on the committed cohort, before and after alternating.",
         "",
-        "| revision | run | clean: jobs | wall (s) | CPU-s | load | no-op: jobs | wall (s) | CPU-s "
-        "| moved checkout: jobs planned | re-cloned + results copied: jobs planned |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| revision | run | clean: jobs | wall (s) | CPU-s | of which Snakemake itself | load | no-op: jobs "
+        "| wall (s) | CPU-s | moved checkout: jobs planned | re-cloned + results copied: jobs planned |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, commit, i, clean, noop, moved_jobs, recloned_jobs in rows:
         lines.append(
             f"| {label} ({commit}) | {i + 1} | {clean.jobs} | {clean.wall_s:.1f} | {clean.cpu_s:.1f} | "
+            f"{clean.snakemake_cpu_s:.1f} | "
             f"{clean.load_before:.1f}-{clean.load_after:.1f} | {noop.jobs} | {noop.wall_s:.1f} | "
             f"{noop.cpu_s:.1f} | "
             f"{moved_jobs} | {recloned_jobs} |"
