@@ -9,6 +9,7 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -165,8 +166,6 @@ def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
 def test_cancel_pending_timers_stops_a_timer_before_it_fires() -> None:
     """The Snakefile's onsuccess/onerror call: a pending timer (as Snakemake's scheduler leaves them) is
     cancelled, so it neither fires nor keeps the process alive; a timer that has fired is not counted."""
-    import threading
-
     from emgsim.startup import cancel_pending_timers
 
     fired: list[str] = []
@@ -189,6 +188,6 @@ def test_the_snakefile_cancels_the_timers_at_the_end_of_every_run() -> None:
         body = text.split(handler, 1)[1].split("\n\n", 1)[0]
         assert "cancel_pending_timers()" in body, handler
     profile = yaml.safe_load((REPO / "profiles" / "default" / "config.yaml").read_text())
-    count, span = profile["max-jobs-per-timespan"].split("/")
+    count, _timespan = profile["max-jobs-per-timespan"].split("/")
     slurm = yaml.safe_load((REPO / "profiles" / "slurm" / "config.yaml").read_text())
     assert int(count) >= slurm["jobs"]  # no limit on what the cluster profile may queue

@@ -14,6 +14,6 @@ show-failed-logs: true        # print the log: file of a failed job
 # each pass also starts a new timer: the timers pile up with every finished job (a 95-job study ran ~10,000
 # job selections, each stat-ing the ready jobs' inputs). A 5 s timespan makes them 5x rarer (paired: the
 # Snakemake process 43-50 -> 36 CPU-s per study; docs/notes/speed.md); jobs still start as soon as one
-# finishes. 1000 submissions per 5 s is no limit locally and above profiles/slurm's
-# `jobs`. The Snakefile cancels the timers left at the end (emgsim.startup.cancel_pending_timers).
+# finishes. 1000 submissions per 5 s is no limit locally and above profiles/slurm's `jobs`. The Snakefile
+# cancels the timers left at the end (emgsim.startup.cancel_pending_timers).
 max-jobs-per-timespan: "1000/5s"
