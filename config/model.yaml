@@ -146,6 +146,14 @@ simulation:
   # measured against the compliant tendon: 1.6-2.3 deg RMS on the study's runs, calibrated held-out RMS on the
   # twin 1.8-2.3 deg, 5x faster (docs/notes/opensim.md). A compliant tendon is exported only with damping 0.
   tendon: rigid
+  # "dopri5": fixed-step Dormand-Prince 5(4) landing on every 5 ms sample (the excitations are linear between
+  # samples), steps halved while a step's embedded error estimate exceeds max_local_error (after four halvings:
+  # CVODES). Measured on 20 of the study's runs (P01, P03; both modes) against CVODES at 1e-12: at most 1.3e-7 deg,
+  # where CVODES at the tolerances below gave 3e-6 to 5e-5 deg, in a fraction of its time
+  # (benchmarks/RESULTS.md, Engine benchmark). "cvodes": BDF at rtol/atol.
+  integrator: dopri5
+  max_step_s: 0.005                  # dopri5: longest first-try step (s) = the excitation grid (preprocess.resample_dt_s)
+  max_local_error: 1.0e-7            # dopri5: largest accepted local error estimate of a step (rad, rad/s, activation)
   rtol: 1.0e-8                       # CVODES relative tolerance
   atol: 1.0e-8                       # CVODES absolute tolerance
   max_num_steps: 100000              # CVODES step limit per output interval

@@ -50,7 +50,7 @@ def data(model):
         seed=0,
         envelope_noise=0.01,
         angle_noise_deg=0.3,
-        options=SimulationOptions.from_model(model, rtol=1e-6, atol=1e-6),
+        options=SimulationOptions.from_model(model),
     )
 
 

@@ -47,7 +47,7 @@ def consistent_activations(model):
         seed=3,
         envelope_noise=0.02,
         angle_noise_deg=0.3,
-        options=SimulationOptions.from_model(model, rtol=1e-6, atol=1e-6),
+        options=SimulationOptions.from_model(model),
     )
     return data.activations
 

@@ -125,7 +125,7 @@ def test_forward_dynamics_equals_opensim(model, tmp_path, pattern):
     t = np.round(np.arange(0.0, 3.0 + 1e-9, 0.01), 10)
     exc = PATTERNS[pattern](t)
     q0 = 20.0
-    opts = sim.SimulationOptions.from_model(model, rtol=1e-10, atol=1e-10, label=pattern)
+    opts = sim.SimulationOptions.from_model(model, label=pattern)  # the study's integrator (dopri5)
     ours = sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=q0, options=opts)
     osim = write_osim(model, tmp_path / "elbow.osim", initial_angle_deg=q0)
     controls = write_sto(
@@ -188,7 +188,7 @@ def test_rigid_tendon_forward_equals_opensim(model, tmp_path):
         time_s=t,
         excitation=exc,
         initial_angle_deg=20.0,
-        options=sim.SimulationOptions.from_model(model, tendon="rigid", rtol=1e-10, atol=1e-10),
+        options=sim.SimulationOptions.from_model(model, tendon="rigid"),
     )
     osim = write_osim(model, tmp_path / "rigid.osim", tendon="rigid", initial_angle_deg=20.0)
     controls = write_sto(

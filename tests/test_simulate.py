@@ -271,7 +271,7 @@ def test_input_errors(model, pattern):
 
 def test_integrator_failure_names_input_and_time(model, pattern):
     t, exc = pattern
-    opts = sim.SimulationOptions.from_model(model, max_num_steps=2, label="tiny-steps")
+    opts = sim.SimulationOptions.from_model(model, integrator="cvodes", max_num_steps=2, label="tiny-steps")
     with pytest.raises(sim.SimulationError, match=r"tiny-steps.*t = "):
         sim.simulate(model, time_s=t, excitation=exc, initial_angle_deg=20.0, options=opts)
 

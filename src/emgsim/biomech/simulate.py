@@ -2,7 +2,13 @@
 
 No tracking, feedback or optimisation: prescribed excitations (linear between grid samples) drive
 activation dynamics, Hill muscles (``emgsim.biomech.muscle``) and the elbow's rigid-body dynamics,
-integrated with CVODES (BDF) on the excitation grid. Net elbow moment = sum of muscle moments + passive joint
+integrated on the excitation grid (``simulation.integrator`` in model.yaml): ``"dopri5"``, fixed-step
+Dormand–Prince 5(4) landing on every sample (``emgsim.biomech.fixed_step``; steps no longer than
+``max_step_s``), whose embedded error estimate is checked against ``max_local_error`` (a run that exceeds it
+is repeated with its steps halved, and after four halvings with CVODES, which ``attrs["solver_stats"]``
+records), or ``"cvodes"`` (BDF, ``rtol``/``atol``). The compliant tendon is stiff (hundreds of steps per
+sample): it is always integrated with CVODES.
+Net elbow moment = sum of muscle moments + passive joint
 moment. Every muscle is driven by ``max(excitation, min_excitation)`` (``muscle_defaults.min_excitation``),
 absent muscles included (:func:`driving_excitation`); the OpenSim controls (:func:`controls_table`) carry the
 same values.
@@ -18,6 +24,7 @@ Two engines compute the elbow acceleration:
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +36,7 @@ import pandas as pd
 import pinocchio as pin
 
 from emgsim import errors
+from emgsim.biomech import fixed_step
 from emgsim.biomech import muscle as mus
 from emgsim.biomech.model import (
     ElbowModel,
@@ -54,6 +62,13 @@ class SimulationOptions:
         atol: CVODES absolute tolerance.
         max_num_steps: CVODES step limit.
         label: description of the input used in error messages (e.g. ``"P03 healthy"``).
+        integrator: ``"cvodes"`` or ``"dopri5"`` (module docstring; a compliant tendon always uses CVODES).
+        max_step_s: dopri5: the longest first-try step (s); each grid interval is split into equal steps.
+        max_local_error: dopri5: the largest accepted local error estimate of one step (max over the states,
+            in their units: rad, rad/s, activation); a run above it is repeated with steps halved, at most
+            :data:`MAX_STEP_HALVINGS` times, then with CVODES.
+        compile: dopri5: run the step as compiled C (:func:`emgsim.biomech.fixed_step.compiled`; the same
+            results bit for bit, so not a model setting).
     """
 
     engine: str
@@ -62,6 +77,10 @@ class SimulationOptions:
     atol: float
     max_num_steps: int
     label: str = "simulation"
+    integrator: str = "cvodes"
+    max_step_s: float = 0.005
+    max_local_error: float = 1e-6
+    compile: bool = False
 
     def __post_init__(self) -> None:
         if self.engine not in ("symbolic", "callback"):
@@ -74,11 +93,25 @@ class SimulationOptions:
             )
         if not (self.rtol > 0 and self.atol > 0):
             raise ValueError(f"SimulationOptions: rtol and atol must be > 0, got {self.rtol}, {self.atol}")
+        if self.integrator not in ("cvodes", "dopri5"):
+            raise ValueError(
+                f"SimulationOptions.integrator: expected 'cvodes' or 'dopri5', got {self.integrator!r}"
+            )
+        if not (self.max_step_s > 0 and self.max_local_error > 0):
+            raise ValueError(
+                "SimulationOptions: max_step_s and max_local_error must be > 0, got "
+                f"{self.max_step_s}, {self.max_local_error}"
+            )
 
     @classmethod
     def from_model(cls, model: ElbowModel, **overrides: Any) -> SimulationOptions:
-        """Options from ``model.simulation`` (the model.yaml block), with keyword overrides."""
+        """Options from ``model.simulation`` (the model.yaml block), with keyword overrides. The block's
+        optional keys (``integrator``, ``max_step_s``, ``max_local_error``) default to the fields' defaults;
+        ``compile`` is on when the environment sets ``EMGSIM_COMPILE=1``."""
         values = {k: model.simulation[k] for k in ("engine", "tendon", "rtol", "atol", "max_num_steps")}
+        optional = ("integrator", "max_step_s", "max_local_error")
+        values.update({k: model.simulation[k] for k in optional if k in model.simulation})
+        values["compile"] = os.environ.get("EMGSIM_COMPILE", "") == "1"
         values.update(overrides)
         return cls(**values)
 
@@ -438,6 +471,10 @@ def initial_state(
     return np.array(state, dtype=float)
 
 
+#: dopri5: how often a run's steps are halved before it is handed to CVODES (``max_step_s`` / 16)
+MAX_STEP_HALVINGS = 4
+
+
 class Simulator:
     """Reusable forward simulator: builds the CasADi graph once per (model, options)."""
 
@@ -452,7 +489,18 @@ class Simulator:
         e = u[:n] + u[n : 2 * n] * (t - u[2 * n])
         self._dae = {"x": x, "u": u, "t": t, "ode": self._built.ode(x, e)}
         self._integrators: dict[bytes, ca.Function] = {}
+        self._step: ca.Function | None = None
+        self.compile_status = ""
         self.last_stats: dict[str, Any] = {}
+
+    def _dopri5_step(self) -> ca.Function:
+        if self._step is None:
+            n = len(self.model.muscles)
+            step = fixed_step.dopri5_step(self._built.ode, n_state=self._built.n_state, n_input=n)
+            if self.options.compile:
+                step, self.compile_status = fixed_step.compiled(step)
+            self._step = step
+        return self._step
 
     def _integrator(self, t: np.ndarray) -> ca.Function:
         key = t.tobytes()
@@ -466,6 +514,52 @@ class Simulator:
             }
             self._integrators = {key: ca.integrator("cvodes", "cvodes", self._dae, float(t[0]), t[1:], opts)}
         return self._integrators[key]
+
+    def _run_cvodes(self, t: np.ndarray, x0: np.ndarray, drive: np.ndarray, label: str) -> np.ndarray:
+        """States on the grid (initial state first) from CVODES; ``last_stats`` from its counters."""
+        slope = np.diff(drive, axis=1) / np.diff(t)
+        u = np.vstack([drive[:, :-1], slope, t[None, :-1]])
+        integ = self._integrator(t)
+        try:
+            xf = np.asarray(integ(x0=x0, u=u)["xf"])
+        except RuntimeError as exc:
+            stats = integ.stats()
+            t_fail = stats.get("tcur", float("nan"))
+            raise SimulationError(f"{label}: integration failed at t = {t_fail:.6g} s ({exc})") from exc
+        stats = integ.stats()
+        self.last_stats = {
+            "integrator": "cvodes",
+            "n_rhs": int(stats.get("nfevals", 0)),
+            "n_steps": int(stats.get("nsteps", 0)),
+            "n_jac": int(stats.get("n_call_jacF", 0)),
+        }
+        return np.hstack([x0[:, None], xf])
+
+    def _run_dopri5(self, t: np.ndarray, x0: np.ndarray, drive: np.ndarray) -> tuple[np.ndarray | None, str]:
+        """States on the grid from fixed-step Dormand–Prince, halving the steps while the largest local error
+        estimate exceeds ``max_local_error`` (at most :data:`MAX_STEP_HALVINGS` times); ``None`` and why if
+        that does not get it below."""
+        k = fixed_step.substeps(t, self.options.max_step_s)
+        step = self._dopri5_step()
+        self.last_stats = {}
+        for _ in range(MAX_STEP_HALVINGS + 1):
+            result = fixed_step.integrate(step, self._built.ode, x0=x0, time_s=t, drive=drive, n_substeps=k)
+            self.last_stats = {
+                "integrator": "dopri5",
+                "n_rhs": self.last_stats.get("n_rhs", 0) + 6 * result.n_steps + 1,
+                "n_steps": result.n_steps,
+                "steps_per_interval": k,
+                "max_local_error": result.max_local_error,
+                **({"compiled": self.compile_status} if self.compile_status else {}),
+            }
+            if result.max_local_error <= self.options.max_local_error:
+                return result.states, ""
+            k *= 2
+        return None, (
+            f"dopri5 local error estimate {result.max_local_error:.3g} > max_local_error "
+            f"{self.options.max_local_error:.3g} at t = {result.argmax_time_s:.6g} s with "
+            f"{result.n_steps // (t.size - 1)} steps per interval; repeated with CVODES"
+        )
 
     def run(
         self,
@@ -485,22 +579,13 @@ class Simulator:
         x0 = initial_state(
             model, initial_angle_deg=initial_angle_deg, excitation0=drive[:, 0], tendon=self.options.tendon
         )
-        slope = np.diff(drive, axis=1) / np.diff(t)
-        u = np.vstack([drive[:, :-1], slope, t[None, :-1]])
-        integ = self._integrator(t)
-        try:
-            xf = np.asarray(integ(x0=x0, u=u)["xf"])
-        except RuntimeError as exc:
-            stats = integ.stats()
-            t_fail = stats.get("tcur", float("nan"))
-            raise SimulationError(f"{label}: integration failed at t = {t_fail:.6g} s ({exc})") from exc
-        stats = integ.stats()
-        self.last_stats = {
-            "n_rhs": int(stats.get("nfevals", 0)),
-            "n_steps": int(stats.get("nsteps", 0)),
-            "n_jac": int(stats.get("n_call_jacF", 0)),
-        }
-        states = np.hstack([x0[:, None], xf])
+        # dopri5 is explicit: only for the rigid tendon (the compliant tendon is stiff; CVODES, BDF)
+        explicit = self.options.integrator == "dopri5" and self.options.tendon == "rigid"
+        states, fallback = self._run_dopri5(t, x0, drive) if explicit else (None, "")
+        if states is None:
+            states = self._run_cvodes(t, x0, drive, label)
+            if fallback:
+                self.last_stats["fallback"] = fallback
         bad = ~np.all(np.isfinite(states), axis=0)
         if bad.any():
             k = int(np.argmax(bad))
@@ -574,9 +659,10 @@ def simulate(
         Table with ``time_s, angle_deg, velocity_deg_s``, per muscle ``{m}_excitation, {m}_activation,
         {m}_fiber_length_m, {m}_force_n, {m}_moment_nm``, then ``passive_moment_nm, net_muscle_moment_nm,
         net_moment_nm`` (docs/DESIGN.md); ``{m}_excitation`` is the prescribed excitation (before the floor).
-        ``attrs["solver_stats"]`` holds RHS evaluations and steps, ``attrs["min_excitation"]`` the floor per
-        muscle (``value``) and the fraction of samples it raised (``raised_fraction``), ``attrs["tendon"]``
-        the tendon model.
+        ``attrs["solver_stats"]`` holds the integrator, RHS evaluations and steps (dopri5: also the largest
+        local error estimate, and ``fallback`` when CVODES repeated the run), ``attrs["min_excitation"]`` the
+        floor per muscle (``value``) and the fraction of samples it raised (``raised_fraction``),
+        ``attrs["tendon"]`` the tendon model.
 
     Raises:
         ValueError: invalid inputs (names ``options.label`` and the field).

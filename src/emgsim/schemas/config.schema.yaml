@@ -258,6 +258,7 @@ properties:
           initial_shape_a: {type: number, minimum: -3, maximum: 0, default: -0.5, description: A the forward fit starts from}
           delay_grid_step_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.005, description: inverse-fit delay grid step (s)}
           angle_lowpass_hz: {type: number, exclusiveMinimum: 0, maximum: 100, default: 6.0, description: angle low-pass before differentiation (Hz)}
+          integrator: {enum: [cvodes, dopri5], default: cvodes, description: "integrator of the forward fit (model.yaml simulation.integrator: the same choice)"}
           rtol: {type: number, minimum: 1.0e-14, maximum: 0.1, default: 1.0e-5, description: integrator rtol during the fit}
           atol: {type: number, minimum: 1.0e-14, maximum: 0.1, default: 1.0e-5, description: integrator atol during the fit}
           max_nfev: {type: integer, minimum: 1, maximum: 10000, default: 15, description: cap on the forward fit's residual evaluations}

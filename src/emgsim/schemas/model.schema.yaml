@@ -132,6 +132,18 @@ properties:
     properties:
       engine: {enum: [symbolic, callback]}
       tendon: {enum: [compliant, rigid]}
+      integrator:
+        enum: [cvodes, dopri5]
+        description: >
+          "cvodes" (BDF at rtol/atol; the default when absent) or "dopri5" (fixed-step Dormand-Prince 5(4) on the
+          excitation grid, steps halved while a step's error estimate exceeds max_local_error; emgsim.biomech.simulate).
+          A compliant tendon is stiff and always integrated with CVODES
+      max_step_s: {type: number, exclusiveMinimum: 0, maximum: 1, description: "dopri5: longest first-try step (s; default 0.005)"}
+      max_local_error:
+        type: number
+        minimum: 1.0e-14
+        maximum: 0.1
+        description: "dopri5: largest accepted local error estimate of one step, in the states' units (default 1e-6)"
       rtol: {type: number, minimum: 1.0e-14, maximum: 0.1, description: CVODES relative tolerance (1e-14 is near double precision)}
       atol: {type: number, minimum: 1.0e-14, maximum: 0.1, description: CVODES absolute tolerance}
       max_num_steps:

@@ -109,7 +109,8 @@ class CalibrationSpec:
             recorded muscle's envelope); muscles not listed use ``"zero"``.
         delay_grid_step_s: step of the inverse-fit delay grid (s).
         angle_lowpass_hz: zero-lag low-pass of the recorded angle before differentiation (Hz).
-        fit_rtol, fit_atol: integrator tolerances of the forward fit.
+        fit_integrator: the forward fit's integrator (``"cvodes"`` or ``"dopri5"``, as model.yaml's).
+        fit_rtol, fit_atol: CVODES tolerances of the forward fit.
         max_nfev: cap on the forward fit's residual evaluations, not counting the finite-difference ones
             (``scipy.optimize.least_squares`` ``max_nfev``; each = one simulation per calibration cycle).
     """
@@ -126,6 +127,7 @@ class CalibrationSpec:
     unrecorded: Mapping[str, str]
     delay_grid_step_s: float
     angle_lowpass_hz: float
+    fit_integrator: str
     fit_rtol: float
     fit_atol: float
     max_nfev: int
@@ -214,6 +216,7 @@ def spec_from_config(
         unrecorded=unrecorded,
         delay_grid_step_s=float(fit["delay_grid_step_s"]),
         angle_lowpass_hz=float(fit["angle_lowpass_hz"]),
+        fit_integrator=str(fit["integrator"]),
         fit_rtol=float(fit["rtol"]),
         fit_atol=float(fit["atol"]),
         max_nfev=int(fit["max_nfev"]),
@@ -677,7 +680,11 @@ class _ForwardProblem:
             Simulator(
                 model,
                 SimulationOptions.from_model(
-                    model, rtol=spec.fit_rtol, atol=spec.fit_atol, label=f"{label} {c.trial} cycle {c.cycle}"
+                    model,
+                    integrator=spec.fit_integrator,
+                    rtol=spec.fit_rtol,
+                    atol=spec.fit_atol,
+                    label=f"{label} {c.trial} cycle {c.cycle}",
                 ),
             )
             for c in cycles

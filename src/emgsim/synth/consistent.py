@@ -117,10 +117,11 @@ def make_consistent_data(
         envelope_noise: SD of white noise added to each normalised envelope after simulating (-),
             low-passed at 5 Hz like a linear envelope; then the envelopes are renormalised to max 1.
         angle_noise_deg: SD of white goniometer noise (deg).
-        options: integrator options of the truth simulation (default: the model's).
+        options: integrator options of the truth simulation (default: the model's, with CVODES).
     """
     rng = np.random.default_rng(seed)
-    opts = options or SimulationOptions.from_model(model, label="consistent data")
+    # CVODES, as when the committed cohort was generated: the cohort in data/raw regenerates byte for byte
+    opts = options or SimulationOptions.from_model(model, integrator="cvodes", label="consistent data")
     delay = delay_s
     designs = []
     for trial in range(1, n_trials + 1):

@@ -1,0 +1,193 @@
+"""Fixed-step Dormand–Prince 5(4) integration of the elbow ODE on the excitation grid, optionally compiled.
+
+The excitations are piecewise linear between grid samples, so the right-hand side is smooth inside every
+interval and has a kink at every sample: a one-step method that lands on every sample keeps its full order,
+while a variable-step multistep method (CVODES) has to restart at every sample. :func:`dopri5_step` is one
+Dormand–Prince step (Dormand & Prince 1980; Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5) with the
+first-same-as-last property: the accumulator carries the state and its derivative, so a step costs six
+right-hand-side evaluations, and the difference of the embedded 4th-order solution is returned as the step's
+local error estimate. :func:`integrate` runs the step over every (sub)interval through CasADi's
+``mapaccum``, so the whole run is one call.
+
+:func:`compiled` turns a CasADi function into C (CasADi's code generator), compiles it once with the system
+C compiler into a shared library cached by the hash of its source, and loads it with ``casadi.external``.
+The compiled function performs the same floating-point operations in the same order as CasADi's virtual
+machine (``-ffp-contract=off``: no fused multiply-adds), so its outputs are bit-identical
+(``tests/test_fixed_step.py``); without a compiler it returns the function unchanged.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+# Dormand–Prince 5(4) tableau (Hairer, Nørsett & Wanner, Table II.5.2)
+_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+_A = (
+    (),
+    (1 / 5,),
+    (3 / 40, 9 / 40),
+    (44 / 45, -56 / 15, 32 / 9),
+    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+)
+_B5 = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0)
+_B4 = (5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40)
+
+#: compiler flags: optimised, but no contraction of a*b+c into an FMA, which would change the last bits
+COMPILE_FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
+
+
+def dopri5_step(ode: ca.Function, *, n_state: int, n_input: int) -> ca.Function:
+    """One Dormand–Prince 5(4) step of ``xdot = ode(x, e)`` with ``e`` linear over the step.
+
+    Args:
+        ode: ``(x[n_state], e[n_input]) -> xdot`` (SX or MX function).
+        n_state: number of states.
+        n_input: number of inputs (excitations).
+
+    Returns:
+        ``dopri5_step: (xk[2 n_state] = [x; xdot(x, e0)], u = [e0; e1; h]) -> ([x1; xdot(x1, e1)],
+        err[n_state])``, where ``x1`` is the 5th-order solution after ``h`` and ``err`` the difference of
+        the embedded 4th-order one (the local error estimate, in each state's units).
+    """
+    sym = ca.SX.sym if ode.is_a("SXFunction") else ca.MX.sym
+    xk: Any = sym("xk", 2 * n_state)  # SX or MX, as the ODE
+    u: Any = sym("u", 2 * n_input + 1)
+    x, k1 = xk[:n_state], xk[n_state:]
+    e0, e1, h = u[:n_input], u[n_input : 2 * n_input], u[2 * n_input]
+    stages = [k1]
+    for i in range(1, 6):
+        increment = sum((a * stages[j] for j, a in enumerate(_A[i])), 0 * x)
+        stages.append(ode(x + h * increment, e0 + (e1 - e0) * _C[i]))
+    x1 = x + h * sum((b * k for b, k in zip(_B5, stages, strict=False) if b != 0.0), 0 * x)
+    stages.append(ode(x1, e1))
+    err = h * sum(((b5 - b4) * k for b5, b4, k in zip(_B5, _B4, stages, strict=True)), 0 * x)
+    opts = {"cse": True} if ode.is_a("SXFunction") else {}
+    return ca.Function(
+        "emgsim_dopri5_step", [xk, u], [ca.vertcat(x1, stages[-1]), err], ["xk", "u"], ["xk1", "err"], opts
+    )
+
+
+def substeps(time_s: np.ndarray, max_step_s: float) -> int:
+    """Steps per grid interval so that no step is longer than ``max_step_s`` (at least 1)."""
+    longest = float(np.max(np.diff(time_s)))
+    return max(1, math.ceil(longest / max_step_s * (1.0 - 1e-12)))
+
+
+@dataclass(frozen=True)
+class FixedStepResult:
+    """States on the grid and the run's largest local error estimate."""
+
+    states: np.ndarray  # (n_state, samples), the first column the initial state
+    max_local_error: float  # max over steps and states of |err| (each state's units)
+    argmax_time_s: float  # end time of the step with the largest estimate
+    n_steps: int
+
+
+def integrate(
+    step: ca.Function,
+    ode: ca.Function,
+    *,
+    x0: np.ndarray,
+    time_s: np.ndarray,
+    drive: np.ndarray,
+    n_substeps: int,
+) -> FixedStepResult:
+    """Integrate from ``x0`` over ``time_s``, ``drive`` linear between samples, ``n_substeps`` per interval.
+
+    Args:
+        step: :func:`dopri5_step` of ``ode`` (or its :func:`compiled` copy).
+        ode: the right-hand side (for the derivative at the initial state).
+        x0: initial state.
+        time_s: the grid (strictly increasing).
+        drive: inputs on the grid, shape (inputs, samples).
+        n_substeps: equal steps per grid interval.
+
+    Returns:
+        :class:`FixedStepResult` with the states at the grid samples.
+    """
+    k = int(n_substeps)
+    frac = np.arange(k + 1) / k
+    t0, t1 = time_s[:-1], time_s[1:]
+    # the substep boundaries of every interval; the drive is linear inside an interval, so interpolating it
+    # at the boundaries is exact
+    edges_t = t0[:, None] + (t1 - t0)[:, None] * frac[None, :]  # (intervals, k+1)
+    edges_e = drive[:, :-1, None] + (drive[:, 1:] - drive[:, :-1])[:, :, None] * frac[None, None, :]
+    n_int = t0.size
+    e_start = edges_e[:, :, :-1].reshape(drive.shape[0], n_int * k)
+    e_end = edges_e[:, :, 1:].reshape(drive.shape[0], n_int * k)
+    h = np.diff(edges_t, axis=1).reshape(1, n_int * k)
+    u = np.vstack([e_start, e_end, h])
+    xk0 = np.concatenate([x0, np.asarray(ode(x0, drive[:, 0])).reshape(-1)])
+    xk, err = step.mapaccum("emgsim_dopri5", n_int * k)(xk0, u)
+    xk, err = np.asarray(xk), np.abs(np.asarray(err))
+    n = x0.size
+    states = np.hstack([x0[:, None], xk[:n, k - 1 :: k]])
+    per_step = np.nan_to_num(err, nan=np.inf).max(axis=0)
+    worst = int(np.argmax(per_step))
+    return FixedStepResult(
+        states=states,
+        max_local_error=float(per_step[worst]),
+        argmax_time_s=float(edges_t[worst // k, worst % k + 1]),
+        n_steps=n_int * k,
+    )
+
+
+def cache_dir() -> Path:
+    """Where compiled functions are kept: ``$EMGSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/emgsim`` (default
+    ``~/.cache/emgsim``)."""
+    if os.environ.get("EMGSIM_CACHE_DIR"):
+        return Path(os.environ["EMGSIM_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "emgsim"
+
+
+def compiled(fun: ca.Function) -> tuple[ca.Function, str]:
+    """``fun`` compiled to a cached shared library (see module docstring), or ``fun`` itself if that fails.
+
+    Returns:
+        The function to call and what happened: ``"cached"``, ``"compiled"`` or why not (no C compiler, a
+        compiler error), for the caller's records.
+    """
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return fun, "not compiled: no C compiler (cc, gcc or $CC)"
+    name = fun.name()
+    gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+    gen.add(fun)
+    source = gen.dump()
+    key = hashlib.sha256("\n".join([ca.CasadiMeta.version(), compiler, *COMPILE_FLAGS, source]).encode()).hexdigest()[
+        :20
+    ]
+    target = cache_dir() / f"{name}_{key}.so"
+    status = "cached"
+    if not target.is_file():
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
+                c_file = Path(tmp) / f"{name}.c"
+                c_file.write_text(source)
+                built = Path(tmp) / target.name
+                subprocess.run(
+                    [compiler, *COMPILE_FLAGS, str(c_file), "-o", str(built), "-lm"],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                os.replace(built, target)  # atomic: a concurrent job sees the whole library or none
+        except (OSError, subprocess.CalledProcessError) as exc:
+            detail = getattr(exc, "stderr", "") or str(exc)
+            return fun, f"not compiled: {detail.strip().splitlines()[-1] if detail.strip() else exc}"
+        status = "compiled"
+    return ca.external(name, str(target)), status
