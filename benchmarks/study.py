@@ -179,6 +179,54 @@ def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
     return out
 
 
+def _numeric_frame(path: Path) -> pd.DataFrame | None:
+    """A tabular result as a frame (Parquet, TSV, CSV), or None for other files."""
+    try:
+        if path.suffix == ".parquet":
+            return pd.read_parquet(path)
+        if path.suffix in (".tsv", ".csv"):
+            return pd.read_csv(path, sep="\t" if path.suffix == ".tsv" else ",")
+    except (ValueError, OSError):
+        return None
+    return None
+
+
+def numeric_differences(a: Path, b: Path, names: list[str]) -> list[tuple[str, str, str, float, str]]:
+    """For differing tabular results, per result folder: the largest absolute difference of a numeric column.
+
+    Returns rows ``(folder, files, column, max |difference|, file)``; files whose tables do not line up (other
+    columns, other lengths) or are not tables are counted under column ``"(not comparable)"``.
+    """
+    worst: dict[str, tuple[float, str, str]] = {}
+    counts: dict[str, int] = {}
+    other: dict[str, int] = {}
+    for name in names:
+        folder = "/".join(name.split("/")[:2])
+        fa, fb = _numeric_frame(a / name), _numeric_frame(b / name)
+        if fa is None or fb is None or list(fa.columns) != list(fb.columns) or len(fa) != len(fb):
+            other[folder] = other.get(folder, 0) + 1
+            continue
+        counts[folder] = counts.get(folder, 0) + 1
+        for col in fa.columns:
+            if not (pd.api.types.is_numeric_dtype(fa[col]) and pd.api.types.is_numeric_dtype(fb[col])):
+                continue
+            diff = float((fa[col].astype(float) - fb[col].astype(float)).abs().max(skipna=True) or 0.0)
+            if diff == diff and diff > worst.get(folder, (-1.0, "", ""))[0]:
+                worst[folder] = (diff, str(col), name)
+    rows = [
+        (
+            folder,
+            str(counts[folder]),
+            worst.get(folder, (0.0, "-", ""))[1],
+            worst.get(folder, (0.0, "", ""))[0],
+            worst.get(folder, (0.0, "", ""))[2],
+        )
+        for folder in sorted(counts)
+    ]
+    rows += [(folder, str(n), "(not comparable)", float("nan"), "") for folder, n in sorted(other.items())]
+    return rows
+
+
 def write_section(text: str) -> None:
     old = RESULTS_MD.read_text() if RESULTS_MD.exists() else "# Benchmark results\n"
     start = old.find(SECTION)
@@ -264,6 +312,20 @@ def main() -> int:
             f" and {len(names) - 12} more" if len(names) > 12 else ""
         )
         lines.append(f"- {kind}: {len(names)}" + (f" ({shown})" if names and kind != "identical" else ""))
+    differing = numeric_differences(last["before"], last["after"], agreement["different"])
+    if differing:
+        lines += [
+            "",
+            "Differing tables, by folder: the largest absolute difference of any numeric column (figures, "
+            "HTML and other non-tables: not comparable):",
+            "",
+            "| folder | files | column | max abs difference | in |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| `{folder}` | {n} | {col} | {diff:.3g} | {f'`{where}`' if where else ''} |"
+            for folder, n, col, diff, where in differing
+        ]
     write_section("\n".join(lines) + "\n")
     print("\n".join(lines))
     if not args.keep:
