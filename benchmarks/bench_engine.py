@@ -66,6 +66,7 @@ from emgsim.datafiles import read_parquet
 ROOT = Path(__file__).resolve().parents[1]
 MODEL_FILE = ROOT / "config" / "model.yaml"
 SWEEP = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+DOPRI5_SWEEP = (0.005, 0.0025, 0.00125, 0.000625)
 TARGETS_DEG = (1e-4, 1e-6)
 
 
@@ -198,16 +199,41 @@ class Level:
 
 
 class EmgsimRunner:
-    """The study's ``Simulator`` at one tolerance; graph and integrator built once (outside the timing)."""
+    """The study's ``Simulator`` at one setting; graph and integrator built once (outside the timing).
 
-    def __init__(self, case: StudyCase, tol: float) -> None:
+    ``integrator="cvodes"``: ``setting`` is rtol = atol. ``"dopri5"``: ``setting`` is ``max_step_s``, with no
+    step halving (``max_local_error`` infinite), so each setting is one fixed step size. ``"study"``:
+    model.yaml's own settings (``setting`` unused). ``compile``: the dopri5 step as compiled C (built or
+    loaded from the cache before the timing).
+    """
+
+    def __init__(
+        self, case: StudyCase, setting: float, integrator: str = "cvodes", compile: bool = False
+    ) -> None:
         self.case = case
-        opts = sim.SimulationOptions.from_model(case.model, rtol=tol, atol=tol, label=case.label)
+        if integrator == "cvodes":
+            opts = sim.SimulationOptions.from_model(
+                case.model, integrator="cvodes", rtol=setting, atol=setting, label=case.label
+            )
+        elif integrator == "study":
+            opts = sim.SimulationOptions.from_model(case.model, compile=compile, label=case.label)
+        else:
+            opts = sim.SimulationOptions.from_model(
+                case.model,
+                integrator="dopri5",
+                max_step_s=setting,
+                max_local_error=math.inf,
+                compile=compile,
+                label=case.label,
+            )
         tic = time.perf_counter()
         self.simulator = sim.Simulator(case.model, opts)
         self.build_s = time.perf_counter() - tic
         tic = time.perf_counter()
-        self.simulator._integrator(np.asarray(case.time_s, dtype=float))  # noqa: SLF001 - timed apart
+        if opts.integrator == "cvodes":
+            self.simulator._integrator(np.asarray(case.time_s, dtype=float))  # noqa: SLF001 - timed apart
+        else:
+            self.simulator._dopri5_step()  # noqa: SLF001 - timed apart (compiles when asked)
         self.integrator_s = time.perf_counter() - tic
 
     def run(self, level: Level) -> None:
@@ -300,10 +326,11 @@ def seconds_at_error(levels: list[Level], target: float, *, cpu: bool = False) -
 EMGSIM_PROCESS = r"""
 import json, sys
 args = json.loads(sys.argv[1])
-for name in args["block"]:
-    sys.modules[name] = None  # measurement only: that import then fails (ImportError) and is skipped
 import time
 w0, c0 = time.perf_counter(), time.process_time()
+if args["startup"]:
+    from emgsim.startup import skip_unused_format_checkers
+    skip_unused_format_checkers()  # as emgsim's job processes and its command start
 from emgsim import MUSCLES
 from emgsim.biomech import simulate as sim
 from emgsim.biomech.model import load_model, with_overrides
@@ -316,7 +343,10 @@ exc = {m: table[m].to_numpy() for m in MUSCLES if m in args["muscles"]}
 w2, c2 = time.perf_counter(), time.process_time()
 simulator = sim.Simulator(model, sim.SimulationOptions.from_model(model, label="bench"))
 w3, c3 = time.perf_counter(), time.process_time()
-simulator._integrator(t)
+if simulator.options.integrator == "dopri5":
+    simulator._dopri5_step()
+else:
+    simulator._integrator(t)
 w4, c4 = time.perf_counter(), time.process_time()
 df = simulator.run(time_s=t, excitation=exc, initial_angle_deg=args["q0"])
 w5, c5 = time.perf_counter(), time.process_time()
@@ -327,21 +357,27 @@ print(json.dumps({
     "cpu": {n: cpus[i + 1] - cpus[i] for i, n in enumerate(names)},
     "cpu_before_main": c0,
     "angle_deg": df["angle_deg"].tolist(),
+    "stats": simulator.last_stats,
 }))
 """
 
 
-def emgsim_process(case: StudyCase, *, block: tuple[str, ...] = ()) -> tuple[dict, float, float]:
-    """One fresh interpreter: import, build and run the study simulation. Returns its report, wall, CPU."""
+def emgsim_process(
+    case: StudyCase, *, startup: bool = False, compile: bool = False
+) -> tuple[dict, float, float]:
+    """One fresh interpreter: import, build and run the study simulation. Returns its report, wall, CPU.
+
+    ``startup``: first call ``emgsim.startup.skip_unused_format_checkers`` as emgsim's job processes do;
+    ``compile``: ``EMGSIM_COMPILE=1`` (the compiled step, from the cache once it is there)."""
     args = {
         "model": str(MODEL_FILE),
         "overrides": case.overrides,
         "sto": str(case.sto),
         "muscles": sorted(case.excitation),
         "q0": case.initial_angle_deg,
-        "block": list(block),
+        "startup": startup,
     }
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "EMGSIM_COMPILE": "1" if compile else "0"}
     cpu0, tic = children_cpu(), time.perf_counter()
     proc = subprocess.run(
         [sys.executable, "-c", EMGSIM_PROCESS, json.dumps(args)],
@@ -399,7 +435,7 @@ def jit_measurement(case: StudyCase, repeats: int) -> dict:
     ca = sim.ca
     c = case
     t = np.asarray(c.time_s, dtype=float)
-    tol = float(c.model.simulation["rtol"])
+    tol = float(c.model.simulation["rtol"])  # CVODES at the model's tolerance
     plain = EmgsimRunner(c, tol)
     jitted = EmgsimRunner(c, tol)
     sm = jitted.simulator
@@ -430,6 +466,7 @@ def jit_measurement(case: StudyCase, repeats: int) -> dict:
         "compile_ode_s": compile_ode,
         "jit_create_s": create,
         "plain_create_s": plain.integrator_s,
+        "tol": tol,
         "max_diff_deg": float(np.abs(lv_jit.angle_deg - lv_plain.angle_deg).max()),
         "plain_steps": lv_plain.stats["n_steps"],
         "jit_steps": lv_jit.stats["n_steps"],
@@ -443,61 +480,103 @@ def _median(values: list[float]) -> float:
     return statistics.median(values)
 
 
+def _alternate(
+    pairs: list[tuple[EmgsimRunner | None, Level]],
+    ops: list[Level],
+    osim: Path,
+    controls: Path,
+    q0: float,
+    work: Path,
+    repeats: int,
+) -> None:
+    """Every repeat runs every level once, emgsim levels and OpenSim levels interleaved (the same load)."""
+    for _ in range(repeats):
+        for k in range(max(len(pairs), len(ops))):
+            if k < len(pairs):
+                runner, level = pairs[k]
+                assert runner is not None
+                runner.run(level)
+            if k < len(ops):
+                run_opensim_level(ops[k], osim, controls, q0, work)
+
+
+def _errors(levels: list[Level], reference: np.ndarray) -> None:
+    for lv in levels:
+        assert lv.angle_deg is not None
+        lv.error_deg = float(np.abs(lv.angle_deg - reference).max())
+
+
 def engine_report(args: argparse.Namespace) -> None:
     load_start = load_text()
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     case = study_case(args.results, mode=args.mode, participant=args.participant)
     sweep_e = [float(x) for x in args.emgsim_sweep.split(",")]
+    sweep_d = [float(x) for x in args.dopri5_sweep.split(",")]
     sweep_o = [float(x) for x in args.opensim_sweep.split(",")]
     repeats = args.repeats
+    study_opts = sim.SimulationOptions.from_model(case.model)
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         osim, controls = write_opensim_inputs(case, work)
         q0 = case.initial_angle_deg
 
-        # each tool's own tight reference
+        # each tool's own tight reference (emgsim: CVODES; dopri5 converges to the same solution)
         ref_e = Level("emgsim", args.emgsim_reference)
         EmgsimRunner(case, args.emgsim_reference).run(ref_e)
         ref_o = Level("OpenSim", args.opensim_reference)
         run_opensim_level(ref_o, osim, controls, q0, work)
         assert ref_e.angle_deg is not None and ref_o.angle_deg is not None
 
-        # the paired, alternating sweep
-        runners = {tol: EmgsimRunner(case, tol) for tol in sweep_e}
-        emg = [Level("emgsim", tol) for tol in sweep_e]
+        # the paired, alternating sweeps: CVODES, dopri5 (CasADi's virtual machine), dopri5 compiled
+        cvodes = [(EmgsimRunner(case, tol), Level("CVODES", tol)) for tol in sweep_e]
+        dopri = [(EmgsimRunner(case, h, "dopri5"), Level("dopri5", h)) for h in sweep_d]
+        compiled = [
+            (EmgsimRunner(case, h, "dopri5", compile=True), Level("dopri5 compiled", h)) for h in sweep_d
+        ]
+        compile_status = compiled[0][0].simulator.compile_status if compiled else ""
+        compile_s = compiled[0][0].integrator_s if compiled else float("nan")
         ops = [Level("OpenSim", tol) for tol in sweep_o]
-        for _ in range(repeats):
-            for k in range(max(len(emg), len(ops))):
-                if k < len(emg):
-                    runners[emg[k].tolerance].run(emg[k])
-                if k < len(ops):
-                    run_opensim_level(ops[k], osim, controls, q0, work)
-        for lv in emg:
-            assert lv.angle_deg is not None
-            lv.error_deg = float(np.abs(lv.angle_deg - ref_e.angle_deg).max())
-        for lv in ops:
-            assert lv.angle_deg is not None
-            lv.error_deg = float(np.abs(lv.angle_deg - ref_o.angle_deg).max())
+        emg_pairs: list[tuple[EmgsimRunner | None, Level]] = []
+        for group in zip(cvodes, dopri, compiled, strict=False):
+            emg_pairs += list(group)
+        emg_pairs += cvodes[len(emg_pairs) // 3 :] + dopri[len(emg_pairs) // 3 :]
+        _alternate(emg_pairs, ops, osim, controls, q0, work, repeats)
+        emg = [lv for _, lv in cvodes]
+        dp = [lv for _, lv in dopri]
+        dpc = [lv for _, lv in compiled]
+        _errors(emg + dp + dpc, ref_e.angle_deg)
+        _errors(ops, ref_o.angle_deg)
         load_sweep = load_text()
 
-        # whole process: emgsim as the study runs it (model.yaml's tolerance) vs OpenSim at the loosest
-        # sweep accuracy that is at least as accurate; plus emgsim without rfc3987_syntax (measurement only)
-        study_tol = float(case.model.simulation["rtol"])
-        study = next((lv for lv in emg if lv.tolerance == study_tol), None)
-        study_err = study.error_deg if study is not None else float("nan")
+        # the study's own settings (model.yaml, step halving on) in this process, VM and compiled
+        study_levels = {}
+        for key, compile_flag in (("vm", False), ("compiled", True)):
+            runner = EmgsimRunner(case, 0.0, "study", compile=compile_flag)
+            lv = Level(f"study {key}", 0.0)
+            for _ in range(repeats):
+                runner.run(lv)
+            study_levels[key] = lv
+        _errors(list(study_levels.values()), ref_e.angle_deg)
+
+        # whole process: emgsim as the study runs it vs OpenSim at the loosest sweep accuracy at least as
+        # accurate; emgsim as its job processes start (skip_unused_format_checkers), and compiled (warm cache)
+        study_err = study_levels["vm"].error_deg
         ok = [lv for lv in ops if lv.error_deg <= study_err]
         whole = ok[0] if ok else ops[-1]
-        whole_e: list[tuple[dict, float, float]] = []
-        whole_b: list[tuple[dict, float, float]] = []
+        emgsim_process(case, startup=True, compile=True)  # fill the cache (untimed)
+        variants = {"plain": (False, False), "startup": (True, False), "startup+compiled": (True, True)}
+        whole_e: dict[str, list[tuple[dict, float, float]]] = {k: [] for k in variants}
         whole_o: list[tuple[dict, float, float]] = []
         for _ in range(args.process_repeats):
-            whole_e.append(emgsim_process(case))
+            for key, (startup, compile_flag) in variants.items():
+                whole_e[key].append(emgsim_process(case, startup=startup, compile=compile_flag))
             info, _, wall, cpu = opensim_forward(osim, controls, q0, whole.tolerance, work)
             whole_o.append((info, wall, cpu))
-            whole_b.append(emgsim_process(case, block=("rfc3987_syntax",)))
         load_whole = load_text()
-        first = np.asarray(whole_e[0][0]["angle_deg"])
-        same = [np.array_equal(np.asarray(r["angle_deg"]), first) for r, _, _ in whole_b + whole_e]
+        first = np.asarray(whole_e["plain"][0][0]["angle_deg"])
+        same = [
+            np.array_equal(np.asarray(r["angle_deg"]), first) for runs in whole_e.values() for r, _, _ in runs
+        ]
 
         jit = jit_measurement(case, repeats) if not args.no_jit else None
         imports = import_breakdown()
@@ -510,7 +589,7 @@ def engine_report(args: argparse.Namespace) -> None:
         f"--repeats {repeats} --process-repeats {args.process_repeats}`. Machine: {machine()}, shared with "
         f"other jobs. Load average (1/5/15 min): start {load_start}; after the sweep {load_sweep}; after the "
         f"whole-process runs {load_whole}; end {load_end}. OpenSim {ref_o.stats['version']} (its own "
-        f"process), CasADi {sim.ca.__version__}.\n"
+        f"process), CasADi {sim.ca.CasadiMeta.version()}.\n"
     )
     print(
         f"- **Input**: the study's run {case.label}, {case.source}: {case.time_s.size} samples "
@@ -520,31 +599,32 @@ def engine_report(args: argparse.Namespace) -> None:
     print(
         "- **Model**: `config/model.yaml` as the study loads it (`load_model` + the participant's "
         f"`model_overrides`: {case.overrides or 'none'}): tendon {case.model.simulation['tendon']}, fibre "
-        f"damping {muscle0.fiber_damping}, min_excitation {muscle0.min_excitation}. emgsim: "
-        "`SimulationOptions.from_model` + `Simulator.run` (the calls of `emgsim.pipeline.simulate`). "
-        "OpenSim: `write_osim` (as rule `opensim_model`), `controls_table` (as rule `opensim_runs`), "
-        "`Manager` RK-Merson stepping to every sample time (as `make opensim-check`)."
+        f"damping {muscle0.fiber_damping}, min_excitation {muscle0.min_excitation}; the study integrates "
+        f"with {study_opts.integrator} (max_step_s {study_opts.max_step_s:g}, max_local_error "
+        f"{study_opts.max_local_error:g}). emgsim: `SimulationOptions.from_model` + `Simulator.run` (the "
+        "calls of `emgsim.pipeline.simulate`). OpenSim: `write_osim` (as rule `opensim_model`), "
+        "`controls_table` (as rule `opensim_runs`), `Manager` RK-Merson stepping to every sample time (as "
+        "`make opensim-check`)."
     )
     agree = ref_e.angle_deg - ref_o.angle_deg
     print(
-        f"- **References**: emgsim rtol = atol = {args.emgsim_reference:g} ({ref_e.wall[0]:.2f} s, "
+        f"- **References**: emgsim CVODES at rtol = atol = {args.emgsim_reference:g} ({ref_e.wall[0]:.2f} s, "
         f"{ref_e.stats['n_steps']} steps); OpenSim accuracy {args.opensim_reference:g} ({ref_o.wall[0]:.2f} "
         f"s). The two references differ by {np.abs(agree).max():.1e} deg max, "
         f"{np.sqrt(np.mean(agree**2)):.1e} deg RMS (the model difference: the Chebyshev length surrogate "
         "against OpenSim's exact path). **Error** = max |angle - the tool's own reference| over all "
-        f"{case.time_s.size} samples."
+        f"{case.time_s.size} samples (emgsim's integrators against the one emgsim reference)."
     )
     print(
-        f"- **Timing**: {repeats} repeats; in each, every sweep level runs as emgsim then OpenSim "
-        "(alternating, so both see the same load); medians. emgsim: `Simulator.run` in this process "
-        "(integration + outputs; the graph and the integrator are built before, once per tolerance; the "
-        "study's `simulate()` builds them for every scenario: see the whole-process breakdown). OpenSim: its "
-        "stepping loop "
-        "(`Manager.integrate` to each sample, reading the outputs) timed inside its process, wall and "
-        "`process_time`; and that whole child process (wall; CPU from `getrusage(RUSAGE_CHILDREN)`).\n"
+        f"- **Timing**: {repeats} repeats; in each, every sweep level runs once, emgsim's (CVODES, dopri5, "
+        "dopri5 compiled) interleaved with OpenSim's, so all see the same load; medians. emgsim: "
+        "`Simulator.run` in this process (integration + outputs; the graph and the integrator, or the "
+        "compiled step, are built before, once per setting). OpenSim: its stepping loop (`Manager.integrate` "
+        "to each sample, reading the outputs) timed inside its process, wall and `process_time`; and that "
+        "whole child process (wall; CPU from `getrusage(RUSAGE_CHILDREN)`).\n"
     )
     print(
-        "| tolerance | emgsim error (deg) | emgsim wall / CPU (s) | CVODES steps | OpenSim error (deg) "
+        "| tolerance | emgsim CVODES error (deg) | wall / CPU (s) | steps | OpenSim error (deg) "
         "| OpenSim wall / CPU (s) | OpenSim whole process wall / CPU (s) |"
     )
     print("|---|---|---|---|---|---|---|")
@@ -568,70 +648,117 @@ def engine_report(args: argparse.Namespace) -> None:
                 f"{_median(o.process_wall):.2f} / {_median(o.process_cpu):.2f}",
             ]
         print(f"| {tol:g} | " + " | ".join(cells + cells_o) + " |")
-    spread_e = max(max(lv.wall) / min(lv.wall) for lv in emg)
-    spread_o = max(max(lv.wall) / min(lv.wall) for lv in ops)
     print(
-        f"\nLargest max/min ratio of one level's {repeats} repeats: emgsim {spread_e:.2f}, OpenSim "
-        f"{spread_o:.2f}.\n"
+        "\nemgsim's fixed-step Dormand-Prince 5(4) (`integrator: dopri5`), one step size per row (no step "
+        "halving), on CasADi's virtual machine and as compiled C "
+        f"(`EMGSIM_COMPILE=1`; {compile_status}: {compile_s:.2f} s to generate, compile and load it, once "
+        "per model, then cached across processes; the same bits as the virtual machine):\n"
+    )
+    print(
+        "| max_step_s | steps | error (deg) | VM wall / CPU (s) | compiled wall / CPU (s) "
+        "| compiled error (deg) |"
+    )
+    print("|---|---|---|---|---|---|")
+    for a, b in zip(dp, dpc, strict=True):
+        print(
+            f"| {a.tolerance:g} | {a.stats['n_steps']} | {a.error_deg:.2e} | {a.wall_median:.4f} / "
+            f"{a.cpu_median:.4f} | {b.wall_median:.4f} / {b.cpu_median:.4f} | {b.error_deg:.2e} |"
+        )
+    sv, sc = study_levels["vm"], study_levels["compiled"]
+    print(
+        f"\nThe study's own settings (model.yaml: step halving on): error {sv.error_deg:.2e} deg, "
+        f"{sv.stats['steps_per_interval']} step(s) per sample, largest local error estimate "
+        f"{sv.stats['max_local_error']:.1e}; {sv.wall_median:.4f} s wall on the VM, {sc.wall_median:.4f} s "
+        "compiled.\n"
+    )
+    groups = {"CVODES": emg, "dopri5 (VM)": dp, "dopri5 compiled": dpc}
+    spread = {
+        name: max(max(lv.wall) / min(lv.wall) for lv in lvs)
+        for name, lvs in {**groups, "OpenSim": ops}.items()
+    }
+    print(
+        f"Largest max/min ratio of one level's {repeats} repeats: "
+        + ", ".join(f"{k} {v:.2f}" for k, v in spread.items())
+        + ".\n"
     )
     targets = [*TARGETS_DEG, ops[0].error_deg]
     print(
         "**At matched achieved accuracy**: each tool's time at that error, log-log interpolated between "
         "the two sweep levels whose errors bracket it (or, when even the tool's loosest level is more "
-        "accurate, that level's time: the sweep cannot make it cheaper). Ratio = OpenSim / emgsim.\n"
+        "accurate, that level's time: the sweep cannot make it cheaper). Ratio = OpenSim / emgsim, wall "
+        "(CPU in brackets).\n"
     )
     print(
-        "| achieved error (deg) | emgsim wall (s) | OpenSim wall (s) | ratio, wall | ratio, CPU | emgsim "
-        "| OpenSim |"
+        "| achieved error (deg) | OpenSim wall (s) | "
+        + " | ".join(f"emgsim {k}: wall (s), ratio" for k in groups)
+        + " | how (OpenSim; dopri5 compiled) |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|" + "---|" * len(groups) + "---|")
     for i, target in enumerate(targets):
-        we, how_e = seconds_at_error(emg, target)
         wo, how_o = seconds_at_error(ops, target)
-        ce, _ = seconds_at_error(emg, target, cpu=True)
         co, _ = seconds_at_error(ops, target, cpu=True)
-        name = f"{target:.0e}" if i < len(TARGETS_DEG) else f"{target:.1e} (OpenSim's loosest)"
-        print(f"| {name} | {we:.4f} | {wo:.3f} | **{wo / we:.1f}x** | {co / ce:.1f}x | {how_e} | {how_o} |")
+        cells = []
+        how_d = ""
+        for name, lvs in groups.items():
+            we, how = seconds_at_error(lvs, target)
+            ce, _ = seconds_at_error(lvs, target, cpu=True)
+            cells.append(f"{we:.4f}, **{wo / we:.1f}x** ({co / ce:.1f}x)")
+            if name == "dopri5 compiled":
+                how_d = how.replace("setting", "step").replace("interpolated between", "between steps")
+        label = f"{target:.0e}" if i < len(TARGETS_DEG) else f"{target:.1e} (OpenSim's loosest)"
+        print(f"| {label} | {wo:.3f} | " + " | ".join(cells) + f" | {how_o}; {how_d} |")
 
-    pw_e, pc_e = _median([w for _, w, _ in whole_e]), _median([c for _, _, c in whole_e])
-    pw_b, pc_b = _median([w for _, w, _ in whole_b]), _median([c for _, _, c in whole_b])
+    pw = {k: _median([w for _, w, _ in v]) for k, v in whole_e.items()}
+    pc = {k: _median([c for _, _, c in v]) for k, v in whole_e.items()}
     pw_o, pc_o = _median([w for _, w, _ in whole_o]), _median([c for _, _, c in whole_o])
     print(
-        f"\n**Whole process, one simulation** ({args.process_repeats} alternating triples, medians): a fresh "
+        f"\n**Whole process, one simulation** ({args.process_repeats} alternating rounds, medians): a fresh "
         "`python -c` that imports emgsim, loads `config/model.yaml` and the run's excitations, builds and "
-        f"runs the study's simulation (rtol = atol = {study_tol:g}: error {study_err:.1e} deg), against a "
-        "fresh `python -m emgsim.biomech.opensim_reference forward` that imports opensim, loads the `.osim` "
-        f"and the controls, and runs one forward simulation at accuracy {whole.tolerance:g} (the loosest "
-        f"sweep accuracy at least as accurate: {whole.error_deg:.1e} deg) and writes its outputs. Third: the "
-        "emgsim process with `sys.modules['rfc3987_syntax'] = None` set first (a measurement, not a change: "
-        "jsonschema then skips its `iri` format checker, which the model schema does not use; angle "
-        f"identical: {all(same)}). CPU = `getrusage(RUSAGE_CHILDREN)` of each child.\n"
+        f"runs the study's simulation (model.yaml's settings: error {study_err:.1e} deg), against a fresh "
+        "`python -m emgsim.biomech.opensim_reference forward` that imports opensim, loads the `.osim` and "
+        f"the controls, and runs one forward simulation at accuracy {whole.tolerance:g} (the loosest sweep "
+        f"accuracy at least as accurate: {whole.error_deg:.1e} deg) and writes its outputs. emgsim three "
+        "ways: a plain script; as emgsim's job processes start "
+        "(`emgsim.startup.skip_unused_format_checkers()` first: jsonschema then skips the `rfc3987_syntax` "
+        "grammar its `iri` format checker would compile, which no emgsim schema uses); and that with "
+        "`EMGSIM_COMPILE=1` and the compiled step already in the "
+        f"cache. Angle identical in all: {all(same)}. CPU = `getrusage(RUSAGE_CHILDREN)` of each child.\n"
     )
-    print("| process | wall (s) | CPU (s) |")
-    print("|---|---|---|")
-    print(f"| emgsim (study simulation) | {pw_e:.2f} | {pc_e:.2f} |")
-    print(f"| OpenSim (forward simulation) | {pw_o:.2f} | {pc_o:.2f} |")
-    print(f"| **ratio OpenSim / emgsim** | **{pw_o / pw_e:.2f}x** | **{pc_o / pc_e:.2f}x** |")
-    print(f"| emgsim without `rfc3987_syntax` (measurement) | {pw_b:.2f} | {pc_b:.2f} |")
-    print(f"| ratio OpenSim / that | {pw_o / pw_b:.2f}x | {pc_o / pc_b:.2f}x |")
-    print("\nemgsim's whole process by phase (medians, wall / CPU s; OpenSim's from its own timers):\n")
-    print("| phase | emgsim wall (s) | emgsim CPU (s) | emgsim without rfc3987_syntax, wall (s) |")
+    print("| process | wall (s) | CPU (s) | ratio OpenSim / it, wall (CPU) |")
     print("|---|---|---|---|")
+    names = {
+        "plain": "emgsim, plain script",
+        "startup": "emgsim, as its jobs start",
+        "startup+compiled": "emgsim, as its jobs start, compiled step cached",
+    }
+    for key, text in names.items():
+        print(
+            f"| {text} | {pw[key]:.2f} | {pc[key]:.2f} | **{pw_o / pw[key]:.2f}x** ({pc_o / pc[key]:.2f}x) |"
+        )
+    print(f"| OpenSim (forward simulation) | {pw_o:.2f} | {pc_o:.2f} | |")
+    print("\nemgsim's whole process by phase (medians, wall s; OpenSim's from its own timers):\n")
+    print("| phase | " + " | ".join(names.values()) + " |")
+    print("|---|" + "---|" * len(names))
     phases = {
         "import": "import emgsim.biomech.simulate, .model, .sto",
         "model": "load_model (YAML, schema, Pinocchio, Chebyshev fits) + read the excitations",
         "graph": "`Simulator`: the CasADi graph",
-        "integrator": "CVODES integrator creation",
+        "integrator": "the dopri5 step (compiled: loaded from the cache)",
         "run": "`Simulator.run`: integration + outputs",
     }
-    inner = inner_b = 0.0
+    inner = dict.fromkeys(names, 0.0)
     for key, text in phases.items():
-        w = _median([r["wall"][key] for r, _, _ in whole_e])
-        c = _median([r["cpu"][key] for r, _, _ in whole_e])
-        wb = _median([r["wall"][key] for r, _, _ in whole_b])
-        inner, inner_b = inner + w, inner_b + wb
-        print(f"| {text} | {w:.3f} | {c:.3f} | {wb:.3f} |")
-    print(f"| interpreter start-up and exit (the rest) | {pw_e - inner:.3f} | | {pw_b - inner_b:.3f} |")
+        row = []
+        for variant in names:
+            w = _median([r["wall"][key] for r, _, _ in whole_e[variant]])
+            inner[variant] += w
+            row.append(f"{w:.3f}")
+        print(f"| {text} | " + " | ".join(row) + " |")
+    print(
+        "| interpreter start-up and exit (the rest) | "
+        + " | ".join(f"{pw[v] - inner[v]:.3f}" for v in names)
+        + " |"
+    )
     o_imp = _median([i["import_seconds"] for i, _, _ in whole_o])
     o_load = _median([i["load_seconds"] for i, _, _ in whole_o])
     o_run = _median([i["seconds"][0] for i, _, _ in whole_o])
@@ -644,16 +771,17 @@ def engine_report(args: argparse.Namespace) -> None:
     print("Imports (`python -X importtime -c 'import emgsim.biomech.simulate'`, cumulative s, one run):\n")
     print("| module | s |")
     print("|---|---|")
-    for name, s in imports:
-        print(f"| {name} | {s:.3f} |")
+    for name, sec in imports:
+        print(f"| {name} | {sec:.3f} |")
     if jit is not None:
         print(
-            "\n**JIT** (the study's right-hand side as a CasADi `Function` with `jit: True`, system gcc -O2; "
-            f"study tolerance; {repeats} alternating repeats, medians): `Simulator.run` "
-            f"{jit['plain_wall']:.4f} -> {jit['jit_wall']:.4f} s wall ({jit['plain_cpu']:.4f} -> "
-            f"{jit['jit_cpu']:.4f} s CPU); the compile costs {jit['compile_ode_s']:.2f} s (function) + "
-            f"{jit['jit_create_s']:.2f} s (integrator with its Jacobian; plain: "
-            f"{jit['plain_create_s']:.3f} s) in every process; angle difference "
+            "\n**CVODES with a JIT-compiled right-hand side** (the study's right-hand side as a CasADi "
+            f"`Function` with `jit: True`, system gcc -O2; CVODES at rtol {jit['tol']:g}; {repeats} "
+            f"alternating repeats, medians): `Simulator.run` {jit['plain_wall']:.4f} -> "
+            f"{jit['jit_wall']:.4f} s wall "
+            f"({jit['plain_cpu']:.4f} -> {jit['jit_cpu']:.4f} s CPU); the compile costs "
+            f"{jit['compile_ode_s']:.2f} s (function) + {jit['jit_create_s']:.2f} s (integrator with its "
+            f"Jacobian; plain: {jit['plain_create_s']:.3f} s) in every process; angle difference "
             f"{jit['max_diff_deg']:.1e} deg; steps {jit['plain_steps']} vs {jit['jit_steps']}."
         )
 
@@ -725,6 +853,11 @@ def main() -> None:
     sweep = ",".join(f"{x:g}" for x in SWEEP)
     parser.add_argument("--emgsim-sweep", default=sweep, help="emgsim rtol = atol values, loose to tight")
     parser.add_argument("--opensim-sweep", default=sweep, help="OpenSim accuracies, loose to tight")
+    parser.add_argument(
+        "--dopri5-sweep",
+        default=",".join(f"{x:g}" for x in DOPRI5_SWEEP),
+        help="emgsim dopri5 max_step_s values, long to short",
+    )
     parser.add_argument("--emgsim-reference", type=float, default=1e-12)
     parser.add_argument("--opensim-reference", type=float, default=1e-12)
     parser.add_argument("--no-jit", action="store_true", help="skip the JIT measurement")

@@ -63,7 +63,8 @@ def test_dopri5_is_fifth_order_on_a_piecewise_linear_input():
     exact = _linear_exact(t, e[0], 0.2)
     errors = []
     for k in (1, 2, 4):
-        out = fixed_step.integrate(step, ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=k)
+        acc = step.mapaccum(50 * k)
+        out = fixed_step.integrate(acc, ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=k)
         errors.append(np.abs(out.states[0] - exact).max())
         assert out.n_steps == 50 * k
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
@@ -76,8 +77,10 @@ def test_local_error_estimate_tracks_the_error():
     step = fixed_step.dopri5_step(ode, n_state=1, n_input=1)
     t = np.linspace(0.0, 0.5, 51)
     e = np.abs(np.sin(2 * np.pi * 3 * t))[None, :]
-    coarse = fixed_step.integrate(step, ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=1)
-    fine = fixed_step.integrate(step, ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=2)
+    coarse = fixed_step.integrate(step.mapaccum(50), ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=1)
+    fine = fixed_step.integrate(step.mapaccum(100), ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=2)
+    with pytest.raises(ValueError, match="accumulate must take 100 steps, takes 50"):
+        fixed_step.integrate(step.mapaccum(50), ode, x0=np.array([0.2]), time_s=t, drive=e, n_substeps=2)
     assert 0 < fine.max_local_error < coarse.max_local_error / 10
     assert t[0] < coarse.argmax_time_s <= t[-1]
 
@@ -163,10 +166,9 @@ def test_compiled_step_gives_the_same_bits_and_is_cached(model, pattern, tmp_pat
 def test_compile_without_a_compiler_falls_back(tmp_path, monkeypatch):
     monkeypatch.setenv("EMGSIM_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
-    step = fixed_step.dopri5_step(_linear_ode(), n_state=1, n_input=1)
-    fun, status = fixed_step.compiled(step)
-    assert fun is step
+    step, status = fixed_step.compiled_step(_linear_ode(), n_state=1, n_input=1)
     assert status.startswith("not compiled:")
+    assert step.is_a("SXFunction")  # the virtual machine's step
     assert list(tmp_path.iterdir()) == []
 
 
@@ -174,11 +176,6 @@ def test_compliant_tendon_is_integrated_with_cvodes(model, pattern):
     t, exc = pattern
     opts = sim.SimulationOptions.from_model(model, tendon="compliant")
     assert opts.integrator == "dopri5"
-    df = sim.simulate(
-        model,
-        time_s=t[:41],
-        excitation={m: v[:41] for m, v in exc.items()},
-        initial_angle_deg=20.0,
-        options=opts,
-    )
+    short = {m: v[:41] for m, v in exc.items()}
+    df = sim.simulate(model, time_s=t[:41], excitation=short, initial_angle_deg=20.0, options=opts)
     assert df.attrs["solver_stats"]["integrator"] == "cvodes"

@@ -67,7 +67,7 @@ class SimulationOptions:
         max_local_error: dopri5: the largest accepted local error estimate of one step (max over the states,
             in their units: rad, rad/s, activation); a run above it is repeated with steps halved, at most
             :data:`MAX_STEP_HALVINGS` times, then with CVODES.
-        compile: dopri5: run the step as compiled C (:func:`emgsim.biomech.fixed_step.compiled`; the same
+        compile: dopri5: run the step as compiled C (:func:`emgsim.biomech.fixed_step.compiled_step`; the same
             results bit for bit, so not a model setting).
     """
 
@@ -490,17 +490,29 @@ class Simulator:
         self._dae = {"x": x, "u": u, "t": t, "ode": self._built.ode(x, e)}
         self._integrators: dict[bytes, ca.Function] = {}
         self._step: ca.Function | None = None
+        self._accumulators: dict[int, ca.Function] = {}  # dopri5: the step over n steps, by n
+        self._output_maps: dict[int, ca.Function] = {}  # the outputs over n samples, by n
         self.compile_status = ""
         self.last_stats: dict[str, Any] = {}
 
     def _dopri5_step(self) -> ca.Function:
         if self._step is None:
-            n = len(self.model.muscles)
-            step = fixed_step.dopri5_step(self._built.ode, n_state=self._built.n_state, n_input=n)
+            sizes = {"n_state": self._built.n_state, "n_input": len(self.model.muscles)}
             if self.options.compile:
-                step, self.compile_status = fixed_step.compiled(step)
-            self._step = step
+                self._step, self.compile_status = fixed_step.compiled_step(self._built.ode, **sizes)
+            else:
+                self._step = fixed_step.dopri5_step(self._built.ode, **sizes)
         return self._step
+
+    def _accumulator(self, n_steps: int) -> ca.Function:
+        if n_steps not in self._accumulators:
+            self._accumulators = {n_steps: self._dopri5_step().mapaccum("emgsim_dopri5", n_steps)}
+        return self._accumulators[n_steps]
+
+    def _outputs(self, n_samples: int) -> ca.Function:
+        if n_samples not in self._output_maps:
+            self._output_maps = {n_samples: self._built.outputs.map(n_samples)}
+        return self._output_maps[n_samples]
 
     def _integrator(self, t: np.ndarray) -> ca.Function:
         key = t.tobytes()
@@ -540,10 +552,12 @@ class Simulator:
         estimate exceeds ``max_local_error`` (at most :data:`MAX_STEP_HALVINGS` times); ``None`` and why if
         that does not get it below."""
         k = fixed_step.substeps(t, self.options.max_step_s)
-        step = self._dopri5_step()
         self.last_stats = {}
         for _ in range(MAX_STEP_HALVINGS + 1):
-            result = fixed_step.integrate(step, self._built.ode, x0=x0, time_s=t, drive=drive, n_substeps=k)
+            accumulate = self._accumulator((t.size - 1) * k)
+            result = fixed_step.integrate(
+                accumulate, self._built.ode, x0=x0, time_s=t, drive=drive, n_substeps=k
+            )
             self.last_stats = {
                 "integrator": "dopri5",
                 "n_rhs": self.last_stats.get("n_rhs", 0) + 6 * result.n_steps + 1,
@@ -600,9 +614,7 @@ class Simulator:
                 f"validity range of the path surrogates [{lo_deg:.0f}, {hi_deg:.0f}] deg "
                 "(surrogate.fit_range_deg in model.yaml)"
             )
-        fib, force, moment, passive, net_muscle = (
-            np.asarray(v) for v in self._built.outputs.map(t.size)(states)
-        )
+        fib, force, moment, passive, net_muscle = (v.full() for v in self._outputs(t.size)(states))
         data: dict[str, np.ndarray] = {
             "time_s": t,
             "angle_deg": np.rad2deg(states[0]),
