@@ -85,6 +85,17 @@ def test_local_error_estimate_tracks_the_error():
     assert t[0] < coarse.argmax_time_s <= t[-1]
 
 
+def test_call_dense_equals_casadi_call():
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    f = ca.Function("f", [x, y], [ca.vertcat(x * y[0], y[1]), ca.sin(x).T])
+    m = f.map(4)
+    a, b = np.arange(12.0).reshape(3, 4) / 7, np.arange(8.0).reshape(2, 4) / 3
+    for got, want in zip(fixed_step.call_dense(m, a, b), m(a, b), strict=True):
+        np.testing.assert_array_equal(got, want.full())
+    with pytest.raises(ValueError, match="input 1 of map4_f has 6 values, expects 8"):
+        fixed_step.call_dense(m, a, b[:, :3])
+
+
 def test_substeps_cover_the_longest_interval():
     assert fixed_step.substeps(np.array([0.0, 0.005, 0.01]), 0.005) == 1
     assert fixed_step.substeps(np.array([0.0, 0.005, 0.0175]), 0.005) == 3
@@ -155,7 +166,7 @@ def test_compiled_step_gives_the_same_bits_and_is_cached(model, pattern, tmp_pat
     assert first.compile_status == "compiled"
     assert df.attrs["solver_stats"]["compiled"] == "compiled"
     np.testing.assert_array_equal(df.to_numpy(), vm.to_numpy())
-    libraries = list((tmp_path / "cache").glob("emgsim_dopri5_step_*.so"))
+    libraries = list((tmp_path / "cache").glob("emgsim_elbow_*.so"))
     assert len(libraries) == 1
     again = sim.Simulator(model, sim.SimulationOptions.from_model(model))
     again.run(**run)
@@ -166,9 +177,11 @@ def test_compiled_step_gives_the_same_bits_and_is_cached(model, pattern, tmp_pat
 def test_compile_without_a_compiler_falls_back(tmp_path, monkeypatch):
     monkeypatch.setenv("EMGSIM_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
-    step, status = fixed_step.compiled_step(_linear_ode(), n_state=1, n_input=1)
+    ode = _linear_ode()
+    outputs = ca.Function("lin_outputs", [ca.SX.sym("x", 1)], [ca.SX.sym("x", 1) * 0])
+    step, out, status = fixed_step.compiled_dopri5(ode, outputs, n_state=1, n_input=1)
     assert status.startswith("not compiled:")
-    assert step.is_a("SXFunction")  # the virtual machine's step
+    assert step.is_a("SXFunction") and out is outputs  # the virtual machine's functions
     assert list(tmp_path.iterdir()) == []
 
 

@@ -86,6 +86,11 @@ def test_controls_and_states_are_the_simulation_in_opensim_conventions(tiny_stud
         assert recorded["tendon"] == "rigid"
         assert recorded["min_excitation"] == dict.fromkeys(model.muscles, 0.01)
         assert set(recorded["raised_to_min_excitation"]) == set(model.muscles)
+        # how it was integrated: model.yaml's dopri5, 1 step per 5 ms sample unless the estimate asks for more
+        solver = meta["solver"]
+        assert solver["integrator"] == "dopri5" and "fallback" not in solver
+        assert solver["n_steps"] == solver["steps_per_interval"] * (len(sim) - 1)
+        assert 0 < solver["max_local_error"] <= model.simulation["max_local_error"]
         controls = read_sto(opensim_dir / mode / "T01" / "healthy_controls.sto")
         drive, _ = driving_excitation(model, np.vstack([sim[f"{m}_excitation"] for m in model.muscles]))
         np.testing.assert_array_equal(controls["time"], sim["time_s"])

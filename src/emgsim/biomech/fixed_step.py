@@ -9,9 +9,9 @@ right-hand-side evaluations, and the difference of the embedded 4th-order soluti
 local error estimate. :func:`integrate` runs the step over every (sub)interval through CasADi's
 ``mapaccum``, so the whole run is one call.
 
-:func:`compiled_step` turns the step into C (CasADi's code generator), compiles it once with the system C
-compiler into a shared library cached under a hash of the model and the method, and loads it with
-``casadi.external``.
+:func:`compiled_dopri5` turns the step and the model's output function into C (CasADi's code generator),
+compiles them once with the system C compiler into a shared library cached under a hash of the model and the
+method, and loads them with ``casadi.external``.
 The compiled function performs the same floating-point operations in the same order as CasADi's virtual
 machine (``-ffp-contract=off``: no fused multiply-adds), so its outputs are bit-identical
 (``tests/test_fixed_step.py``); without a compiler it returns the function unchanged.
@@ -80,6 +80,28 @@ def dopri5_step(ode: ca.Function, *, n_state: int, n_input: int) -> ca.Function:
     )
 
 
+def call_dense(fun: ca.Function, *args: np.ndarray) -> list[np.ndarray]:
+    """``fun(*args)`` for a function with dense inputs and outputs, straight into numpy arrays.
+
+    CasADi's own call returns ``DM`` matrices, whose conversion to numpy costs about as much as a compiled
+    step of a whole cycle; a function buffer writes the results into numpy memory instead. CasADi stores
+    matrices column by column, so an (r, c) matrix is a C-ordered (c, r) array, transposed.
+    """
+    buffer, evaluate = fun.buffer()
+    inputs = [np.ascontiguousarray(np.asarray(a, dtype=float).T) for a in args]
+    for i, a in enumerate(inputs):
+        if a.size != fun.nnz_in(i) or not fun.sparsity_in(i).is_dense():
+            raise ValueError(
+                f"call_dense: input {i} of {fun.name()} has {a.size} values, expects {fun.nnz_in(i)}"
+            )
+        buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg]  # SWIG maps (buffer, size) to one argument
+    outputs = [np.empty((fun.size2_out(i), fun.size1_out(i))) for i in range(fun.n_out())]
+    for i, out in enumerate(outputs):
+        buffer.set_res(i, memoryview(out))  # type: ignore[call-arg]  # (as set_arg)
+    evaluate()
+    return [out.T for out in outputs]
+
+
 def substeps(time_s: np.ndarray, max_step_s: float) -> int:
     """Steps per grid interval so that no step is longer than ``max_step_s`` (at least 1)."""
     longest = float(np.max(np.diff(time_s)))
@@ -109,7 +131,7 @@ def integrate(
 
     Args:
         accumulate: ``step.mapaccum(intervals * n_substeps)`` of a :func:`dopri5_step` of ``ode`` (or of
-            its :func:`compiled_step` copy); a caller that runs many simulations on one grid keeps it.
+            its :func:`compiled_dopri5` copy); a caller that runs many simulations on one grid keeps it.
         ode: the right-hand side (for the derivative at the initial state).
         x0: initial state.
         time_s: the grid (strictly increasing).
@@ -134,8 +156,8 @@ def integrate(
     xk0 = np.concatenate([x0, np.asarray(ode(x0, drive[:, 0])).reshape(-1)])
     if accumulate.n_in() != 2 or accumulate.size2_in(1) != n_int * k:
         raise ValueError(f"integrate: accumulate must take {n_int * k} steps, takes {accumulate.size2_in(1)}")
-    xk, err = accumulate(xk0, u)
-    xk, err = xk.full(), np.abs(err.full())
+    xk, err = call_dense(accumulate, xk0, u)
+    err = np.abs(err)
     n = x0.size
     states = np.hstack([x0[:, None], xk[:n, k - 1 :: k]])
     per_step = np.nan_to_num(err, nan=np.inf).max(axis=0)
@@ -157,39 +179,45 @@ def cache_dir() -> Path:
     return Path(base) / "emgsim"
 
 
-def compiled_step(ode: ca.Function, *, n_state: int, n_input: int) -> tuple[ca.Function, str]:
-    """:func:`dopri5_step` of ``ode`` as compiled C (see module docstring), or on CasADi's virtual machine if
-    that fails.
+def compiled_dopri5(
+    ode: ca.Function, outputs: ca.Function, *, n_state: int, n_input: int
+) -> tuple[ca.Function, ca.Function, str]:
+    """:func:`dopri5_step` of ``ode``, and ``outputs``, as compiled C in one library (module docstring), or on
+    CasADi's virtual machine if that fails.
 
     The cache key is the hash of what determines the library: CasADi's version, the compiler and its flags,
-    this module's source (the method) and the serialised ``ode`` (the model), so a cached library is found
-    without building or generating the step.
+    this module's source (the method) and the serialised ``ode`` and ``outputs`` (the model), so a cached
+    library is found without building or generating the step.
 
     Returns:
-        The step to call and what happened: ``"cached"``, ``"compiled"`` or why not (no C compiler, a
-        compiler error), for the caller's records.
+        The step, the outputs function and what happened: ``"cached"``, ``"compiled"`` or why not (no C
+        compiler, a compiler error), for the caller's records.
     """
-    name = "emgsim_dopri5_step"
+    step_name, outputs_name = "emgsim_dopri5_step", outputs.name()
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
-        return dopri5_step(
-            ode, n_state=n_state, n_input=n_input
-        ), "not compiled: no C compiler (cc, gcc or $CC)"
+        step = dopri5_step(ode, n_state=n_state, n_input=n_input)
+        return step, outputs, "not compiled: no C compiler (cc, gcc or $CC)"
     digest = hashlib.sha256()
     for part in (ca.CasadiMeta.version(), compiler, *COMPILE_FLAGS, f"{n_state} {n_input}"):
         digest.update(part.encode() + b"\0")
     digest.update(Path(__file__).read_bytes())
-    digest.update(ode.serialize().encode())
-    target = cache_dir() / f"{name}_{digest.hexdigest()[:24]}.so"
+    digest.update(ode.serialize().encode() + b"\0" + outputs.serialize().encode())
+    target = cache_dir() / f"emgsim_elbow_{digest.hexdigest()[:24]}.so"
+
+    def load(status: str) -> tuple[ca.Function, ca.Function, str]:
+        return ca.external(step_name, str(target)), ca.external(outputs_name, str(target)), status
+
     if target.is_file():
-        return ca.external(name, str(target)), "cached"
+        return load("cached")
     step = dopri5_step(ode, n_state=n_state, n_input=n_input)
-    gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+    gen = ca.CodeGenerator("emgsim_elbow.c", {"with_header": False})
     gen.add(step)
+    gen.add(outputs)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
-            c_file = Path(tmp) / f"{name}.c"
+            c_file = Path(tmp) / "emgsim_elbow.c"
             c_file.write_text(gen.dump())
             built = Path(tmp) / target.name
             subprocess.run(
@@ -201,5 +229,5 @@ def compiled_step(ode: ca.Function, *, n_state: int, n_input: int) -> tuple[ca.F
             os.replace(built, target)  # atomic: a concurrent job sees the whole library or none
     except (OSError, subprocess.CalledProcessError) as exc:
         detail = (getattr(exc, "stderr", "") or str(exc)).strip()
-        return step, f"not compiled: {detail.splitlines()[-1] if detail else type(exc).__name__}"
-    return ca.external(name, str(target)), "compiled"
+        return step, outputs, f"not compiled: {detail.splitlines()[-1] if detail else type(exc).__name__}"
+    return load("compiled")

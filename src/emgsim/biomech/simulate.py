@@ -67,8 +67,9 @@ class SimulationOptions:
         max_local_error: dopri5: the largest accepted local error estimate of one step (max over the states,
             in their units: rad, rad/s, activation); a run above it is repeated with steps halved, at most
             :data:`MAX_STEP_HALVINGS` times, then with CVODES.
-        compile: dopri5: run the step as compiled C (:func:`emgsim.biomech.fixed_step.compiled_step`; the same
-            results bit for bit, so not a model setting).
+        compile: dopri5: run the step and the outputs as compiled C
+            (:func:`emgsim.biomech.fixed_step.compiled_dopri5`; the same results bit for bit, so not a model
+            setting).
     """
 
     engine: str
@@ -444,6 +445,16 @@ def muscle_model_metadata(model: ElbowModel, *, tendon: str | None = None) -> di
     }
 
 
+def solver_metadata(df: pd.DataFrame) -> dict[str, Any]:
+    """What a simulation records of how it was integrated (the simulation parquet's ``solver`` metadata): the
+    integrator, its steps and, for dopri5, the steps per sample, the largest local error estimate and why
+    CVODES took over if it did. Not whether the compiled step came from the cache (that depends on the
+    machine, not on the inputs)."""
+    stats = df.attrs["solver_stats"]
+    keep = ("integrator", "n_steps", "steps_per_interval", "max_local_error", "fallback")
+    return {k: stats[k] for k in keep if k in stats}
+
+
 def initial_state(
     model: ElbowModel, *, initial_angle_deg: float, excitation0: np.ndarray, tendon: str
 ) -> np.ndarray:
@@ -490,6 +501,7 @@ class Simulator:
         self._dae = {"x": x, "u": u, "t": t, "ode": self._built.ode(x, e)}
         self._integrators: dict[bytes, ca.Function] = {}
         self._step: ca.Function | None = None
+        self._output_function = self._built.outputs  # compiled with the dopri5 step when options.compile
         self._accumulators: dict[int, ca.Function] = {}  # dopri5: the step over n steps, by n
         self._output_maps: dict[int, ca.Function] = {}  # the outputs over n samples, by n
         self.compile_status = ""
@@ -499,7 +511,9 @@ class Simulator:
         if self._step is None:
             sizes = {"n_state": self._built.n_state, "n_input": len(self.model.muscles)}
             if self.options.compile:
-                self._step, self.compile_status = fixed_step.compiled_step(self._built.ode, **sizes)
+                self._step, self._output_function, self.compile_status = fixed_step.compiled_dopri5(
+                    self._built.ode, self._built.outputs, **sizes
+                )
             else:
                 self._step = fixed_step.dopri5_step(self._built.ode, **sizes)
         return self._step
@@ -511,7 +525,7 @@ class Simulator:
 
     def _outputs(self, n_samples: int) -> ca.Function:
         if n_samples not in self._output_maps:
-            self._output_maps = {n_samples: self._built.outputs.map(n_samples)}
+            self._output_maps = {n_samples: self._output_function.map(n_samples)}
         return self._output_maps[n_samples]
 
     def _integrator(self, t: np.ndarray) -> ca.Function:
@@ -614,7 +628,7 @@ class Simulator:
                 f"validity range of the path surrogates [{lo_deg:.0f}, {hi_deg:.0f}] deg "
                 "(surrogate.fit_range_deg in model.yaml)"
             )
-        fib, force, moment, passive, net_muscle = (v.full() for v in self._outputs(t.size)(states))
+        fib, force, moment, passive, net_muscle = fixed_step.call_dense(self._outputs(t.size), states)
         data: dict[str, np.ndarray] = {
             "time_s": t,
             "angle_deg": np.rad2deg(states[0]),

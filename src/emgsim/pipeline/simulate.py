@@ -118,7 +118,13 @@ def simulate_family_step(
     so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
     from emgsim.biomech.model import load_model, with_overrides
-    from emgsim.biomech.simulate import SimulationOptions, Simulator, muscle_model_metadata, states_table
+    from emgsim.biomech.simulate import (
+        SimulationOptions,
+        Simulator,
+        muscle_model_metadata,
+        solver_metadata,
+        states_table,
+    )
     from emgsim.biomech.sto import write_sto
     from emgsim.datafiles import read_parquet
     from emgsim.study.scenarios import apply_scenario, load_scenarios
@@ -175,7 +181,11 @@ def simulate_family_step(
             **muscle_model_metadata(model, tendon=options.tendon),
             "raised_to_min_excitation": sim.attrs["min_excitation"]["raised_fraction"],
         }
-        write_parquet(sim, paths["simulation"], metadata={**meta, "muscle_model": muscle_model})
+        write_parquet(
+            sim,
+            paths["simulation"],
+            metadata={**meta, "muscle_model": muscle_model, "solver": solver_metadata(sim)},
+        )
         write_sto(
             paths["states"],
             states_table(sim, model),
