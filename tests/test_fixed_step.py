@@ -185,6 +185,24 @@ def test_compile_without_a_compiler_falls_back(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_callback_engine_runs_dopri5_uncompiled(model, pattern, monkeypatch):
+    """The callback engine calls pin.aba in Python: it cannot be compiled, and says so, but integrates."""
+    monkeypatch.setenv("EMGSIM_COMPILE", "1")
+    t, exc = pattern
+    short = {m: v[:41] for m, v in exc.items()}
+    s = sim.Simulator(model, sim.SimulationOptions.from_model(model, engine="callback"))
+    df = s.run(time_s=t[:41], excitation=short, initial_angle_deg=20.0)
+    assert s.compile_status == "not compiled: the right-hand side calls Python (engine 'callback')"
+    sym = sim.simulate(
+        model,
+        time_s=t[:41],
+        excitation=short,
+        initial_angle_deg=20.0,
+        options=sim.SimulationOptions.from_model(model),
+    )
+    np.testing.assert_allclose(df["angle_deg"], sym["angle_deg"], rtol=0, atol=1e-6)
+
+
 def test_compliant_tendon_is_integrated_with_cvodes(model, pattern):
     t, exc = pattern
     opts = sim.SimulationOptions.from_model(model, tendon="compliant")

@@ -195,9 +195,13 @@ def compiled_dopri5(
     """
     step_name, outputs_name = "emgsim_dopri5_step", outputs.name()
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        step = dopri5_step(ode, n_state=n_state, n_input=n_input)
-        return step, outputs, "not compiled: no C compiler (cc, gcc or $CC)"
+    why_not = ""
+    if not (ode.is_a("SXFunction") and outputs.is_a("SXFunction")):
+        why_not = "not compiled: the right-hand side calls Python (engine 'callback')"
+    elif compiler is None:
+        why_not = "not compiled: no C compiler (cc, gcc or $CC)"
+    if why_not or compiler is None:
+        return dopri5_step(ode, n_state=n_state, n_input=n_input), outputs, why_not
     digest = hashlib.sha256()
     for part in (ca.CasadiMeta.version(), compiler, *COMPILE_FLAGS, f"{n_state} {n_input}"):
         digest.update(part.encode() + b"\0")

@@ -7,8 +7,7 @@ Dormand–Prince 5(4) landing on every sample (``emgsim.biomech.fixed_step``; st
 ``max_step_s``), whose embedded error estimate is checked against ``max_local_error`` (a run that exceeds it
 is repeated with its steps halved, and after four halvings with CVODES, which ``attrs["solver_stats"]``
 records), or ``"cvodes"`` (BDF, ``rtol``/``atol``). The compliant tendon is stiff (hundreds of steps per
-sample): it is always integrated with CVODES.
-Net elbow moment = sum of muscle moments + passive joint
+sample): it is always integrated with CVODES. Net elbow moment = sum of muscle moments + passive joint
 moment. Every muscle is driven by ``max(excitation, min_excitation)`` (``muscle_defaults.min_excitation``),
 absent muscles included (:func:`driving_excitation`); the OpenSim controls (:func:`controls_table`) carry the
 same values.
