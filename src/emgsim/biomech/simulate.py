@@ -642,10 +642,13 @@ class Simulator:
         data["passive_moment_nm"] = passive.reshape(-1)
         data["net_muscle_moment_nm"] = net_muscle.reshape(-1)
         data["net_moment_nm"] = data["net_muscle_moment_nm"] + data["passive_moment_nm"]
-        df = pd.DataFrame(data)
-        if not np.all(np.isfinite(df.to_numpy())):
-            k = int(np.argmax(~np.all(np.isfinite(df.to_numpy()), axis=1)))
+        # one float64 block (the columns are all float64): a fraction of a dict-of-columns frame's cost
+        table = np.column_stack(list(data.values()))
+        finite = np.isfinite(table).all(axis=1)
+        if not finite.all():
+            k = int(np.argmax(~finite))
             raise SimulationError(f"{label}: non-finite output at t = {t[k]:.6g} s")
+        df = pd.DataFrame(table, columns=list(data))
         if self.options.tendon == "compliant":
             df.attrs["norm_tendon_force"] = {
                 m: states[2 + n + i].tolist() for i, m in enumerate(model.muscles)
