@@ -136,8 +136,9 @@ excitation_mapping:          # normalised EMG envelope -> muscle excitation (emg
     initial_shape_a: -0.5     # A the forward fit starts from (kept when fit_shape is false); our choice
     delay_grid_step_s: 0.005  # inverse-fit delay grid (s) = the 5 ms simulation grid (preprocess.resample_dt_s)
     angle_lowpass_hz: 6.0     # angle low-pass before differentiation (Hz) = segmentation.angle_lowpass_hz
-    integrator: cvodes        # the fit's forward simulations: CVODES at rtol/atol below (the fitted mappings
-                              # predate the dopri5 integrator); held-out cycles run with model.yaml's integrator
+    integrator: cvodes        # the fit's forward simulations: CVODES at rtol/atol below. dopri5 moved P01's
+                              # fitted gains by 0.7 % (docs/notes/speed.md); kept until that change is decided.
+                              # Held-out cycles run with model.yaml's integrator
     rtol: 1.0e-5              # integrator tolerances during the fit: 1e-3 deg from the study's 1e-8
     atol: 1.0e-5              # on a 2.4 s cycle (measured)
     max_nfev: 15              # cap on the optimizer's own residual evaluations (scipy least_squares max_nfev;

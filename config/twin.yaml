@@ -73,6 +73,9 @@ true_mapping:
 tracking:                     # emgsim.biomech.tracking (MocoTrack-like direct collocation)
   window_margin_s: 0.1        # each cycle is solved from this long before onset to this long after completion
   replay_tolerance_deg: 0.01  # open-loop replay through emgsim.simulate must match the collocation (RMS, deg)
+  replay_integrator: cvodes   # the replay's integrator, at model.yaml's rtol/atol: the committed cohort was
+                              # replayed with CVODES (before the study's dopri5, issue 17), and `make cohort`
+                              # regenerates it byte for byte only with it; dopri5 moves the replay by ~1e-5 deg
   collocation: {scheme: radau, degree: 3}   # Radau IIA, degree 3 inside each 5 ms excitation interval
   weights:
     angle_per_deg2_s: 1.0     # w_q: tracking (1 / (deg^2 s)); our choice: tracking error << goniometer noise

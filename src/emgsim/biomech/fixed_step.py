@@ -11,10 +11,10 @@ local error estimate. :func:`integrate` runs the step over every (sub)interval t
 
 :func:`compiled_dopri5` turns the step and the model's output function into C (CasADi's code generator),
 compiles them once with the system C compiler into a shared library cached under a hash of the model and the
-method, and loads them with ``casadi.external``.
-The compiled function performs the same floating-point operations in the same order as CasADi's virtual
-machine (``-ffp-contract=off``: no fused multiply-adds), so its outputs are bit-identical
-(``tests/test_fixed_step.py``); without a compiler it returns the function unchanged.
+method, and loads them with ``casadi.external``. The compiled functions perform the same floating-point
+operations in the same order as CasADi's virtual machine (``-ffp-contract=off``: no fused multiply-adds), so
+their outputs are bit-identical (``tests/test_fixed_step.py``); without a compiler (or for a right-hand side
+that calls Python) it returns the virtual machine's functions and says why.
 """
 
 from __future__ import annotations

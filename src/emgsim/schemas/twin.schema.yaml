@@ -133,6 +133,7 @@ properties:
     properties:
       window_margin_s: {type: number, minimum: 0, description: solve window margin before onset and after completion (s)}
       replay_tolerance_deg: {type: number, exclusiveMinimum: 0, description: replay RMS tolerance (deg)}
+      replay_integrator: {enum: [cvodes, dopri5], default: cvodes, description: "integrator of the open-loop replay (model.yaml simulation.integrator: the same choice)"}
       collocation:
         type: object
         additionalProperties: false

@@ -348,7 +348,9 @@ def solve_trial(
         u[:, win] = np.clip(sol.excitation, 0.0, 1.0)
         target[win] = target_win
         solutions.append((plan, win, sol))
-    sim_options = SimulationOptions.from_model(model, label=label)
+    sim_options = SimulationOptions.from_model(
+        model, integrator=str(tcfg.get("replay_integrator", "cvodes")), label=label
+    )
     replay = simulate(
         model,
         time_s=time_s,
