@@ -15,23 +15,25 @@ What is compared (issue 17):
   excitations the study's simulation was driven by, before the floor) from its selected cycle
   (``results/screening/selected_cycles.tsv``: the initial angle). OpenSim gets ``controls_table`` of them
   (``max(excitation, min_excitation)``, what emgsim integrates), as rule ``opensim_runs`` writes them.
-* **Matched achieved accuracy**: each tool against its own tight reference (emgsim rtol = atol = 1e-12,
-  OpenSim accuracy 1e-12), max |angle error| in degrees, over a tolerance sweep of both; the speed ratio at
-  given achieved errors is interpolated log-log between the sweep points that bracket it.
-* **Paired, alternating runs**: in every repeat, each sweep level is run as emgsim then OpenSim, so both
-  see the same machine load; medians; wall and CPU seconds. emgsim runs in this process (the graph and the
-  integrator built once per tolerance, outside the timing; ``simulate()`` in a study job builds them for
-  every scenario, which the whole-process breakdown shows);
-  OpenSim runs in its own process per run (``python -m emgsim.biomech.opensim_reference forward``), which
-  times its stepping loop inside (model building excluded) and reports its CPU seconds; the child's whole
-  CPU time is taken from ``getrusage(RUSAGE_CHILDREN)``.
+* **Matched achieved accuracy**: each tool against its own tight reference (emgsim: CVODES at rtol = atol =
+  1e-12; OpenSim accuracy 1e-12), max |angle error| in degrees, over a sweep of each: OpenSim's accuracy and
+  CVODES's tolerance (1e-4 to 1e-10), and emgsim's fixed-step dopri5 step (5 ms to 0.625 ms, no step halving)
+  on CasADi's virtual machine and compiled (``EMGSIM_COMPILE``); the speed ratio at given achieved errors is
+  interpolated log-log between the sweep points that bracket it. The study's own settings (model.yaml,
+  step halving on) are timed too.
+* **Paired, alternating runs**: in every repeat, each sweep level runs once, emgsim's and OpenSim's
+  interleaved, so all see the same machine load; medians; wall and CPU seconds. emgsim runs in this process
+  (the graph and the integrator or the compiled step built once per setting, outside the timing); OpenSim
+  runs in its own process per run (``python -m emgsim.biomech.opensim_reference forward``), which times its
+  stepping loop inside (model building excluded) and reports its CPU seconds; the child's whole CPU time is
+  taken from ``getrusage(RUSAGE_CHILDREN)``.
 * **Whole process**: a fresh interpreter that imports emgsim, loads the model, builds and runs one study
-  simulation, against a fresh interpreter that loads the ``.osim`` and runs one OpenSim forward simulation;
-  alternating, medians, wall and CPU seconds, and emgsim's breakdown (import, model, graph, integrator,
-  integration).
-* **Code generation and imports**: emgsim's run with the right-hand side JIT-compiled by CasADi (a
-  ``Function`` with ``jit: True``) and its compile time; the import-time breakdown (``python -X importtime``)
-  and a whole process without ``rfc3987_syntax`` (blocked in ``sys.modules``, a measurement only).
+  simulation (three ways: a plain script; as emgsim's job processes start, with
+  ``emgsim.startup.skip_unused_format_checkers()``; and that with the compiled step cached), against a fresh
+  interpreter that loads the ``.osim`` and runs one OpenSim forward simulation; alternating, medians, wall
+  and CPU seconds, and emgsim's breakdown (import, model, graph, step, integration).
+* **Imports and CVODES JIT**: the import-time breakdown (``python -X importtime``) and CVODES with its
+  right-hand side JIT-compiled by CasADi (``jit: True``) and its compile time (``--no-jit`` skips it).
 
 Prints a Markdown report. Not a test: no timing is asserted anywhere. ``--plausibility`` and ``--cohort``
 print the healthy-baseline plausibility sections of issue 4 §5 instead (unchanged).
