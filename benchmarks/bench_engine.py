@@ -42,6 +42,7 @@ print the healthy-baseline plausibility sections of issue 4 §5 instead (unchang
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -483,7 +484,7 @@ def _median(values: list[float]) -> float:
 
 
 def _alternate(
-    pairs: list[tuple[EmgsimRunner | None, Level]],
+    pairs: list[tuple[EmgsimRunner, Level]],
     ops: list[Level],
     osim: Path,
     controls: Path,
@@ -496,7 +497,6 @@ def _alternate(
         for k in range(max(len(pairs), len(ops))):
             if k < len(pairs):
                 runner, level = pairs[k]
-                assert runner is not None
                 runner.run(level)
             if k < len(ops):
                 run_opensim_level(ops[k], osim, controls, q0, work)
@@ -538,10 +538,8 @@ def engine_report(args: argparse.Namespace) -> None:
         compile_status = compiled[0][0].simulator.compile_status if compiled else ""
         compile_s = compiled[0][0].integrator_s if compiled else float("nan")
         ops = [Level("OpenSim", tol) for tol in sweep_o]
-        emg_pairs: list[tuple[EmgsimRunner | None, Level]] = []
-        for group in zip(cvodes, dopri, compiled, strict=False):
-            emg_pairs += list(group)
-        emg_pairs += cvodes[len(emg_pairs) // 3 :] + dopri[len(emg_pairs) // 3 :]
+        # interleaved: a CVODES level, a dopri5 level, a compiled one, ... (the sweeps differ in length)
+        emg_pairs = [p for group in itertools.zip_longest(cvodes, dopri, compiled) for p in group if p]
         _alternate(emg_pairs, ops, osim, controls, q0, work, repeats)
         emg = [lv for _, lv in cvodes]
         dp = [lv for _, lv in dopri]

@@ -207,20 +207,15 @@ def numeric_differences(a: Path, b: Path, names: list[str]) -> list[tuple[str, s
             other[folder] = other.get(folder, 0) + 1
             continue
         counts[folder] = counts.get(folder, 0) + 1
+        worst.setdefault(folder, (0.0, "-", ""))
         for col in fa.columns:
             if not (pd.api.types.is_numeric_dtype(fa[col]) and pd.api.types.is_numeric_dtype(fb[col])):
                 continue
             diff = float((fa[col].astype(float) - fb[col].astype(float)).abs().max(skipna=True) or 0.0)
-            if diff == diff and diff > worst.get(folder, (-1.0, "", ""))[0]:
+            if diff == diff and diff > worst[folder][0]:
                 worst[folder] = (diff, str(col), name)
     rows = [
-        (
-            folder,
-            str(counts[folder]),
-            worst.get(folder, (0.0, "-", ""))[1],
-            worst.get(folder, (0.0, "", ""))[0],
-            worst.get(folder, (0.0, "", ""))[2],
-        )
+        (folder, str(counts[folder]), worst[folder][1], worst[folder][0], worst[folder][2])
         for folder in sorted(counts)
     ]
     rows += [(folder, str(n), "(not comparable)", float("nan"), "") for folder, n in sorted(other.items())]

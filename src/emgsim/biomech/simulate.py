@@ -501,8 +501,10 @@ class Simulator:
         self._integrators: dict[bytes, ca.Function] = {}
         self._step: ca.Function | None = None
         self._output_function = self._built.outputs  # compiled with the dopri5 step when options.compile
-        self._accumulators: dict[int, ca.Function] = {}  # dopri5: the step over n steps, by n
-        self._output_maps: dict[int, ca.Function] = {}  # the outputs over n samples, by n
+        # dopri5: the step over n steps, and the outputs over n samples, by n; kept for every length a
+        # simulator meets (a halved run needs two, a calibration's cycles several; each is a small graph)
+        self._accumulators: dict[int, ca.Function] = {}
+        self._output_maps: dict[int, ca.Function] = {}
         self.compile_status = ""
         self.last_stats: dict[str, Any] = {}
 
@@ -519,12 +521,12 @@ class Simulator:
 
     def _accumulator(self, n_steps: int) -> ca.Function:
         if n_steps not in self._accumulators:
-            self._accumulators = {n_steps: self._dopri5_step().mapaccum("emgsim_dopri5", n_steps)}
+            self._accumulators[n_steps] = self._dopri5_step().mapaccum("emgsim_dopri5", n_steps)
         return self._accumulators[n_steps]
 
     def _outputs(self, n_samples: int) -> ca.Function:
         if n_samples not in self._output_maps:
-            self._output_maps = {n_samples: self._output_function.map(n_samples)}
+            self._output_maps[n_samples] = self._output_function.map(n_samples)
         return self._output_maps[n_samples]
 
     def _integrator(self, t: np.ndarray) -> ca.Function:
