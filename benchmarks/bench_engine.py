@@ -6,7 +6,7 @@ Run from the repository root (a checkout whose ``results/`` holds a study run, e
 
 What is compared (issue 17):
 
-* **The study's model and settings**: ``config/model.yaml`` loaded as rule ``simulate_<family>`` loads it
+* **The study's model and settings**: ``config/model.yaml`` loaded as rule ``simulate`` loads it
   (``load_model`` + the participant's ``model_overrides`` from
   ``results/preprocessed/{p}/activations.parquet``; rigid tendon, fibre damping 0.1, ``min_excitation``
   0.01), ``SimulationOptions.from_model`` and ``Simulator.run`` (the entry points of
@@ -123,7 +123,7 @@ class StudyCase:
 
 
 def study_case(results: Path, *, mode: str, participant: str, scenario: str = "healthy") -> StudyCase:
-    """The inputs of one of the study's runs, as ``pipeline.simulate.simulate_family_step`` has them."""
+    """The inputs of one of the study's runs, as ``pipeline.simulate.simulate_step`` has them."""
     sto = results / "scenarios" / mode / participant / f"{scenario}.sto"
     activations = results / "preprocessed" / participant / "activations.parquet"
     selected = results / "screening" / "selected_cycles.tsv"

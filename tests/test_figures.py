@@ -622,14 +622,12 @@ def test_figure01_from_the_current_workflow_rulegraph():
     )
     assert proc.returncode == 0, proc.stderr
     dot = proc.stdout
-    declared, prefixes = set(), set()
+    declared = set()
     for smk in [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]:
         declared |= set(re.findall(r"^rule (\w+):", smk.read_text(), flags=re.MULTILINE))
-        # rules defined in a loop (one per scenario family): name f"simulate_{_family}"
-        prefixes |= set(re.findall(r'f"(\w+_)\{', smk.read_text()))
     nodes, arrows = _workflow_artists(fg.figure01_workflow(dot))
     assert "all" in nodes and "preprocess" in nodes
-    assert {n for n in nodes if not any(n.startswith(p) for p in prefixes)} <= declared
+    assert set(nodes) <= declared
     assert len(arrows) == len(re.findall(r"^\s*\d+ -> \d+\s*$", dot, flags=re.MULTILINE))
 
 

@@ -97,7 +97,7 @@ def lab_study(repo, tiny_study, tmp_path_factory) -> tuple[Path, subprocess.Comp
     sheet.to_csv(sheet_path, sep="\t", index=False)
     dry = run_snakemake(repo, work, "-n")
     assert dry.returncode == 0, dry.stdout[-3000:] + dry.stderr[-3000:]
-    # 3 participants' preprocessing, L01's calibration, 20 simulation jobs and the cohort-wide jobs: ~7 min
+    # 3 participants' preprocessing, L01's calibration, 4 simulation jobs and the cohort-wide jobs: ~7 min
     # on 2 idle cores, more on a shared machine
     proc = run_snakemake(repo, work, timeout_s=2400)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
@@ -114,7 +114,7 @@ def test_adding_participants_runs_only_their_jobs(lab_study) -> None:
     rules = {(j["rule"], j["participant"]) for j in per_participant}
     assert {("preprocess", p) for p in NEW} <= rules and {("select_cycle", p) for p in NEW} <= rules
     assert {p for r, p in rules if r == "calibrate"} == {"L01"}  # only L01 has a goniometer
-    modes = {(j["participant"], j["mode"]) for j in jobs if j["rule"].startswith("simulate_")}
+    modes = {(j["participant"], j["mode"]) for j in jobs if j["rule"] == "simulate"}
     assert modes == {("L01", "paper"), ("L01", "calibrated"), ("L02", "paper"), ("L03", "paper")}
     cohort = {j["rule"] for j in jobs if "participant" not in j}
     assert "screening" in cohort and "outcomes" in cohort and "provenance" in cohort

@@ -141,8 +141,7 @@ def test_every_rule_script_dispatches_to_a_step(repo) -> None:
     text = "\n".join(p.read_text() for p in sorted((repo / "workflow" / "rules").glob("*.smk")))
     scripts = set(re.findall(r"script:\s*\n\s*\"([^\"]+)\"", text))
     assert scripts == {"../scripts/run.py"}, scripts
-    names = [*re.findall(r"^rule (\w+):", text, flags=re.M), "simulate_baseline", "simulate_new_family"]
-    for name in names:
+    for name in re.findall(r"^rule (\w+):", text, flags=re.M):
         if name in ("all", "rulegraph"):  # no script: a target and a shell command
             continue
         params = inspect.signature(step_for_rule(name)).parameters
@@ -152,7 +151,8 @@ def test_every_rule_script_dispatches_to_a_step(repo) -> None:
 
 
 def _planned_job_details(proc: subprocess.CompletedProcess) -> list[dict]:
-    """The jobs of a `snakemake -n` run as printed: rule, group (or None), inputs, resources (no tmpdir)."""
+    """The jobs of a `snakemake -n` run as printed: rule, group (or None), inputs, outputs, resources (no
+    tmpdir)."""
     jobs: list[dict] = []
     group = None
     for line in (proc.stdout + proc.stderr).splitlines():
@@ -165,11 +165,12 @@ def _planned_job_details(proc: subprocess.CompletedProcess) -> list[dict]:
                     "rule": found.group(2),
                     "group": group if found.group(1) else None,
                     "input": [],
+                    "output": [],
                     "resources": {},
                 }
             )
-        elif jobs and (found := re.match(r"^\s+input: (.*)$", line)):
-            jobs[-1]["input"] = found.group(1).split(", ")
+        elif jobs and (found := re.match(r"^\s+(input|output): (.*)$", line)):
+            jobs[-1][found.group(1)] = found.group(2).split(", ")
         elif jobs and (found := re.match(r"^\s+resources: (.*)$", line)):
             pairs = (item.split("=", 1) for item in found.group(1).split(", "))
             jobs[-1]["resources"] = {k: v for k, v in pairs if k != "tmpdir"}
@@ -194,27 +195,30 @@ def test_only_preprocess_reads_raw_data(repo, tiny_raw, tmp_path) -> None:
         assert "results/preprocessed/T01/screening_metrics.tsv" in job["input"], job
 
 
-def test_a_new_family_gets_the_resources_and_group_of_the_others(repo, tiny_raw, tmp_path) -> None:
-    """Resources live in the rules (not in a profile listing rule names): a family added in
-    config/scenarios.yaml gets the same threads, memory, time and Slurm group as every other family."""
+def test_a_new_family_is_simulated_by_the_jobs_of_the_others(repo, tiny_raw, tmp_path) -> None:
+    """A family added in config/scenarios.yaml is simulated by the one simulation job per mode x participant,
+    with its resources and Slurm group; resources live in the rules, not in a profile listing rule names."""
     workdir = make_tiny_study(repo, tiny_raw, tmp_path)
     scenarios = workdir / "config" / "scenarios.yaml"
     marker = "\nfamilies:\n"
     scenarios.write_text(scenarios.read_text().replace(marker, marker + NEW_FAMILY.lstrip("\n") + "\n", 1))
     proc = run_snakemake(repo, workdir, "-n", "--forceall")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    simulate = {job["rule"]: job for job in _planned_job_details(proc) if job["rule"].startswith("simulate_")}
-    assert "simulate_spastic_tremor" in simulate and "simulate_baseline" in simulate, sorted(simulate)
-    declared = {rule: (job["group"], job["resources"]) for rule, job in simulate.items()}
-    assert len(set(map(str, declared.values()))) == 1, declared
-    group, resources = declared["simulate_spastic_tremor"]
-    assert group == "simulations" and {"mem_mb", "runtime"} <= set(resources), declared
+    simulate = [job for job in _planned_job_details(proc) if job["rule"].startswith("simulate")]
+    assert {job["rule"] for job in simulate} == {"simulate"} and len(simulate) == 2, simulate  # per mode
+    for job in simulate:
+        outputs = {Path(f).name for f in job["output"]}
+        assert {"healthy.parquet", "weakness_20.parquet", "spastic_tremor_mild.parquet"} <= outputs, job
+        assert {"spastic_tremor_mild.sto", "spastic_tremor_mild_states.sto"} <= outputs, job
+        assert job["group"] == "simulations" and {"mem_mb", "runtime"} <= set(job["resources"]), job
     profile = (repo / "profiles" / "default" / "config.yaml").read_text()
     assert "set-resources" not in profile and "set-threads" not in profile
 
 
-def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path) -> None:
-    """Issue 5: a new family (and a new level) through config/scenarios.yaml alone; only its jobs run."""
+def test_a_new_family_and_level_rerun_the_simulations_only(repo, tiny_study, tmp_path) -> None:
+    """Issue 5: a new family (and a new level) through config/scenarios.yaml alone. The simulation jobs
+    re-run (one per mode: every scenario of the participant, so the existing ones come out the same) and what
+    depends on them; preprocessing, cycle selection and calibration do not."""
     copy = tmp_path / "extended"
     shutil.copytree(tiny_study, copy, symlinks=True)
     scenarios = copy / "config" / "scenarios.yaml"
@@ -225,14 +229,17 @@ def test_a_new_family_and_level_run_only_the_new_jobs(repo, tiny_study, tmp_path
     proc = run_snakemake(repo, copy, "-n")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     jobs = _planned_jobs(proc)
-    simulations = {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")}
-    assert simulations == {"simulate_spastic_tremor": 2}, jobs  # one per excitation mode
-    assert "preprocess" not in jobs and "select_cycle" not in jobs, jobs
+    assert jobs["simulate"] == 2, jobs  # one per excitation mode
+    assert not {"preprocess", "select_cycle", "calibrate", "opensim_model"} & set(jobs), jobs
     proc = run_snakemake(repo, copy)
     assert proc.returncode == 0, proc.stderr[-4000:]
     for mode in ("paper", "calibrated"):
-        sim = pd.read_parquet(copy / "results" / "simulations" / mode / "T01" / "spastic_tremor_mild.parquet")
+        runs = copy / "results" / "simulations" / mode / "T01"
+        sim = pd.read_parquet(runs / "spastic_tremor_mild.parquet")
         assert len(sim) > 100 and sim["angle_deg"].notna().all()
+        for name in ("healthy", "weakness_60", "tremor_20"):  # re-simulated: the same tables as before
+            before = pd.read_parquet(tiny_study / runs.relative_to(copy) / f"{name}.parquet")
+            pd.testing.assert_frame_equal(pd.read_parquet(runs / f"{name}.parquet"), before, check_exact=True)
         mqi = pd.read_csv(copy / "results" / "outcomes" / mode / "mqi.tsv", sep="\t")
         assert "spastic_tremor_mild" in set(mqi["scenario"])
 
@@ -319,9 +326,7 @@ def test_a_participant_without_an_angle_runs_in_paper_mode_only(repo, tiny_raw, 
     assert "participant T01 has no angle channel" in proc.stderr and "paper mode only" in proc.stderr
     jobs = _planned_jobs(proc)
     assert "calibrate" not in jobs, jobs
-    assert {rule: n for rule, n in jobs.items() if rule.startswith("simulate_")} == {
-        f"simulate_{family}": 1 for family in ("baseline", "weakness", "coactivation", "spasticity", "tremor")
-    }
+    assert {rule: n for rule, n in jobs.items() if rule.startswith("simulate")} == {"simulate": 1}
     assert jobs["outcomes"] == 1 and jobs["paper_tables"] == 1 and jobs["paper_figures"] == 1
 
 
@@ -337,4 +342,4 @@ def test_switching_the_active_mode_reruns_screening_not_the_simulations(repo, ti
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = _planned_jobs(proc)
     assert "screening" in jobs, jobs
-    assert "calibrate" not in jobs and not any(rule.startswith("simulate_") for rule in jobs), jobs
+    assert "calibrate" not in jobs and "simulate" not in jobs, jobs

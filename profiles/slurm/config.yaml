@@ -20,9 +20,9 @@ default-resources:
   # slurm_partition: "cpu"
 # Cluster overhead: a per-participant job takes ~10-30 s, a Slurm job seconds of queueing plus a Snakemake
 # start (~3 s). Small independent jobs are therefore batched into group jobs: the rules declare the groups
-# (`group: "participants"` for preprocess, `group: "simulations"` for every simulate_<family> rule), and
+# (`group: "participants"` for preprocess, `group: "simulations"` for rule simulate), and
 # here is how many independent jobs one Slurm job takes: up to 10 participants' preprocessing, up to 20
-# participant x family simulations. Snakemake sizes a group job to fit `cores` of profiles/default/ (2): it
+# mode x participant simulation jobs. Snakemake sizes a group job to fit `cores` of profiles/default/ (2): it
 # asks for 2 CPUs, the memory of 2 concurrent jobs and the runtime of its layers of 2 jobs, summed. Rules
 # over all participants (screening, outcomes, paper, provenance) have no group and stay single jobs.
 group-components:

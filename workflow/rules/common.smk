@@ -100,25 +100,16 @@ SCREENING_MEASUREMENTS = load_or_exit(measurement_settings, config["screening"])
 
 # The scenarios (paper §2.4): healthy baseline + families x levels, validated by load_scenarios.
 SCENARIOS = load_or_exit(load_scenarios, config["scenarios"])
-#: Simulation jobs: the baseline alone, then one job per family (its levels, without the baseline).
-JOB_FAMILIES = ["baseline", *SCENARIOS.families]
 
 
-def family_definition(family):
-    """The operators of a family job's scenarios, as plain data: a rule parameter, so that editing one family
-    in config/scenarios.yaml re-runs that family's jobs only (Snakemake's params trigger).
+def scenario_definitions():
+    """The operators of every scenario, as plain data: a parameter of rule simulate, so that editing a
+    scenario in config/scenarios.yaml re-runs the simulations (Snakemake's params trigger).
     """
     return {
         name: [op.to_config() for op in SCENARIOS[name].operators]
-        for name in family_scenarios(family)
+        for name in SCENARIOS.names
     }
-
-
-def family_scenarios(family):
-    """Scenario names simulated by one family job ('baseline' is the healthy scenario alone)."""
-    if family == "baseline":
-        return [SCENARIOS.baseline.name]
-    return [s.name for s in SCENARIOS.family(family) if not s.is_baseline]
 
 
 wildcard_constraints:
@@ -453,16 +444,25 @@ def notebook_data(wildcards):
     ]
 
 
+# (paper stage)
+def workflow_files(wildcards):
+    """The Snakefile and every file it includes (an input function: evaluated once all are included), as the
+    rules name paths (:func:`emgsim.config.study_relative`)."""
+    return [
+        study_relative(f.get_path_or_uri(secret_free=False)) for f in workflow.included
+    ]
+
+
 # (simulate stage)
-def family_outputs(family, kind):
-    """Output patterns of one family's job (participant stays a wildcard)."""
+def simulation_outputs(kind):
+    """Output patterns of a simulation job, one per scenario (mode and participant stay wildcards)."""
     pattern = {
         "excitations": "results/scenarios/{{mode}}/{{participant}}/{scenario}.parquet",
         "controls": "results/scenarios/{{mode}}/{{participant}}/{scenario}.sto",
         "simulation": "results/simulations/{{mode}}/{{participant}}/{scenario}.parquet",
         "states": "results/simulations/{{mode}}/{{participant}}/{scenario}_states.sto",
     }[kind]
-    return expand(pattern, scenario=family_scenarios(family))
+    return expand(pattern, scenario=SCENARIOS.names)
 
 
 # (opensim stage)

@@ -2,6 +2,10 @@
 
 
 rule rulegraph:
+    input:
+        # the graph is drawn from the workflow's own files: an edit of them re-draws it (relative to the study
+        # folder when inside it, so a moved checkout re-runs nothing)
+        workflow=workflow_files,
     output:
         "results/paper/rulegraph.dot",
     log:
@@ -12,6 +16,8 @@ rule rulegraph:
         snakefile=study_relative(workflow.main_snakefile),
         # the output's creation record names this rule (emgsim.report.records)
         record="rulegraph",
+        # the rules in the graph depend on the modes run (no calibration without a recorded angle)
+        modes=MODES,
     shell:
         "{params.python} -m snakemake -s {params.snakefile} --rulegraph --nolock all 2> {log}"
         " | {params.python} -m emgsim.cli rulegraph --out {output} --record {params.record} 2>> {log}"

@@ -1,49 +1,45 @@
-# Stage 3-4: virtual-impairment scenarios (paper §2.4) and EMG-driven forward dynamics (§2.3, §2.6).
+# Stages 3-4: virtual-impairment scenarios (paper §2.4) and EMG-driven forward dynamics (§2.3, §2.6).
 #
-# One job per excitation mode x participant x scenario family: it applies the family's operators to the participant's
-# selected cycle, writes each scenario's control file, and simulates it. Grouping by family keeps Python
-# start-up from dominating the run, and adding a family (or a level to a family) in config/scenarios.yaml
-# creates (or re-runs) only that family's jobs: the family's operators are a rule parameter, and the scenarios
-# file is read but not declared as an input (it is hashed in the provenance manifest as a config file). The healthy baseline is its own job ("baseline").
+# One job per excitation mode x participant: it applies every scenario's operators (the healthy baseline and
+# each family's levels, config/scenarios.yaml) to the participant's selected cycle, writes each scenario's
+# control file, and simulates it with one integrator built once. One job rather than one per family: a job's
+# start-up (imports, model load) costs 1.5-3 CPU-s, its 13 simulations about 0.3 s (docs/notes/speed.md). The
+# scenarios' operators are a rule parameter, so adding or editing a family (or a level) in
+# config/scenarios.yaml re-runs these jobs and what depends on them, nothing upstream; the scenarios file is
+# read but not declared as an input (it is hashed in the provenance manifest as a config file).
 
 
-for _family in JOB_FAMILIES:
-
-    rule:
-        name:
-            f"simulate_{_family}"
-        input:
-            # calibrated mode: the participant's fitted mapping (rule calibrate)
-            unpack(mode_inputs),
-            activations="results/preprocessed/{participant}/activations.parquet",
-            selected="results/screening/cycles/{participant}.tsv",
-            model=config["model"],
-        output:
-            excitations=family_outputs(_family, "excitations"),
-            controls=family_outputs(_family, "controls"),
-            simulations=family_outputs(_family, "simulation"),
-            states=family_outputs(_family, "states"),
-        log:
-            f"results/logs/simulate/{{mode}}/{{participant}}_{_family}.log",
-        benchmark:
-            f"results/benchmarks/simulate/{{mode}}/{{participant}}_{_family}.tsv"
-        # on a cluster, batched into group jobs of up to `group-components` of them (profiles/slurm)
-        group:
-            "simulations"
-        # the same for every family, so a family added in config/scenarios.yaml gets them too: one
-        # participant x family, max_rss 146-299 MB, 16-106 s (results/benchmarks/simulate; one job of an earlier
-        # study run reached 540 MB)
-        threads: 1
-        resources:
-            mem_mb=1600,
-            runtime=10,  # minutes
-        params:
-            family=_family,
-            scenarios=family_scenarios(_family),
-            # the family's definition, not the whole scenarios file, decides when its jobs re-run
-            definition=family_definition(_family),
-            scenarios_file=config["scenarios"],
-            # the mapping's settings (unrecorded muscles) enter the calibrated excitations
-            excitation_mapping=mapping_settings,
-        script:
-            "../scripts/run.py"
+rule simulate:
+    input:
+        # calibrated mode: the participant's fitted mapping (rule calibrate)
+        unpack(mode_inputs),
+        activations="results/preprocessed/{participant}/activations.parquet",
+        selected="results/screening/cycles/{participant}.tsv",
+        model=config["model"],
+    output:
+        excitations=simulation_outputs("excitations"),
+        controls=simulation_outputs("controls"),
+        simulations=simulation_outputs("simulation"),
+        states=simulation_outputs("states"),
+    log:
+        "results/logs/simulate/{mode}/{participant}.log",
+    benchmark:
+        "results/benchmarks/simulate/{mode}/{participant}.tsv"
+    # on a cluster, batched into group jobs of up to `group-components` of them (profiles/slurm)
+    group:
+        "simulations"
+    # one participant x mode, 13 scenarios: max_rss 227-231 MB, 1.8-2.8 s with the dopri5 engine
+    # (results/benchmarks/simulate; the 30 min leave room for integrator: cvodes, about 1 s per scenario)
+    threads: 1
+    resources:
+        mem_mb=1600,
+        runtime=30,  # minutes
+    params:
+        scenarios=SCENARIOS.names,
+        # the scenarios' definitions, not the whole scenarios file, decide when the jobs re-run
+        definition=scenario_definitions(),
+        scenarios_file=config["scenarios"],
+        # the mapping's settings (unrecorded muscles) enter the calibrated excitations
+        excitation_mapping=mapping_settings,
+    script:
+        "../scripts/run.py"

@@ -4,7 +4,7 @@ testable without Snakemake) and the rule function Snakemake calls through ``work
 - :mod:`~emgsim.pipeline.preprocess`: rule ``preprocess`` (the only reader of raw data; also writes the
   participant's ``screening_metrics.tsv``);
 - :mod:`~emgsim.pipeline.screening`: rules ``select_cycle`` (per participant) and ``screening``;
-- :mod:`~emgsim.pipeline.simulate`: rules ``simulate_<family>``;
+- :mod:`~emgsim.pipeline.simulate`: rule ``simulate``;
 - :mod:`~emgsim.pipeline.outcomes`: rule ``outcomes``;
 - :mod:`~emgsim.pipeline.paper`: rules ``paper_tables``, ``paper_audit``, ``paper_comparison``,
   ``paper_figures``;

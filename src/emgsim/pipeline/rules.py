@@ -21,25 +21,22 @@ STEPS: dict[str, str] = {
     "paper_audit": "emgsim.pipeline.paper:paper_audit",
     "paper_comparison": "emgsim.pipeline.paper:paper_comparison",
     "paper_figures": "emgsim.pipeline.paper:paper_figures",
+    "simulate": "emgsim.pipeline.simulate:simulate",
     "opensim_model": "emgsim.pipeline.opensim:opensim_model",
     "opensim_runs": "emgsim.pipeline.opensim:opensim_runs",
     "opensim_index": "emgsim.pipeline.opensim:opensim_index",
     "notebooks": "emgsim.pipeline.notebooks:notebooks",
     "provenance": "emgsim.pipeline.provenance:provenance",
 }
-#: The rules ``simulate_<family>`` (one per job family of config/scenarios.yaml, workflow/rules/simulate.smk)
-#: all run this step.
-FAMILY_RULE_PREFIX = "simulate_"
-FAMILY_STEP = "emgsim.pipeline.simulate:simulate_family"
 
 
 def step_for_rule(rule: str) -> RuleStep:
-    """The step of a rule (see :data:`STEPS`, :data:`FAMILY_RULE_PREFIX`), its module imported now.
+    """The step of a rule (see :data:`STEPS`), its module imported now.
 
     Raises:
         LookupError: no step for this rule (a rule added to the workflow without its step: a bug).
     """
-    target = STEPS.get(rule) or (FAMILY_STEP if rule.startswith(FAMILY_RULE_PREFIX) else None)
+    target = STEPS.get(rule)
     if target is None:
         raise LookupError(f"no step for rule {rule!r} in emgsim.pipeline.rules")
     module, _, name = target.partition(":")

@@ -1,5 +1,5 @@
-"""Stages 3-4, rules ``simulate_<family>``: one family's scenarios (paper §2.4) simulated for one participant
-(EMG-driven forward dynamics, §2.3, §2.6)."""
+"""Stages 3-4, rule ``simulate``: every scenario (paper §2.4) simulated for one participant in one excitation
+mode (EMG-driven forward dynamics, §2.3, §2.6)."""
 
 from __future__ import annotations
 
@@ -15,9 +15,9 @@ from emgsim.errors import ConfigError
 from emgsim.pipeline.common import provenance_metadata
 from emgsim.pipeline.runner import Named
 
-#: Output names of a family rule (its ``output:`` keys, one path per scenario) -> the keys of
-#: :func:`simulate_family_step`'s ``outputs``.
-FAMILY_OUTPUTS: dict[str, str] = {
+#: Output names of rule simulate (its ``output:`` keys, one path per scenario) -> the keys of
+#: :func:`simulate_step`'s ``outputs``.
+SIMULATION_OUTPUTS: dict[str, str] = {
     "excitations": "excitations",
     "controls": "controls",
     "simulations": "simulation",
@@ -96,10 +96,9 @@ def mapped_excitations(
     return out, meta
 
 
-def simulate_family_step(
+def simulate_step(
     *,
     participant: str,
-    family: str,
     config: Mapping[str, Any],
     mode: str = "paper",
     calibration: Path | None = None,
@@ -109,13 +108,13 @@ def simulate_family_step(
     model_file: Path,
     outputs: Mapping[str, Mapping[str, Path]],
 ) -> None:
-    """Build and simulate every scenario of one family for one participant (paper §2.4, §2.3, §2.6).
+    """Build and simulate scenarios for one participant (paper §2.4, §2.3, §2.6).
 
-    For each scenario: apply its operators to the selected cycle's activations, write the excitations
-    (parquet and OpenSim controls ``.sto``), simulate the elbow's forward dynamics from them, and write the
-    simulation (parquet and OpenSim states ``.sto``). ``outputs`` maps scenario name to the four paths.
-    ``mode`` is the excitation mapping (:func:`mapped_excitations`), applied after the scenario operators
-    so that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
+    For each scenario of ``outputs`` (scenario name -> the four paths), in order: apply its operators to the
+    selected cycle's activations, write the excitations (parquet and OpenSim controls ``.sto``), simulate the
+    elbow's forward dynamics from them, and write the simulation (parquet and OpenSim states ``.sto``).
+    ``mode`` is the excitation mapping (:func:`mapped_excitations`), applied after the scenario operators so
+    that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
     from emgsim.biomech.model import load_model, with_overrides
     from emgsim.biomech.simulate import (
@@ -136,9 +135,9 @@ def simulate_family_step(
     overrides = dict(act_meta.get("model_overrides") or {})
     model = with_overrides(load_model(model_file), overrides)
     absent = tuple(act_meta.get("absent_muscles", ()))
-    # one simulator for the family: its CasADi graph and integrator are built once (the scenarios share the
-    # model and the cycle's time grid); each run gets its own label for errors
-    options = SimulationOptions.from_model(model, label=f"{participant} {family} {mode} ({activations})")
+    # one simulator for the job: its CasADi graph and integrator are built once (the scenarios share the model
+    # and the cycle's time grid); each run gets its own label for errors
+    options = SimulationOptions.from_model(model, label=f"{participant} {mode} ({activations})")
     simulator = Simulator(model, options)
     for name, paths in outputs.items():
         scenario = scenarios[name]
@@ -152,7 +151,7 @@ def simulate_family_step(
             config,
             participant_id=participant,
             scenario=name,
-            family=family,
+            family=scenario.family or "baseline",
             excitation_mode=mode,
             excitation_mapping=mapping_meta,
             trial=selection["trial"],
@@ -194,17 +193,16 @@ def simulate_family_step(
         )
 
 
-def simulate_family(
+def simulate(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
-    """Rules ``simulate_<family>`` (one participant x family): :func:`simulate_family_step`."""
+    """Rule ``simulate`` (one participant x mode): :func:`simulate_step`."""
     paths = {
-        name: {key: Path(getattr(outputs, kind)[i]) for kind, key in FAMILY_OUTPUTS.items()}
+        name: {key: Path(getattr(outputs, kind)[i]) for kind, key in SIMULATION_OUTPUTS.items()}
         for i, name in enumerate(params.scenarios)
     }
-    simulate_family_step(
+    simulate_step(
         participant=wildcards.participant,
-        family=params.family,
         config=config,
         mode=wildcards.mode,
         calibration=Path(inputs.calibration) if getattr(inputs, "calibration", None) else None,
