@@ -17,8 +17,8 @@
 #
 # Environment: PYTHON (default: .venv/bin/python of this checkout), KEEP_TMP=1 keeps the temporary folder,
 # SLURM_TEST_TIMEOUT_S (default 1800: the tiny study runs in both excitation modes) bounds each workflow run,
-# SLURM_TEST_PARTICIPANTS (default 2) sets the size of the tiny study (participants of one short trial each;
-# 1 = the study of tests/test_workflow.py).
+# SLURM_TEST_PARTICIPANTS (default 2, at most 5) sets the size of the tiny study (participants of one short
+# trial each, cut from the committed cohort; 1 = the study of tests/test_workflow.py).
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
