@@ -14,7 +14,7 @@ What is compared (issue 17):
 * **The study's excitations**: a real healthy run, ``results/scenarios/{mode}/{p}/healthy.sto`` (the
   excitations the study's simulation was driven by, before the floor) from its selected cycle
   (``results/screening/selected_cycles.tsv``: the initial angle). OpenSim gets ``controls_table`` of them
-  (``max(excitation, min_excitation)``, what emgsim integrates), as rule ``opensim_runs`` writes them.
+  (``max(excitation, min_excitation)``, what emgsim integrates), as rule ``simulate`` exports them.
 * **Matched achieved accuracy**: each tool against its own tight reference (emgsim: CVODES at rtol = atol =
   1e-12; OpenSim accuracy 1e-12), max |angle error| in degrees, over a sweep of each: OpenSim's accuracy and
   CVODES's tolerance (1e-4 to 1e-10), and emgsim's fixed-step dopri5 step (5 ms to 0.625 ms, no step halving)
@@ -151,7 +151,8 @@ def study_case(results: Path, *, mode: str, participant: str, scenario: str = "h
 
 
 def write_opensim_inputs(case: StudyCase, work: Path) -> tuple[Path, Path]:
-    """The ``.osim`` (as rule ``opensim_model``) and the controls (as rule ``opensim_runs``) of the case."""
+    """The ``.osim`` (as rule ``opensim_model``) and the controls (as rule ``simulate`` exports them) of the
+    case."""
     model = case.model
     differences = opensim_differences(model, tendon=str(model.simulation["tendon"]))
     if differences:
@@ -603,8 +604,8 @@ def engine_report(args: argparse.Namespace) -> None:
         f"with {study_opts.integrator} (max_step_s {study_opts.max_step_s:g}, max_local_error "
         f"{study_opts.max_local_error:g}). emgsim: `SimulationOptions.from_model` + `Simulator.run` (the "
         "calls of `emgsim.pipeline.simulate`). OpenSim: `write_osim` (as rule `opensim_model`), "
-        "`controls_table` (as rule `opensim_runs`), `Manager` RK-Merson stepping to every sample time (as "
-        "`make opensim-check`)."
+        "`controls_table` (as rule `simulate` exports them), `Manager` RK-Merson stepping to every sample "
+        "time (as `make opensim-check`)."
     )
     agree = ref_e.angle_deg - ref_o.angle_deg
     print(

@@ -1,4 +1,4 @@
-"""results/opensim/ (rules opensim_model, opensim_runs, opensim_index) and the OpenSim round trip of the
+"""results/opensim/ (rules opensim_model, simulate, opensim_index) and the OpenSim round trip of the
 study's own runs (issue 15): the tiny study's healthy run and one scenario of every family, re-simulated in an
 OpenSim 4.6 subprocess from results/opensim/ alone, agree with emgsim's states to <= 0.5 deg RMS.
 

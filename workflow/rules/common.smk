@@ -485,7 +485,8 @@ def opensim_runs_list():
 
 # (opensim stage)
 def opensim_run_outputs(kind):
-    """The outputs of the opensim_runs jobs (mode and participant stay wildcards), one file per scenario."""
+    """The OpenSim files of every run (rule simulate exports them; mode and participant stay wildcards), one
+    file per scenario."""
     return expand(
         "results/opensim/{{mode}}/{{participant}}/{scenario}_{kind}.sto",
         scenario=SCENARIOS.names,

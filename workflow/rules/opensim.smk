@@ -23,28 +23,6 @@ rule opensim_model:
         "../scripts/run.py"
 
 
-rule opensim_runs:
-    input:
-        simulations=expand(
-            "results/simulations/{{mode}}/{{participant}}/{scenario}.parquet",
-            scenario=SCENARIOS.names,
-        ),
-        model=config["model"],
-    output:
-        controls=opensim_run_outputs("controls"),
-        states=opensim_run_outputs("states"),
-    log:
-        "results/logs/opensim/{mode}/{participant}_runs.log",
-    threads: 1
-    resources:
-        mem_mb=800,
-        runtime=5,  # minutes
-    params:
-        scenarios=SCENARIOS.names,
-    script:
-        "../scripts/run.py"
-
-
 rule opensim_index:
     input:
         model=config["model"],

@@ -2,7 +2,7 @@
 #
 # One job per excitation mode x participant: it applies every scenario's operators (the healthy baseline and
 # each family's levels, config/scenarios.yaml) to the participant's selected cycle, writes each scenario's
-# control file, and simulates it with one integrator built once. One job rather than one per family: a job's
+# control file, simulates it with one integrator built once, and exports the run as OpenSim files. One job rather than one per family: a job's
 # start-up (imports, model load) costs 1.5-3 CPU-s, its 13 simulations about 0.3 s (docs/notes/speed.md). The
 # scenarios' operators are a rule parameter, so adding or editing a family (or a level) in
 # config/scenarios.yaml re-runs these jobs and what depends on them, nothing upstream; the scenarios file is
@@ -21,6 +21,9 @@ rule simulate:
         controls=simulation_outputs("controls"),
         simulations=simulation_outputs("simulation"),
         states=simulation_outputs("states"),
+        # the same runs as OpenSim 4.6 files (the OpenSim round trip, workflow/rules/opensim.smk)
+        opensim_controls=opensim_run_outputs("controls"),
+        opensim_states=opensim_run_outputs("states"),
     log:
         "results/logs/simulate/{mode}/{participant}.log",
     benchmark:

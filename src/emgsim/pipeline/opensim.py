@@ -1,4 +1,5 @@
-"""Rules ``opensim_model``, ``opensim_runs``, ``opensim_index``: the study's model and runs as OpenSim files.
+"""Rules ``opensim_model``, ``opensim_index`` and the export of rule ``simulate``: the study's model and runs
+as OpenSim files.
 
 ``results/opensim/`` lets a reviewer re-run every simulation of the study in OpenSim 4.6 (GUI, ``opensim-cmd``
 or Python) with nothing else:
@@ -31,7 +32,7 @@ from emgsim.datafiles import write_text, write_tsv
 from emgsim.errors import ConfigError
 from emgsim.pipeline.runner import Named
 
-#: Output names of rule ``opensim_runs`` (one path per scenario) -> file-name suffix after the scenario name.
+#: The OpenSim files of a run (:func:`opensim_runs_step`) -> file-name suffix after the scenario name.
 RUN_FILES: dict[str, str] = {"controls": "_controls.sto", "states": "_states.sto"}
 #: The integrator accuracy the round trip uses (OpenSim RK-Merson; emgsim's CVODES runs at model.yaml's
 #: rtol = atol = 1e-8).
@@ -285,22 +286,6 @@ def opensim_model(
         selected_cycle=Path(inputs.selected),
         model_file=Path(inputs.model),
         out=Path(outputs.model),
-    )
-
-
-def opensim_runs(
-    *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
-) -> None:
-    """Rule ``opensim_runs`` (one mode x participant): :func:`opensim_runs_step`."""
-    scenarios = list(params.scenarios)
-    opensim_runs_step(
-        participant=wildcards.participant,
-        mode=wildcards.mode,
-        model_file=Path(inputs.model),
-        simulations={s: Path(inputs.simulations[i]) for i, s in enumerate(scenarios)},
-        outputs={
-            s: {kind: Path(getattr(outputs, kind)[i]) for kind in RUN_FILES} for i, s in enumerate(scenarios)
-        },
     )
 
 

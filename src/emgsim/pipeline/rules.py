@@ -23,7 +23,6 @@ STEPS: dict[str, str] = {
     "paper_figures": "emgsim.pipeline.paper:paper_figures",
     "simulate": "emgsim.pipeline.simulate:simulate",
     "opensim_model": "emgsim.pipeline.opensim:opensim_model",
-    "opensim_runs": "emgsim.pipeline.opensim:opensim_runs",
     "opensim_index": "emgsim.pipeline.opensim:opensim_index",
     "notebooks": "emgsim.pipeline.notebooks:notebooks",
     "provenance": "emgsim.pipeline.provenance:provenance",

@@ -196,7 +196,10 @@ def simulate_step(
 def simulate(
     *, inputs: Named, outputs: Named, params: Named, wildcards: Named, config: Mapping[str, Any]
 ) -> None:
-    """Rule ``simulate`` (one participant x mode): :func:`simulate_step`."""
+    """Rule ``simulate`` (one participant x mode): :func:`simulate_step`, then the runs' OpenSim files from
+    the simulations it wrote (:func:`emgsim.pipeline.opensim.opensim_runs_step`)."""
+    from emgsim.pipeline.opensim import RUN_FILES, opensim_runs_step
+
     paths = {
         name: {key: Path(getattr(outputs, kind)[i]) for kind, key in SIMULATION_OUTPUTS.items()}
         for i, name in enumerate(params.scenarios)
@@ -211,4 +214,14 @@ def simulate(
         scenarios_file=Path(params.scenarios_file),
         model_file=Path(inputs.model),
         outputs=paths,
+    )
+    opensim_runs_step(
+        participant=wildcards.participant,
+        mode=wildcards.mode,
+        model_file=Path(inputs.model),
+        simulations={name: p["simulation"] for name, p in paths.items()},
+        outputs={
+            name: {kind: Path(getattr(outputs, f"opensim_{kind}")[i]) for kind in RUN_FILES}
+            for i, name in enumerate(params.scenarios)
+        },
     )
