@@ -1,4 +1,5 @@
 # Helpers shared by the rules: the participants sheet, wildcard constraints, input functions.
+import functools
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -241,6 +242,31 @@ def raw_inputs():
     )
 
 
+@functools.cache
+def _outputs_by_prefix():
+    """Every output pattern of every rule, grouped by the text before its first wildcard: built on first use,
+    when the DAG is built (input functions and parameters run then, once every rule is defined).
+    """
+    index = {}
+    for r in workflow.rules:
+        for o in r.output:
+            index.setdefault(str(o).split("{", 1)[0], []).append((r, o))
+    return tuple(index.items())
+
+
+@functools.cache
+def producing_rules(path):
+    """The rules with an output pattern that matches ``path`` (Snakemake's matching), in rule order; only the
+    patterns whose constant prefix ``path`` starts with are tried."""
+    makers = {}
+    for prefix, outputs in _outputs_by_prefix():
+        if path.startswith(prefix):
+            for r, o in outputs:
+                if r not in makers and o.match(path):
+                    makers[r] = None
+    return list(makers)
+
+
 def static_rule_inputs():
     """Fixed-path input files of any rule, made by none (e.g. a model or reference table): path -> kind."""
     found = {}
@@ -253,7 +279,7 @@ def static_rule_inputs():
                 or not Path(item).is_file()
             ):
                 continue
-            if not any(o.match(item) for other in workflow.rules for o in other.output):
+            if not producing_rules(item):
                 found.setdefault(
                     relative_posix(item, root=Path.cwd()), f"input of rule {r.name}"
                 )
@@ -285,7 +311,7 @@ def output_producers(wildcards):
     """Final output -> {"rule", "wildcards"}: the rule whose output pattern makes it (Snakemake's matching)."""
     producers = {}
     for path in final_outputs():
-        makers = [r for r in workflow.rules if any(o.match(path) for o in r.output)]
+        makers = producing_rules(path)
         if len(makers) != 1:
             names = ", ".join(sorted(r.name for r in makers)) or "none"
             raise WorkflowError(
