@@ -220,7 +220,7 @@ def readme_text(
     floor_text = ", ".join(f"{f:g}" for f in floors)
     return f"""# The study's simulations as OpenSim 4.6 files
 
-Written by the workflow (rules `opensim_model`, `opensim_runs`, `opensim_index`; docs/notes/opensim.md). Every
+Written by the workflow (rules `opensim_model`, `simulate`, `opensim_index`; docs/notes/opensim.md). Every
 simulation of the study can be re-run in OpenSim 4.6 from this folder alone.
 
 - `{{participant}}/model.osim`: the participant's elbow model, `DeGrooteFregly2016Muscle` muscles with
