@@ -256,8 +256,8 @@ def _outputs_by_prefix():
 
 @functools.cache
 def producing_rules(path):
-    """The rules with an output pattern that matches ``path`` (Snakemake's matching), in rule order; only the
-    patterns whose constant prefix ``path`` starts with are tried."""
+    """The rules with an output pattern that matches ``path`` (Snakemake's matching); only the patterns whose
+    constant prefix ``path`` starts with are tried."""
     makers = {}
     for prefix, outputs in _outputs_by_prefix():
         if path.startswith(prefix):

@@ -4,9 +4,10 @@
 # each family's levels, config/scenarios.yaml) to the participant's selected cycle, writes each scenario's
 # control file, simulates it with one integrator built once, and exports the run as OpenSim files (what rule
 # opensim_runs did in jobs of its own). One job rather than one per family: a job's start-up (imports, model
-# load) costs 1.5-3 CPU-s, its 13 simulations about 0.3 s (docs/notes/speed.md). The scenarios' operators are a rule parameter, so adding or editing a family (or a level) in
-# config/scenarios.yaml re-runs these jobs and what depends on them, nothing upstream; the scenarios file is
-# read but not declared as an input (it is hashed in the provenance manifest as a config file).
+# load) costs 1.5-3 CPU-s, its 13 simulations about 0.3 s (docs/notes/speed.md). The scenarios' operators are
+# a rule parameter, so adding or editing a family (or a level) in config/scenarios.yaml re-runs these jobs and
+# what depends on them (screening included: the baseline is re-written), nothing upstream; the scenarios file
+# is read but not declared as an input (it is hashed in the provenance manifest as a config file).
 
 
 rule simulate:
