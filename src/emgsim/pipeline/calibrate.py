@@ -26,7 +26,7 @@ import pandas as pd
 
 from emgsim.datafiles import write_json, write_tsv
 from emgsim.errors import ConfigError
-from emgsim.pipeline.common import provenance_metadata
+from emgsim.pipeline.common import participant_model, provenance_metadata
 from emgsim.pipeline.runner import Named
 
 LOG = logging.getLogger(__name__)
@@ -136,7 +136,6 @@ def calibrate_step(
         NoAngleError: the participant has no recorded angle (the workflow runs paper mode only for them and
             never schedules this step; called directly, the message says so).
     """
-    from emgsim.biomech.model import load_model, with_overrides
     from emgsim.datafiles import read_parquet
     from emgsim.report.calibration_figure import calibration_figure
     from emgsim.report.figures import save_figure
@@ -144,7 +143,7 @@ def calibrate_step(
 
     act, meta = read_parquet(activations)
     overrides = dict(meta.get("model_overrides") or {})
-    model = with_overrides(load_model(model_file), overrides)
+    model = participant_model(model_file, overrides)
     spec = cal.spec_from_config(config.get("excitation_mapping"), muscles=model.muscles, source="config.yaml")
     absent = tuple(meta.get("absent_muscles", ()))
     cycles = cal.cycles_from_activations(act, muscles=model.muscles, source=str(activations))

@@ -1,8 +1,11 @@
-"""Helpers shared by the steps of several stages: provenance metadata, config sections, scenario lookups."""
+"""Helpers shared by the steps of several stages: provenance metadata, config sections, scenario lookups, the
+participant's model."""
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 from emgsim.datafiles import config_hash
@@ -43,3 +46,42 @@ def tremor_of(scenario: Any) -> tuple[list[tuple[float, float]] | None, float | 
 def scenario_map(scenarios: Any) -> dict[str, str]:
     """Paper condition (Table 3/4 name) -> our scenario name, from ``paper_condition`` in scenarios.yaml."""
     return {s.paper_condition: s.name for s in scenarios.scenarios if s.paper_condition}
+
+
+#: Participant models built in this process: (model file, its SHA-256, the overrides) -> model (at most 8).
+_PARTICIPANT_MODELS: dict[tuple[str, str, str], Any] = {}
+_MAX_PARTICIPANT_MODELS = 8
+
+
+def participant_model(model_file: Path, overrides: Mapping[str, Any] | None) -> Any:
+    """The study model (``model_file``) with a participant's overrides, as rule preprocess recorded them
+    (:func:`emgsim.biomech.model.with_overrides`).
+
+    Built once per process for the same file contents and overrides (the model is immutable): rule simulate
+    needs it for its runs and again for their OpenSim export, and a model load costs about 0.2 CPU-s (the
+    length surrogates' fits).
+
+    Raises:
+        ConfigError: an override the model cannot take, naming the model file.
+        ModelConfigError: the model file is missing or invalid (:func:`emgsim.biomech.model.load_model`).
+    """
+    from emgsim.biomech.model import load_model, with_overrides
+
+    overrides = dict(overrides or {})
+
+    def build() -> Any:
+        try:
+            return with_overrides(load_model(model_file), overrides)
+        except ValueError as err:
+            raise ConfigError(f"{model_file}: {err}") from None
+
+    try:
+        digest = hashlib.sha256(Path(model_file).read_bytes()).hexdigest()
+    except OSError:
+        return build()  # load_model names the problem
+    key = (str(Path(model_file).resolve()), digest, repr(sorted(overrides.items())))
+    if key not in _PARTICIPANT_MODELS:
+        if len(_PARTICIPANT_MODELS) >= _MAX_PARTICIPANT_MODELS:
+            _PARTICIPANT_MODELS.pop(next(iter(_PARTICIPANT_MODELS)))
+        _PARTICIPANT_MODELS[key] = build()
+    return _PARTICIPANT_MODELS[key]

@@ -30,6 +30,7 @@ import pandas as pd
 
 from emgsim.datafiles import write_text, write_tsv
 from emgsim.errors import ConfigError
+from emgsim.pipeline.common import participant_model
 from emgsim.pipeline.runner import Named
 
 #: The OpenSim files of a run (:func:`opensim_runs_step`) -> file-name suffix after the scenario name.
@@ -37,16 +38,6 @@ RUN_FILES: dict[str, str] = {"controls": "_controls.sto", "states": "_states.sto
 #: The integrator accuracy the round trip uses (OpenSim RK-Merson; emgsim's CVODES runs at model.yaml's
 #: rtol = atol = 1e-8).
 ROUNDTRIP_ACCURACY = 1e-8
-
-
-def participant_model(model_file: Path, overrides: Mapping[str, Any] | None) -> Any:
-    """The study model with a participant's overrides (``emgsim.biomech.model.with_overrides``)."""
-    from emgsim.biomech.model import load_model, with_overrides
-
-    try:
-        return with_overrides(load_model(model_file), dict(overrides or {}))
-    except ValueError as err:
-        raise ConfigError(f"{model_file}: {err}") from None
 
 
 def _tendon(model: Any) -> str:

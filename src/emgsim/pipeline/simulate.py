@@ -12,7 +12,7 @@ import pandas as pd
 from emgsim import MUSCLES
 from emgsim.datafiles import write_parquet
 from emgsim.errors import ConfigError
-from emgsim.pipeline.common import provenance_metadata
+from emgsim.pipeline.common import participant_model, provenance_metadata
 from emgsim.pipeline.runner import Named
 
 #: Output names of rule simulate (its ``output:`` keys, one path per scenario) -> the keys of
@@ -116,7 +116,6 @@ def simulate_step(
     ``mode`` is the excitation mapping (:func:`mapped_excitations`), applied after the scenario operators so
     that "-20 % EMG" means what it means in the paper; ``calibration`` its parameters in calibrated mode.
     """
-    from emgsim.biomech.model import load_model, with_overrides
     from emgsim.biomech.simulate import (
         SimulationOptions,
         Simulator,
@@ -133,7 +132,7 @@ def simulate_step(
     cycle, selection = selected_cycle(act, selected, participant=participant)
     scenarios = load_scenarios(scenarios_file, muscles=MUSCLES)
     overrides = dict(act_meta.get("model_overrides") or {})
-    model = with_overrides(load_model(model_file), overrides)
+    model = participant_model(model_file, overrides)
     absent = tuple(act_meta.get("absent_muscles", ()))
     # one simulator for the job: its CasADi graph and integrator are built once (the scenarios share the model
     # and the cycle's time grid); each run gets its own label for errors
