@@ -39,9 +39,12 @@ opensim-check: $(STAMP)
 report-check: $(STAMP)
 	$(BIN)/python scripts/report_screenshot.py results/report.html --out results/report.png
 
-## Run the test suite (unit tests, OpenSim cross-checks, end-to-end workflow on a tiny config).
+## Run the test suite (unit tests, OpenSim cross-checks, end-to-end workflow on a tiny config) in
+## TEST_WORKERS pytest-xdist processes, one test file each at a time (a file's module fixtures are built once);
+## the workers share one run of the tiny study (tests/conftest.py). TEST_WORKERS=0: one process.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --numprocesses $(TEST_WORKERS) --dist loadfile
 
 ## Real-Slurm test (root; installs Debian's slurm-wlm and munge if missing, starts a private single-node
 ## cluster, runs the tiny study through profiles/slurm and checks it is byte-identical to a local run).

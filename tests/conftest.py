@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
 import subprocess
@@ -98,13 +99,40 @@ def run_snakemake(
     )
 
 
-@pytest.fixture(scope="session")
-def tiny_study(repo, tiny_raw, tmp_path_factory) -> Path:
-    """The tiny study run once through the whole workflow, shared by the end-to-end tests (read-only:
-    a test that modifies files works on a copy)."""
-    workdir = make_tiny_study(repo, tiny_raw, tmp_path_factory.mktemp("tiny"))
+def _run_tiny_study(repo: Path, tiny_raw: Path, where: Path) -> Path:
+    """Make the tiny study in ``where`` and run the whole workflow on it; raises if the run fails."""
+    workdir = make_tiny_study(repo, tiny_raw, where)
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("PYTHONHASHSEED", "1")
         proc = run_snakemake(repo, workdir)
-    assert proc.returncode == 0, proc.stderr[-4000:]
+    if proc.returncode != 0:
+        raise RuntimeError(f"the tiny study failed in {workdir}:\n{proc.stderr[-4000:]}")
+    return workdir
+
+
+@pytest.fixture(scope="session")
+def tiny_study(repo, tiny_raw, tmp_path_factory) -> Path:
+    """The tiny study run once through the whole workflow, shared by the end-to-end tests (read-only:
+    a test that modifies files works on a copy).
+
+    Under pytest-xdist (``make test`` runs two workers) the first worker that needs it runs it, in the
+    session's common temporary folder, and the others wait for it on a file lock: one run per session, not
+    one per worker. A failed run is recorded there, so every worker fails with its error instead of
+    running it again.
+    """
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:
+        return _run_tiny_study(repo, tiny_raw, tmp_path_factory.mktemp("tiny"))
+    shared = tmp_path_factory.getbasetemp().parent  # common to the session's workers
+    workdir, done, failed = shared / "tiny", shared / "tiny.done", shared / "tiny.failed"
+    with (shared / "tiny.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if not done.exists() and not failed.exists():
+            try:
+                _run_tiny_study(repo, tiny_raw, workdir)
+            except Exception as err:
+                failed.write_text(str(err))
+                raise
+            done.touch()
+    if failed.exists():
+        raise RuntimeError(failed.read_text())
     return workdir
