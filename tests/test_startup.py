@@ -163,6 +163,31 @@ def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
     assert proc.stdout.strip() == "[]"
 
 
+def test_the_paper_steps_do_not_import_scipy() -> None:
+    """The paper's table, comparison and figure jobs read the outcomes through ``outcomes_wide``; importing
+    the modules they use loads neither ``scipy.signal`` nor ``scipy.optimize`` (about 0.7 CPU-s per job),
+    which only computing the outcomes needs."""
+    modules = [
+        "emgsim.pipeline.paper",
+        "emgsim.report.tables",
+        "emgsim.report.claims",
+        "emgsim.report.figures",
+        "emgsim.study.mqi",
+        "emgsim.study.outcomes",
+    ]
+    proc = _python(
+        "\n".join(
+            [
+                "import sys",
+                *(f"import {m}" for m in modules),
+                "print(sorted(m for m in sys.modules if m.startswith(('scipy.signal', 'scipy.optimize'))))",
+            ]
+        )
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
+
+
 def test_cancel_pending_timers_stops_a_timer_before_it_fires() -> None:
     """The Snakefile's onsuccess/onerror call: a pending timer (as Snakemake's scheduler leaves them) is
     cancelled, so it neither fires nor keeps the process alive; a timer that has fired is not counted."""

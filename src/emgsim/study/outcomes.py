@@ -44,7 +44,6 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, signal
 
 from emgsim import MUSCLES
 from emgsim.config import config_block
@@ -250,6 +249,9 @@ def low_frequency_trend(
     nyquist = sampling_rate_hz / 2.0
     if not 0 < cutoff_hz < nyquist:
         raise ValueError(f"cutoff_hz must be in (0, {nyquist}) Hz for sampling_rate_hz={sampling_rate_hz}")
+    # imported here: the paper jobs import this module for outcomes_wide only (1 CPU-s each; issue 17)
+    from scipy import signal
+
     sos = signal.butter(order, cutoff_hz, btype="low", fs=sampling_rate_hz, output="sos")
     padlen = min(len(x) - 1, int(math.ceil(3.0 * sampling_rate_hz / cutoff_hz)))
     return signal.sosfiltfilt(sos, x, padtype="odd", padlen=padlen)
@@ -378,6 +380,8 @@ def estimate_tremor(
         return -sum(_sinusoid_fit(t_w, y_w, f)[1] for t_w, y_w in segments)
 
     bracket = (max(lo, f0 - 1.5 * bin_hz), min(hi, f0 + 1.5 * bin_hz))
+    from scipy import optimize  # imported here, as scipy.signal in low_frequency_trend
+
     res = optimize.minimize_scalar(
         negative_explained, bounds=bracket, method="bounded", options={"xatol": 1e-6}
     )
