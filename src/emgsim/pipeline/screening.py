@@ -227,8 +227,6 @@ def screening_step(
         EmgsimError: a bad metrics table or config.
     """
     from emgsim.biomech.model import load_model
-    from emgsim.report import screening as screening_report
-    from emgsim.report.figures import save_figure
 
     scfg = config_block(config, "screening")
     model = load_model(Path(config["model"]))
@@ -245,6 +243,10 @@ def screening_step(
     if representative is None:
         # rule select_cycle: one participant's cycle; the representative is chosen over the whole cohort
         return None
+    # imported here: rule select_cycle draws nothing (matplotlib is 0.3-0.4 CPU-s of its start-up; issue 17)
+    from emgsim.report import screening as screening_report
+    from emgsim.report.figures import save_figure
+
     metrics = sc.participant_metrics(long)
     distances, used, dropped = sc.distances_to_median(metrics)
     summ = sc.participant_summary(long)
