@@ -165,7 +165,7 @@ def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
 
 def test_the_paper_steps_do_not_import_scipy() -> None:
     """The paper's table, comparison and figure jobs read the outcomes through ``outcomes_wide``; importing
-    the modules they use loads neither ``scipy.signal`` nor ``scipy.optimize`` (about 0.7 CPU-s per job),
+    the modules they use loads neither ``scipy.signal`` nor ``scipy.optimize`` (about 1 CPU-s per job),
     which only computing the outcomes needs."""
     modules = [
         "emgsim.pipeline.paper",
