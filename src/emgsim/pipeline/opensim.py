@@ -99,15 +99,11 @@ def opensim_runs_step(
     from emgsim.biomech.sto import write_sto
     from emgsim.datafiles import read_parquet
 
-    models: dict[str, Any] = {}
     for scenario, path in simulations.items():
         sim, meta = read_parquet(path)
-        overrides = dict(meta.get("model_overrides") or {})
-        key = repr(sorted(overrides.items()))
-        if key not in models:
-            models[key] = participant_model(model_file, overrides)
-            check_representable(models[key], where=str(model_file))
-        model = models[key]
+        # built once per process for the same overrides (participant_model); the check is about 1 ms
+        model = participant_model(model_file, meta.get("model_overrides"))
+        check_representable(model, where=str(model_file))
         recorded = meta.get("muscle_model") or {}
         expected = muscle_model_metadata(model)
         for field in ("tendon", "min_excitation"):
