@@ -701,6 +701,37 @@ def test_saving_the_same_figure_twice_gives_identical_bytes(tmp_path, number, su
     assert (data[:4] == b"\x89PNG") if suffix == ".png" else data.startswith(b"%PDF")
 
 
+def _laid_out_once() -> fg.Figure:
+    """A 2 x 2 figure with long tick labels, laid out once by ``tight_layout`` (as the QC and calibration
+    figures are)."""
+    fig = fg.Figure(figsize=(5, 4))
+    t = np.linspace(0.0, 2.0, 400)
+    for k, ax in enumerate(fig.subplots(2, 2).ravel()):
+        ax.plot(t, np.sin(2 * np.pi * (k + 1) * t), label=f"trace {k}")
+        ax.set_ylabel("elbow angle (deg)")
+        ax.legend(loc="best")
+    fig.tight_layout()
+    return fig
+
+
+@pytest.mark.parametrize("suffix", [".png", ".pdf"])
+def test_a_figure_laid_out_once_is_drawn_once_with_matplotlibs_bytes(tmp_path, suffix, monkeypatch):
+    """matplotlib keeps a placeholder layout engine after ``tight_layout``, and ``savefig`` then draws the
+    whole figure once more before the real draw; ``save_figure`` drops the placeholder. The file is what
+    ``savefig`` writes with the placeholder in place."""
+    metadata = {".png": {"Software": None}, ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}
+    reference = tmp_path / f"reference{suffix}"
+    _laid_out_once().savefig(
+        reference, format=suffix[1:], metadata=metadata[suffix], dpi=150 if suffix == ".png" else None
+    )
+    draws = []
+    original = fg.Figure.draw
+    monkeypatch.setattr(fg.Figure, "draw", lambda self, renderer: draws.append(1) or original(self, renderer))
+    fg.save_figure(_laid_out_once(), tmp_path / f"saved{suffix}")
+    assert len(draws) == 1
+    assert (tmp_path / f"saved{suffix}").read_bytes() == reference.read_bytes()
+
+
 # ---- with the configured scenarios (emgsim.study.scenarios, config/scenarios.yaml) -------------------------
 
 

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Patch  # noqa: E402
 
@@ -56,6 +57,10 @@ def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> Non
         "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
         "svg": {"Date": None, "Creator": None},
     }.get(suffix.lstrip("."), {})
+    # A figure laid out once (``tight_layout``) keeps a placeholder layout engine, for which savefig draws
+    # the whole figure once more before the real draw; without it: one draw, the same bytes (test_figures)
+    if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
+        fig.set_layout_engine(None)
     # atomically (a failure leaves no partial figure); the format is named, the temporary file's is .tmp
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=suffix.lstrip("."), metadata=metadata, dpi=150 if suffix == ".png" else None)
