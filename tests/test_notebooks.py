@@ -95,7 +95,7 @@ def test_source_notebooks_are_clean_and_parameterised(repo, name) -> None:
 
 def test_kernel_spec_runs_the_given_interpreter() -> None:
     spec = kernel_spec("/opt/py/bin/python3.11")
-    assert spec["argv"] == ["/opt/py/bin/python3.11", "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    assert spec["argv"] == ["/opt/py/bin/python3.11", "-m", "emgsim.report.kernel", "-f", "{connection_file}"]
     assert spec["language"] == "python"
 
 
@@ -182,7 +182,9 @@ def test_execute_notebook_uses_this_interpreter_and_is_byte_identical(tmp_path, 
     src = _notebook(
         tmp_path / "probe.ipynb",
         "import os, sys\nprint(sys.executable)\nprint(os.environ['EMGSIM_RESULTS_DIR'])\n"
-        "print(os.environ['PYTHONHASHSEED'])",
+        "print(os.environ['PYTHONHASHSEED'])\n"
+        # the kernel starts as emgsim's processes do: jsonschema without its unused rfc3987 grammars
+        "import jsonschema\nprint(sorted(n for n in ('jsonschema', 'rfc3987_syntax') if sys.modules.get(n)))",
         "%matplotlib inline\nimport matplotlib\nfrom IPython.display import display\n"
         "from matplotlib.figure import Figure\n"
         "from matplotlib_inline.backend_inline import set_matplotlib_formats\n"
@@ -195,7 +197,7 @@ def test_execute_notebook_uses_this_interpreter_and_is_byte_identical(tmp_path, 
     assert first.read_bytes() == second.read_bytes()
     nb = json.loads(first.read_text())
     printed = "".join(_outputs(nb, "stream")[0]["text"]).splitlines()
-    assert printed == [sys.executable, str(results.resolve()), "0"]
+    assert printed == [sys.executable, str(results.resolve()), "0", "['jsonschema']"]
     pngs = _pngs(nb)
     assert len(pngs) == 1 and pngs[0].startswith(PNG_SIGNATURE) and b"Software" not in pngs[0]
     assert nb["metadata"]["kernelspec"] == KERNELSPEC

@@ -80,11 +80,12 @@ def kernel_spec(python: str | os.PathLike[str]) -> dict[str, Any]:
         python: the interpreter (absolute path), normally ``sys.executable``.
 
     Returns:
-        A kernel spec dict: ``argv`` = ``[python, "-m", "ipykernel_launcher", "-f", "{connection_file}"]``,
+        A kernel spec dict: ``argv`` = ``[python, "-m", "emgsim.report.kernel", "-f", "{connection_file}"]``
+        (ipykernel's launcher, started as emgsim's processes start: :mod:`emgsim.report.kernel`),
         ``display_name`` and ``language`` of :data:`KERNELSPEC`.
     """
     return {
-        "argv": [str(python), "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "argv": [str(python), "-m", "emgsim.report.kernel", "-f", "{connection_file}"],
         "display_name": KERNELSPEC["display_name"],
         "language": KERNELSPEC["language"],
         "metadata": {"debugger": False},
