@@ -714,11 +714,16 @@ def _laid_out_once() -> fg.Figure:
     return fig
 
 
+@pytest.mark.parametrize("autolayout", [False, True])
 @pytest.mark.parametrize("suffix", [".png", ".pdf"])
-def test_a_figure_laid_out_once_is_drawn_once_with_matplotlibs_bytes(tmp_path, suffix, monkeypatch):
+def test_a_figure_laid_out_once_is_drawn_once_with_matplotlibs_bytes(
+    tmp_path, suffix, autolayout, monkeypatch
+):
     """matplotlib keeps a placeholder layout engine after ``tight_layout``, and ``savefig`` then draws the
     whole figure once more before the real draw; ``save_figure`` drops the placeholder. The file is what
-    ``savefig`` writes with the placeholder in place."""
+    ``savefig`` writes with the placeholder in place, also where the rc settings ask for a layout engine
+    (which would lay the figure out anew)."""
+    monkeypatch.setitem(fg.matplotlib.rcParams, "figure.autolayout", autolayout)
     metadata = {".png": {"Software": None}, ".pdf": {"Creator": None, "Producer": None, "CreationDate": None}}
     reference = tmp_path / f"reference{suffix}"
     _laid_out_once().savefig(

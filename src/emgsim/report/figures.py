@@ -58,9 +58,11 @@ def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> Non
         "svg": {"Date": None, "Creator": None},
     }.get(suffix.lstrip("."), {})
     # A figure laid out once (``tight_layout``) keeps a placeholder layout engine, for which savefig draws
-    # the whole figure once more before the real draw; without it: one draw, the same bytes (test_figures)
+    # the whole figure once more before the real draw; without it: one draw, the same bytes (test_figures).
+    # (None would mean an rc-configured engine, which would lay the figure out anew: not here.)
     if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
-        fig.set_layout_engine(None)
+        with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)
     # atomically (a failure leaves no partial figure); the format is named, the temporary file's is .tmp
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=suffix.lstrip("."), metadata=metadata, dpi=150 if suffix == ".png" else None)
