@@ -23,6 +23,11 @@ allow_external_data_root: false
 # bundled with emgsim (src/emgsim/data/reference, see its README); e.g. a folder with an erratum's values.
 # Every rule that reads one declares it as an input, and the provenance manifest hashes it.
 reference_data: null
+# Formats of the paper figures (results/figures/<mode>/figureNN.<format>): png (required: the report shows
+# it), pdf (vector, TrueType fonts embedded, for a manuscript), svg (for editing). Our choice. Each format is
+# drawn on its own, so every one more costs paper_figures time (docs/notes/speed.md). A format dropped here
+# leaves its earlier files in results/figures/ (`make audit` lists them as not in the manifest): delete them.
+figure_formats: [png, pdf]
 
 io:
   # Longest run of missing samples (empty field / NaN) that is linearly interpolated, in samples

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import run_snakemake
+from conftest import png_figures_only, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -95,6 +95,7 @@ def lab_study(repo, tiny_study, tmp_path_factory) -> tuple[Path, subprocess.Comp
     sheet = pd.read_csv(sheet_path, sep="\t", dtype=str, keep_default_na=False)
     sheet = pd.concat([sheet, pd.DataFrame(ROWS)], ignore_index=True).fillna("")
     sheet.to_csv(sheet_path, sep="\t", index=False)
+    png_figures_only(work)
     dry = run_snakemake(repo, work, "-n")
     assert dry.returncode == 0, dry.stdout[-3000:] + dry.stderr[-3000:]
     # 3 participants' preprocessing, L01's calibration, 4 simulation jobs and the cohort-wide jobs: ~7 min

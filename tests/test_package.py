@@ -21,7 +21,7 @@ from email.parser import Parser
 from pathlib import Path
 
 import pytest
-from conftest import make_tiny_study
+from conftest import make_tiny_study, png_figures_only
 from packaging.requirements import Requirement
 
 import emgsim
@@ -173,6 +173,7 @@ def test_tiny_study_runs_with_the_installed_wheel(
     venv_python: Path, wheel_source: Path, repo: Path, tiny_raw: Path, tmp_path: Path
 ) -> None:
     study = make_tiny_study(repo, tiny_raw, tmp_path / "study")
+    png_figures_only(study)
     assert not study.resolve().is_relative_to(repo.resolve())
     for name in WORKFLOW_FILES:
         if (repo / name).is_dir():

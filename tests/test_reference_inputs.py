@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import run_snakemake
+from conftest import png_figures_only, run_snakemake
 
 from emgsim.config import STUDY_REFERENCE_FILES
 from emgsim.report.provenance import audit, read_manifest
@@ -60,6 +60,7 @@ def own_reference(repo, tiny_study, tmp_path_factory) -> Path:
     config = yaml.safe_load(config_path.read_text())
     config["reference_data"] = "reference"
     config_path.write_text(yaml.safe_dump(config, sort_keys=False))
+    png_figures_only(work)
     proc = run_snakemake(repo, work)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return work

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import make_tiny_study, run_snakemake
+from conftest import make_tiny_study, png_figures_only, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -215,12 +215,32 @@ def test_a_new_family_is_simulated_by_the_jobs_of_the_others(repo, tiny_raw, tmp
     assert "set-resources" not in profile and "set-threads" not in profile
 
 
+def test_paper_figure_formats_come_from_the_config(repo, tiny_raw, tmp_path) -> None:
+    """config figure_formats: [png, svg] plans every paper figure as png and svg, and no pdf."""
+    import yaml
+
+    workdir = make_tiny_study(repo, tiny_raw, tmp_path)
+    path = workdir / "config" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["figure_formats"] = ["png", "svg"]
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    proc = run_snakemake(repo, workdir, "-n", "--forceall")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = [job for job in _planned_job_details(proc) if job["rule"] == "paper_figures"]
+    assert len(jobs) == 2  # one per excitation mode
+    for job in jobs:
+        outputs = sorted(Path(f).name for f in job["output"])
+        names = {Path(f).stem for f in outputs}
+        assert len(names) == 22 and outputs == sorted(f"{n}.{fmt}" for n in names for fmt in ("png", "svg"))
+
+
 def test_a_new_family_and_level_rerun_the_simulations_only(repo, tiny_study, tmp_path) -> None:
     """Issue 5: a new family (and a new level) through config/scenarios.yaml alone. The simulation jobs
     re-run (one per mode: every scenario of the participant, so the existing ones come out the same) and what
     depends on them; preprocessing, cycle selection and calibration do not."""
     copy = tmp_path / "extended"
     shutil.copytree(tiny_study, copy, symlinks=True)
+    png_figures_only(copy)
     scenarios = copy / "config" / "scenarios.yaml"
     text = scenarios.read_text()
     marker = "\nfamilies:\n"

@@ -84,6 +84,15 @@ def _where(error: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "(top level)"
 
 
+def _message(error: jsonschema.ValidationError) -> str:
+    """jsonschema's message, said plainly where it does not name what was expected (a list that must hold a
+    value: ``contains`` a ``const``)."""
+    wanted = error.validator_value
+    if error.validator == "contains" and isinstance(wanted, dict) and "const" in wanted:
+        return f"{error.instance!r} must include {wanted['const']!r}"
+    return error.message
+
+
 def validate_config(
     config: Mapping[str, Any], *, source: str = "config", name: str = "config"
 ) -> dict[str, Any]:
@@ -97,7 +106,7 @@ def validate_config(
     errors = sorted(validator.iter_errors(filled), key=lambda e: list(e.absolute_path))
     if errors:
         first = errors[0]
-        raise ConfigError(f"{source}: {_where(first)}: {first.message}")
+        raise ConfigError(f"{source}: {_where(first)}: {_message(first)}")
     return filled
 
 
@@ -114,7 +123,7 @@ def config_block(config: Mapping[str, Any], block: str, *, source: str = "config
     if errors:
         first = errors[0]
         path = ".".join([block, *map(str, first.absolute_path)])
-        raise ConfigError(f"{source}: {path}: {first.message}")
+        raise ConfigError(f"{source}: {path}: {_message(first)}")
     return value
 
 

@@ -337,8 +337,8 @@ def screening_preprocessed(name):
 TABLES = ["table1", "table2", "table3", "table4", "table3_cohort", "table4_cohort"]
 
 
-# (paper stage)
-FIGURE_FORMATS = ["png", "pdf"]
+# (paper stage) the formats of the paper figures (config figure_formats; png always among them)
+FIGURE_FORMATS = list(config["figure_formats"])
 
 
 # (paper stage)
@@ -374,8 +374,8 @@ def paper_table_outputs():
 
 
 def paper_figure_outputs():
-    """The paper figures of one mode (png, pdf; the mode stays a wildcard); the png of each is shown in the
-    Snakemake report with its caption."""
+    """The paper figures of one mode (every FIGURE_FORMATS format; the mode stays a wildcard); the png of
+    each is shown in the Snakemake report with its caption."""
     out = []
     for name in figure_names():
         # (`report(` must not start a line in a .smk file: Snakemake would read it as the report: keyword)

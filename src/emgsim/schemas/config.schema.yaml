@@ -41,6 +41,16 @@ properties:
     description: >
       folder holding the published reference data the study compares with (table3.csv, table4.csv,
       literature_tables.yaml, claims.yaml); null = the copy bundled with emgsim (emgsim/data/reference)
+  figure_formats:
+    type: array
+    items: {enum: [png, pdf, svg]}
+    minItems: 1
+    uniqueItems: true
+    contains: {const: png}
+    default: [png, pdf]
+    description: >
+      file formats of the paper figures (results/figures/<mode>/<figure>.<format>); png is required (the
+      Snakemake report shows it), pdf embeds its fonts as TrueType (pdf.fonttype 42), svg is for editing
   io:
     type: object
     default: {}
