@@ -17,10 +17,10 @@ $(STAMP): environment.lock pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
-## Run the whole study (preprocessing -> ... -> every table and figure in results/), then the report.
+## Run the whole study (preprocessing -> ... -> every table and figure in results/), then the report (from the
+## same Snakemake process and DAG: --report-after-run; nothing written on a failed run).
 reproduce: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES)
-	$(BIN)/snakemake --report results/report.html
+	$(BIN)/snakemake --cores $(CORES) --report results/report.html --report-after-run
 
 ## Recompute every hash in results/provenance.json; names each changed/missing file, exit 1 on a mismatch.
 audit: $(STAMP)
