@@ -1,7 +1,7 @@
 # emgsim: EMG-driven elbow simulations of virtual impairment scenarios (Cicenas & Daunoraviciene 2026).
 # This file only declares; all logic lives in the emgsim package (src/emgsim) and workflow/rules/*.smk.
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 from emgsim.startup import cancel_pending_timers, skip_unused_format_checkers
 
@@ -9,7 +9,6 @@ skip_unused_format_checkers()  # before jsonschema is first imported (emgsim.sta
 
 from emgsim.config import check_config_files
 from emgsim.pipeline.runner import load_or_exit
-from emgsim.resources import schema_path
 
 min_version("9.0")
 
@@ -22,12 +21,10 @@ except WorkflowError:
     raise
 # Snakemake's YAML loader keeps the last of two equal keys and expands aliases: re-read every config file
 # with emgsim's strict reader (duplicate keys, anchors, `__use_yte__`, `1e6`-style numbers refused), then
-# validate the merged config naming the file, the key and the value (emgsim.config.check_config_files).
-load_or_exit(check_config_files, workflow.configfiles, config)
-
-
-# the schemas are package data of emgsim (src/emgsim/schemas/), found wherever the package is installed
-validate(config, str(schema_path("config")))
+# validate the merged config naming the file, the key and the value (emgsim.config.check_config_files)
+# against emgsim's schema (package data: src/emgsim/schemas/config.schema.yaml), and fill in its defaults,
+# as snakemake.utils.validate would (0.15 s more per Snakemake start; the same config, tests/test_config.py).
+config.update(load_or_exit(check_config_files, workflow.configfiles, config))
 
 
 report: "workflow/report/workflow.rst"

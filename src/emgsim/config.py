@@ -127,19 +127,24 @@ def config_block(config: Mapping[str, Any], block: str, *, source: str = "config
     return value
 
 
-def check_config_files(paths: Sequence[str | Path], config: Mapping[str, Any] | None = None) -> None:
+def check_config_files(
+    paths: Sequence[str | Path], config: Mapping[str, Any] | None = None
+) -> dict[str, Any] | None:
     """Re-read the config files Snakemake loaded with emgsim's strict YAML reader, then validate ``config``.
 
     Snakemake reads ``config/config.yaml`` (and every ``--configfile``) with its own YAML loader, which keeps
     the last of two equal keys, expands aliases and evaluates YTE templates; this re-read refuses all of
     those (:func:`emgsim.yamlio.read_yaml`), naming the file and the line. Then the merged ``config``
     (files plus ``--config`` overrides, as Snakemake built it) is validated against the schema, naming the
-    files, the key and the value: unknown keys at any level and out-of-range numbers are refused here, before
-    Snakemake's own ``validate``, whose message names neither.
+    files, the key and the value: unknown keys at any level and out-of-range numbers are refused here.
 
     Args:
         paths: the config files (``workflow.configfiles`` in the Snakefile).
         config: the merged config; ``None`` checks the files' syntax only.
+
+    Returns:
+        ``config`` with every default of the schema filled in (:func:`validate_config`: the same as
+        ``snakemake.utils.validate`` fills, tested), or ``None`` when no ``config`` was given.
 
     Raises:
         ConfigError: one line naming the file.
@@ -150,9 +155,12 @@ def check_config_files(paths: Sequence[str | Path], config: Mapping[str, Any] | 
             raise ConfigError(
                 f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}"
             )
-    if config is not None:
-        source = ", ".join(str(p) for p in paths) or "config"
-        check_config_consistency(validate_config(config, source=source), source=source)
+    if config is None:
+        return None
+    source = ", ".join(str(p) for p in paths) or "config"
+    filled = validate_config(config, source=source)
+    check_config_consistency(filled, source=source)
+    return filled
 
 
 #: ``[low, high]`` pairs of the config that must be increasing (key paths).

@@ -382,8 +382,8 @@ def test_config_file_that_is_not_a_mapping_is_an_error(tmp_path: Path) -> None:
         ("C06 boolean for a number", ["similarity_points"], True, "True is not of type 'integer'"),
         ("C07 raw_root not text", ["raw_root"], 3, "3 is not of type 'string'"),
         ("C08 external-root flag not boolean", ["allow_external_data_root"], "yes", "'yes' is not of type"),
-        ("C09 unknown figure format", ["figure_formats"], ["png", "jpg"], "'jpg' is not one of ['png'"),
-        ("C10 figure formats without png", ["figure_formats"], ["pdf"], "['pdf'] must include 'png'"),
+        ("C16 unknown figure format", ["figure_formats"], ["png", "jpg"], "'jpg' is not one of ['png'"),
+        ("C17 figure formats without png", ["figure_formats"], ["pdf"], "['pdf'] must include 'png'"),
     ],
 )
 def test_bad_config_values_are_an_error(case: str, path: list[str], value: Any, needle: str) -> None:
