@@ -28,10 +28,11 @@ What is compared (issue 17):
   stepping loop inside (model building excluded) and reports its CPU seconds; the child's whole CPU time is
   taken from ``getrusage(RUSAGE_CHILDREN)``.
 * **Whole process**: a fresh interpreter that imports emgsim, loads the model, builds and runs one study
-  simulation (three ways: a plain script; as emgsim's job processes start, with
-  ``emgsim.startup.skip_unused_format_checkers()``; and that with the compiled step cached), against a fresh
-  interpreter that loads the ``.osim`` and runs one OpenSim forward simulation; alternating, medians, wall
-  and CPU seconds, and emgsim's breakdown (import, model, graph, step, integration).
+  simulation as arrays (``read_sto_columns``, ``Simulator.run_columns``: no pandas; three ways: a plain
+  script; as emgsim's job processes start, with ``emgsim.startup.skip_unused_format_checkers()``; and that
+  with the compiled step cached), against a fresh interpreter that loads the ``.osim`` and runs one OpenSim
+  forward simulation; alternating, medians, wall and CPU seconds, and emgsim's breakdown (import, model,
+  graph, step, integration).
 * **Imports and CVODES JIT**: the import-time breakdown (``python -X importtime``) and CVODES with its
   right-hand side JIT-compiled by CasADi (``jit: True``) and its compile time (``--no-jit`` skips it).
 
@@ -338,12 +339,12 @@ if args["startup"]:
 from emgsim import MUSCLES
 from emgsim.biomech import simulate as sim
 from emgsim.biomech.model import load_model, with_overrides
-from emgsim.biomech.sto import read_sto
+from emgsim.biomech.sto import read_sto_columns
 w1, c1 = time.perf_counter(), time.process_time()
 model = with_overrides(load_model(args["model"]), args["overrides"])
-table = read_sto(args["sto"])
-t = table["time"].to_numpy()
-exc = {m: table[m].to_numpy() for m in MUSCLES if m in args["muscles"]}
+table = read_sto_columns(args["sto"])
+t = table["time"]
+exc = {m: table[m] for m in MUSCLES if m in args["muscles"]}
 w2, c2 = time.perf_counter(), time.process_time()
 simulator = sim.Simulator(model, sim.SimulationOptions.from_model(model, label="bench"))
 w3, c3 = time.perf_counter(), time.process_time()
@@ -352,7 +353,7 @@ if simulator.options.integrator == "dopri5":
 else:
     simulator._integrator(t)
 w4, c4 = time.perf_counter(), time.process_time()
-df = simulator.run(time_s=t, excitation=exc, initial_angle_deg=args["q0"])
+run = simulator.run_columns(time_s=t, excitation=exc, initial_angle_deg=args["q0"])
 w5, c5 = time.perf_counter(), time.process_time()
 walls, cpus = [w0, w1, w2, w3, w4, w5], [c0, c1, c2, c3, c4, c5]
 names = ["import", "model", "graph", "integrator", "run"]
@@ -360,7 +361,8 @@ print(json.dumps({
     "wall": {n: walls[i + 1] - walls[i] for i, n in enumerate(names)},
     "cpu": {n: cpus[i + 1] - cpus[i] for i, n in enumerate(names)},
     "cpu_before_main": c0,
-    "angle_deg": df["angle_deg"].tolist(),
+    "angle_deg": run["angle_deg"].tolist(),
+    "pandas_imported": "pandas" in sys.modules,
     "stats": simulator.last_stats,
 }))
 """
@@ -723,7 +725,10 @@ def engine_report(args: argparse.Namespace) -> None:
         "(`emgsim.startup.skip_unused_format_checkers()` first: jsonschema then skips the `rfc3987_syntax` "
         "grammar its `iri` format checker would compile, which no emgsim schema uses); and that with "
         "`EMGSIM_COMPILE=1` and the compiled step already in the "
-        f"cache. Angle identical in all: {all(same)}. CPU = `getrusage(RUSAGE_CHILDREN)` of each child.\n"
+        f"cache. Angle identical in all: {all(same)}. The excitations are read and the simulation returned "
+        "as arrays (`read_sto_columns`, `Simulator.run_columns`), so pandas is not imported (imported in any "
+        f"run: {any(r['pandas_imported'] for v in whole_e.values() for r, _, _ in v)}). CPU = "
+        "`getrusage(RUSAGE_CHILDREN)` of each child.\n"
     )
     print("| process | wall (s) | CPU (s) | ratio OpenSim / it, wall (CPU) |")
     print("|---|---|---|---|")
@@ -745,7 +750,7 @@ def engine_report(args: argparse.Namespace) -> None:
         "model": "load_model (YAML, schema, Pinocchio, Chebyshev fits) + read the excitations",
         "graph": "`Simulator`: the CasADi graph",
         "integrator": "the dopri5 step (compiled: loaded from the cache)",
-        "run": "`Simulator.run`: integration + outputs",
+        "run": "`Simulator.run_columns`: integration + outputs",
     }
     inner = dict.fromkeys(names, 0.0)
     for key, text in phases.items():

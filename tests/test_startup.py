@@ -142,6 +142,52 @@ def test_one_simulator_runs_scenarios_as_fresh_simulators_do() -> None:
         shared.run(time_s=t, excitation=bad, initial_angle_deg=16.0, label="T01 weakness_20 paper")
 
 
+def test_one_simulation_from_an_sto_file_needs_no_pandas(tmp_path: Path) -> None:
+    """A script that reads excitations from a ``.sto`` file and runs one simulation as arrays
+    (``read_sto_columns``, ``Simulator.run_columns``) never imports pandas (about 0.3 s of a fresh process,
+    emgsim.biomech.columns), and gets what ``read_sto`` and ``Simulator.run`` give as DataFrames."""
+    import json
+
+    import pandas as pd
+
+    from emgsim.biomech.model import load_model
+    from emgsim.biomech.simulate import SimulationOptions, Simulator
+    from emgsim.biomech.sto import read_sto, write_sto
+
+    t = np.arange(0, 0.6, 0.005)
+    exc = {"time": t, "BIClong": 0.05 + 0.3 * np.sin(np.pi * t) ** 2, "TRIlong": 0.05 + 0 * t}
+    sto = write_sto(tmp_path / "controls.sto", pd.DataFrame(exc), name="controls", in_degrees=False)
+    code = f"""
+import json, sys
+from emgsim.startup import skip_unused_format_checkers
+skip_unused_format_checkers()
+from emgsim.biomech.model import load_model
+from emgsim.biomech.simulate import SimulationOptions, Simulator
+from emgsim.biomech.sto import read_sto_columns
+model = load_model({str(REPO / "config" / "model.yaml")!r})
+table = read_sto_columns({str(sto)!r})
+exc = {{m: table[m] for m in ("BIClong", "TRIlong")}}
+run = Simulator(model, SimulationOptions.from_model(model)).run_columns(
+    time_s=table["time"], excitation=exc, initial_angle_deg=20.0)
+print(json.dumps({{"pandas": "pandas" in sys.modules, "names": run.names, "values": run.values.tolist(),
+                  "tendon": run.attrs["tendon"]}}))
+"""
+    proc = _python(code)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    child = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert child["pandas"] is False
+    model = load_model(REPO / "config" / "model.yaml")
+    table = read_sto(sto)
+    frame = Simulator(model, SimulationOptions.from_model(model)).run(
+        time_s=table["time"].to_numpy(),
+        excitation={m: table[m].to_numpy() for m in ("BIClong", "TRIlong")},
+        initial_angle_deg=20.0,
+    )
+    assert child["names"] == list(frame.columns)
+    assert np.array_equal(np.asarray(child["values"]), frame.to_numpy())  # JSON keeps float64 exactly
+    assert child["tendon"] == frame.attrs["tendon"]
+
+
 def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
     """Every Snakemake invocation (a no-op rerun, ``-n``, ``--report``, the rule graph) parses the Snakefile;
     the emgsim modules it imports load ``scipy.signal`` (1-2 CPU-s) only inside the functions that filter, not

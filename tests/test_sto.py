@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from emgsim.biomech.sto import StoFormatError, read_sto, write_sto
+from emgsim.biomech.columns import Columns
+from emgsim.biomech.sto import StoFormatError, read_sto, read_sto_columns, write_sto
 
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = ROOT / "tests" / "fixtures" / "opensim_sto"
@@ -111,6 +112,29 @@ def test_corpus_file_reads(path, caplog):
     assert logged == warnings
     if path.name in EXPECTED_ATTRS:
         assert (df.attrs["name"], df.attrs["in_degrees"]) == EXPECTED_ATTRS[path.name]
+
+
+@pytest.mark.parametrize("name", ["arm26_states.sto", "subject02_running_grf.mot"])
+def test_columns_reader_gives_the_frame_readers_table(name):
+    """read_sto_columns (no pandas) holds what read_sto's DataFrame holds: labels, values, attrs."""
+    path = CORPUS / name
+    cols, df = read_sto_columns(path), read_sto(path)
+    assert list(cols.names) == list(df.columns) and cols.values.shape == df.shape
+    assert np.array_equal(cols.values, df.to_numpy())
+    assert cols.attrs == df.attrs
+    assert np.array_equal(cols["time"], df["time"].to_numpy()) and "time" in cols
+    with pytest.raises(KeyError, match="no_such_column"):
+        cols["no_such_column"]
+
+
+def test_columns_refuse_a_shape_that_does_not_fit_the_names():
+    with pytest.raises(ValueError, match="shape"):
+        Columns(("time", "q"), np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="duplicate"):
+        Columns(("q", "q"), np.zeros((3, 2)))
+    frame = Columns(("time", "q"), np.arange(6.0).reshape(3, 2), {"name": "x"}).to_frame()
+    assert list(frame.columns) == ["time", "q"] and frame["q"].tolist() == [1.0, 3.0, 5.0]
+    assert frame.attrs == {"name": "x"}
 
 
 def test_corpus_values_match_the_text():

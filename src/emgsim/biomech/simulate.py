@@ -27,16 +27,16 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
-import pandas as pd
 import pinocchio as pin
 
 from emgsim import errors
 from emgsim.biomech import fixed_step
 from emgsim.biomech import muscle as mus
+from emgsim.biomech.columns import Columns
 from emgsim.biomech.model import (
     ElbowModel,
     build_pinocchio_model,
@@ -44,6 +44,10 @@ from emgsim.biomech.model import (
     passive_moment_nm,
     surrogate_length_m,
 )
+
+if TYPE_CHECKING:
+    # imported where a table is built (pandas is ~0.3 s of a fresh process: emgsim.biomech.columns)
+    import pandas as pd
 
 
 class SimulationError(errors.SimulationError):
@@ -600,6 +604,20 @@ class Simulator:
     ) -> pd.DataFrame:
         """Simulate; see :func:`simulate`. ``label`` names this run in errors (default ``options.label``), so
         one simulator (its graph and integrator built once) can run several scenarios."""
+        return self.run_columns(
+            time_s=time_s, excitation=excitation, initial_angle_deg=initial_angle_deg, label=label
+        ).to_frame()
+
+    def run_columns(
+        self,
+        *,
+        time_s: np.ndarray,
+        excitation: Mapping[str, np.ndarray],
+        initial_angle_deg: float,
+        label: str | None = None,
+    ) -> Columns:
+        """:meth:`run` without pandas: the same columns, values and ``attrs`` (``run`` is this, as a
+        DataFrame)."""
         label = self.options.label if label is None else label
         model = self.model
         t, e = _validate_inputs(model, time_s, excitation, initial_angle_deg, label)
@@ -650,18 +668,16 @@ class Simulator:
         if not finite.all():
             k = int(np.argmax(~finite))
             raise SimulationError(f"{label}: non-finite output at t = {t[k]:.6g} s")
-        df = pd.DataFrame(table, columns=list(data))
+        attrs: dict[str, Any] = {}
         if self.options.tendon == "compliant":
-            df.attrs["norm_tendon_force"] = {
-                m: states[2 + n + i].tolist() for i, m in enumerate(model.muscles)
-            }
-        df.attrs["solver_stats"] = dict(self.last_stats)
-        df.attrs["min_excitation"] = {
+            attrs["norm_tendon_force"] = {m: states[2 + n + i].tolist() for i, m in enumerate(model.muscles)}
+        attrs["solver_stats"] = dict(self.last_stats)
+        attrs["min_excitation"] = {
             "value": {m: model.parameters[m].min_excitation for m in model.muscles},
             "raised_fraction": raised,
         }
-        df.attrs["tendon"] = self.options.tendon
-        return df
+        attrs["tendon"] = self.options.tendon
+        return Columns(tuple(data), table, attrs)
 
 
 def simulate(
@@ -753,6 +769,8 @@ def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     if "norm_tendon_force" in df.attrs:
         for m in model.muscles:
             data[f"/forceset/{m}/normalized_tendon_force"] = np.asarray(df.attrs["norm_tendon_force"][m])
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     return pd.DataFrame(data)
 
 
@@ -786,6 +804,8 @@ def opensim_states_table(df: pd.DataFrame, model: ElbowModel, *, tendon: str) ->
         for m in model.muscles:
             force = df[f"{m}_force_n"].to_numpy() / model.parameters[m].max_isometric_force_n
             data[f"/forceset/{m}/normalized_tendon_force"] = force
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     return pd.DataFrame(data)
 
 
@@ -802,6 +822,8 @@ def controls_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     Returns:
         Table with ``time`` and one column per muscle.
     """
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     prescribed = np.vstack([df[f"{m}_excitation"].to_numpy() for m in model.muscles])
     drive, _ = driving_excitation(model, prescribed)
     return pd.DataFrame(
@@ -823,6 +845,8 @@ def write_outputs(
     Returns:
         ``{"table", "states", "controls"}`` paths.
     """
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     from emgsim.biomech.sto import write_sto
 
     directory = Path(directory)

@@ -13,11 +13,15 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
+from emgsim.biomech.columns import Columns
 from emgsim.errors import EmgsimError
+
+if TYPE_CHECKING:
+    import pandas as pd  # read_sto's frame: imported by Columns.to_frame, only when a frame is made
 
 log = logging.getLogger("emgsim")
 
@@ -134,7 +138,24 @@ def _header_warnings(path: Path, meta: dict[str, str], n_rows: int, n_cols: int)
 
 
 def read_sto(path: Path | str) -> pd.DataFrame:
-    """Read an OpenSim ``.sto`` (or ``.mot``) file of scalar columns.
+    """Read an OpenSim ``.sto`` (or ``.mot``) file of scalar columns: :func:`read_sto_columns` as a
+    ``pandas.DataFrame`` (the same columns, values and ``attrs``).
+
+    Args:
+        path: the file.
+
+    Returns:
+        Table with the file's columns in file order (OpenSim writes ``time`` first); ``attrs`` as
+        :func:`read_sto_columns` describes them.
+
+    Raises:
+        StoFormatError: see :func:`read_sto_columns`.
+    """
+    return read_sto_columns(path).to_frame()
+
+
+def read_sto_columns(path: Path | str) -> Columns:
+    """Read an OpenSim ``.sto`` (or ``.mot``) file of scalar columns, without pandas.
 
     Labels and values are split on tabs when their line has one, else on runs of whitespace; they are
     stripped, and trailing tabs are ignored. A header row or column count (``nRows``/``nColumns``, SIMM
@@ -145,7 +166,7 @@ def read_sto(path: Path | str) -> pd.DataFrame:
         path: the file.
 
     Returns:
-        Table with the file's columns in file order (OpenSim writes ``time`` first). ``attrs`` holds ``name``
+        The file's columns in file order (OpenSim writes ``time`` first). ``attrs`` holds ``name``
         (the storage name, ``""`` when the header has none), ``in_degrees`` (``None`` when the header does not
         say), ``header`` (the header entries, ``{key: value}`` strings) and ``header_warnings`` (list of
         messages, empty when the header agrees with the data).
@@ -203,13 +224,14 @@ def read_sto(path: Path | str) -> pd.DataFrame:
     warnings = _header_warnings(path, meta, len(rows), len(columns))
     for message in warnings:
         log.warning("%s", message)
-    df = pd.DataFrame(np.array(rows, dtype=float), columns=columns)
     in_deg = meta.get("inDegrees", "").lower()
-    df.attrs["name"] = name
-    df.attrs["in_degrees"] = {"yes": True, "no": False}.get(in_deg)
-    df.attrs["header"] = meta
-    df.attrs["header_warnings"] = warnings
-    return df
+    attrs = {
+        "name": name,
+        "in_degrees": {"yes": True, "no": False}.get(in_deg),
+        "header": meta,
+        "header_warnings": warnings,
+    }
+    return Columns(tuple(columns), np.array(rows, dtype=float), attrs)
 
 
 def _is_number(value: str) -> bool:
