@@ -17,6 +17,7 @@ this module (the other corpus modules keep their own).
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -366,6 +367,46 @@ def test_config_file_that_is_not_a_mapping_is_an_error(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as caught:
         check_config_files([path])
     assert_clear(caught.value, str(path), "expected a mapping", "list")
+
+
+needs_libyaml = pytest.mark.skipif(not yaml.__with_libyaml__, reason="PyYAML built without libyaml")
+
+
+@needs_libyaml
+@pytest.mark.parametrize("name", list(YAML_FILES))
+def test_libyaml_path_reads_what_the_python_parser_reads(name: str) -> None:
+    """Y12 ACCEPTED: the strict rules on libyaml's parser (the fast path of parse_yaml) give the same data,
+    key order and types included, as on PyYAML's pure-Python parser, for every shipped file."""
+    from emgsim import yamlio
+
+    templates = name == "scenarios.yaml"
+    text = YAML_FILES[name][0].read_text(encoding="utf-8") + 'extra: [1.0e+6, "1e6", 1e6x, ~, yes, 0o17]\n'
+    python = yaml.load(text, Loader=yamlio.TemplateLoader if templates else yamlio.StrictLoader)  # noqa: S506
+    fast = yaml.load(text, Loader=yamlio._FAST_LOADERS[templates])  # noqa: S506
+    assert repr(fast) == repr(python)
+
+
+@needs_libyaml
+@pytest.mark.parametrize(
+    "templates, text, rule",
+    [
+        (False, "a: 1\nb: 2\na: 3\n", "duplicate key 'a'"),
+        (False, "a: &x 1\nb: *x\n", "anchors and aliases (&x / *x) are not allowed"),
+        (False, "a: {<<: {b: 1}}\n", "merge keys ('<<') are not allowed"),
+        (False, "a: 1e6\n", "is read as text, not a number"),
+        (True, BILLION_LAUGHS, "nested aliases are not allowed"),
+    ],
+)
+def test_libyaml_path_applies_the_strict_rules_itself(templates: bool, text: str, rule: str) -> None:
+    """Y13 ERROR: the fast path refuses each case by the same rule (not only through the fallback to the
+    Python parser, which then words the message)."""
+    from emgsim import yamlio
+
+    with pytest.raises(yaml.YAMLError) as caught:
+        yaml.load(text, Loader=yamlio._FAST_LOADERS[templates])  # noqa: S506
+    assert rule in str(caught.value)
+    with pytest.raises(ConfigError, match=re.escape(rule)):
+        parse_yaml(text, source="t.yaml", templates=templates)
 
 
 # ----------------------------------------------------------------------------------------------------------
