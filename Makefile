@@ -6,6 +6,11 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
+# Python's bytecode cache stays on for every command here: a shell that sets PYTHONDONTWRITEBYTECODE (this
+# project's CI shell does) makes every process compile emgsim's modules, and pytest re-rewrite every test
+# module, from source each time (measured: collecting the suite 13.4-14.4 s -> 7.0-8.0 s; each job process
+# compiles its 10-30 emgsim modules, 5 ms each). The caches go to the git-ignored __pycache__ folders.
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: reproduce test test-cluster benchmark-scaling lint lock cohort validate audit opensim-check report-check lab clean
 
