@@ -15,8 +15,10 @@ tests do), alternating before/after ``--repeats`` times. For every run it record
 
 Finally it compares the two revisions' result files: byte-identical, identical data apart from the recorded
 code version (Parquet frames equal, JSON without its version keys or text without its version lines equal),
-or different. It writes the section ``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections
-kept). Not a test: nothing is asserted.
+identical data apart from the code version and the recorded config hash (when the revisions' configs differ:
+the section names the keys of ``config/config.yaml`` that do), or different. It writes the section
+``## Whole study, paired`` of ``benchmarks/RESULTS.md`` (other sections kept). Not a test: nothing is
+asserted.
 """
 
 from __future__ import annotations
@@ -44,6 +46,9 @@ SECTION = "## Whole study, paired"
 BOOKKEEPING = ("results/logs/", "results/benchmarks/", "results/.hashes/")
 #: Keys of a result's recorded metadata that name the code version (they differ between revisions).
 VERSION_KEYS = ("code_version", "code_version_string", "emgsim_version", "source_tree_sha256", "git_state")
+#: The recorded hash of the resolved config: it differs when the revisions' configs do (the section names the
+#: keys), and a result that differs in nothing else is counted apart from one whose data differ.
+CONFIG_KEYS = ("config_sha256",)
 
 
 @dataclass(frozen=True)
@@ -118,20 +123,20 @@ def planned(checkout: Path, cores: int) -> int:
     return snakemake(checkout, cores, "-n")[0].jobs
 
 
-def _without_versions(value: object) -> object:
+def _without_versions(value: object, keys: tuple[str, ...] = VERSION_KEYS) -> object:
     if isinstance(value, dict):
-        return {k: _without_versions(v) for k, v in value.items() if k not in VERSION_KEYS}
+        return {k: _without_versions(v, keys) for k, v in value.items() if k not in keys}
     if isinstance(value, list):
-        return [_without_versions(v) for v in value]
+        return [_without_versions(v, keys) for v in value]
     return value
 
 
-def _text_without_versions(path: Path) -> list[str]:
-    """A text result's lines, without those that record the code version."""
-    return [line for line in path.read_text().splitlines() if not any(k in line for k in VERSION_KEYS)]
+def _text_without_versions(path: Path, keys: tuple[str, ...] = VERSION_KEYS) -> list[str]:
+    """A text result's lines, without those that record the code version (or another of ``keys``)."""
+    return [line for line in path.read_text().splitlines() if not any(k in line for k in keys)]
 
 
-def _parquet_meta(path: Path) -> object:
+def _parquet_meta(path: Path, keys: tuple[str, ...] = VERSION_KEYS) -> object:
     import pyarrow.parquet as pq
 
     meta = pq.read_schema(path).metadata or {}
@@ -142,7 +147,38 @@ def _parquet_meta(path: Path) -> object:
         except ValueError:
             decoded[k.decode()] = v.decode(errors="replace")
     decoded.pop("pandas", None)
-    return _without_versions(decoded)
+    return _without_versions(decoded, keys)
+
+
+def _same_data(pa: Path, pb: Path, keys: tuple[str, ...]) -> bool:
+    """Whether two result files hold the same data once the recorded ``keys`` are left out."""
+    name = pa.name
+    if name.endswith(".parquet"):
+        return pd.read_parquet(pa).equals(pd.read_parquet(pb)) and _parquet_meta(pa, keys) == _parquet_meta(
+            pb, keys
+        )
+    if name.endswith((".txt", ".md", ".tsv")):
+        return _text_without_versions(pa, keys) == _text_without_versions(pb, keys)
+    if name.endswith(".json"):
+        try:
+            return _without_versions(json.loads(pa.read_text()), keys) == _without_versions(
+                json.loads(pb.read_text()), keys
+            )
+        except ValueError:
+            return False
+    return False
+
+
+def config_changes(a: Path, b: Path) -> list[str]:
+    """The top-level keys of ``config/config.yaml`` added, removed or changed from export ``a`` to ``b``."""
+    import yaml
+
+    ca, cb = (yaml.safe_load((root / "config" / "config.yaml").read_text()) or {} for root in (a, b))
+    return [
+        f"{k} ({'added' if k not in ca else 'removed' if k not in cb else 'changed'})"
+        for k in sorted(set(ca) | set(cb))
+        if ca.get(k) != cb.get(k)
+    ]
 
 
 def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
@@ -156,26 +192,24 @@ def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
         }
 
     fa, fb = files(a), files(b)
-    out: dict[str, list[str]] = {"identical": [], "same data": [], "different": [], "only in one": []}
+    out: dict[str, list[str]] = {
+        "identical": [],
+        "same data apart from the code version": [],
+        "same data apart from the code version and the config hash": [],
+        "different": [],
+        "only in one": [],
+    }
     out["only in one"] = sorted(fa ^ fb)
     for name in sorted(fa & fb):
         pa, pb = a / name, b / name
         if pa.read_bytes() == pb.read_bytes():
             out["identical"].append(name)
-            continue
-        same = False
-        if name.endswith(".parquet"):
-            same = pd.read_parquet(pa).equals(pd.read_parquet(pb)) and _parquet_meta(pa) == _parquet_meta(pb)
-        elif name.endswith((".txt", ".md", ".tsv")):
-            same = _text_without_versions(pa) == _text_without_versions(pb)
-        elif name.endswith(".json"):
-            try:
-                same = _without_versions(json.loads(pa.read_text())) == _without_versions(
-                    json.loads(pb.read_text())
-                )
-            except ValueError:
-                same = False
-        out["same data" if same else "different"].append(name)
+        elif _same_data(pa, pb, VERSION_KEYS):
+            out["same data apart from the code version"].append(name)
+        elif _same_data(pa, pb, VERSION_KEYS + CONFIG_KEYS):
+            out["same data apart from the code version and the config hash"].append(name)
+        else:
+            out["different"].append(name)
     return out
 
 
@@ -307,6 +341,8 @@ def main() -> int:
             f" and {len(names) - 12} more" if len(names) > 12 else ""
         )
         lines.append(f"- {kind}: {len(names)}" + (f" ({shown})" if names and kind != "identical" else ""))
+    changed = config_changes(last["before"], last["after"])
+    lines += ["", f"`config/config.yaml` keys that differ: {', '.join(changed) if changed else 'none'}."]
     differing = numeric_differences(last["before"], last["after"], agreement["different"])
     if differing:
         lines += [
