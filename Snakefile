@@ -23,7 +23,7 @@ except WorkflowError:
 # with emgsim's strict reader (duplicate keys, anchors, `__use_yte__`, `1e6`-style numbers refused), then
 # validate the merged config naming the file, the key and the value (emgsim.config.check_config_files)
 # against emgsim's schema (package data: src/emgsim/schemas/config.schema.yaml), and fill in its defaults,
-# as snakemake.utils.validate would (0.15 s more per Snakemake start; the same config, tests/test_config.py).
+# as snakemake.utils.validate would (the same config, tests/test_config.py; its second pass cost 0.15 s).
 config.update(load_or_exit(check_config_files, workflow.configfiles, config))
 
 

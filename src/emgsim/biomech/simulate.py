@@ -758,6 +758,8 @@ def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     Returns:
         Table whose first column is ``time``.
     """
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     coord = f"/jointset/r_elbow/{model.elbow_name}"
     data = {
         "time": df["time_s"].to_numpy(),
@@ -769,8 +771,6 @@ def states_table(df: pd.DataFrame, model: ElbowModel) -> pd.DataFrame:
     if "norm_tendon_force" in df.attrs:
         for m in model.muscles:
             data[f"/forceset/{m}/normalized_tendon_force"] = np.asarray(df.attrs["norm_tendon_force"][m])
-    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
-
     return pd.DataFrame(data)
 
 
@@ -792,6 +792,8 @@ def opensim_states_table(df: pd.DataFrame, model: ElbowModel, *, tendon: str) ->
     """
     if tendon not in ("compliant", "rigid"):
         raise ValueError(f"opensim_states_table: tendon must be 'compliant' or 'rigid', got {tendon!r}")
+    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
+
     coord = f"/jointset/r_elbow/{model.elbow_name}"
     data = {
         "time": df["time_s"].to_numpy(),
@@ -804,8 +806,6 @@ def opensim_states_table(df: pd.DataFrame, model: ElbowModel, *, tendon: str) ->
         for m in model.muscles:
             force = df[f"{m}_force_n"].to_numpy() / model.parameters[m].max_isometric_force_n
             data[f"/forceset/{m}/normalized_tendon_force"] = force
-    import pandas as pd  # noqa: PLC0415 - see the TYPE_CHECKING import
-
     return pd.DataFrame(data)
 
 
