@@ -35,6 +35,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from machine import machine  # benchmarks/machine.py (this script's folder is on sys.path)
@@ -131,11 +132,6 @@ def _without_versions(value: object, keys: tuple[str, ...] = VERSION_KEYS) -> ob
     return value
 
 
-def _text_without_versions(path: Path, keys: tuple[str, ...] = VERSION_KEYS) -> list[str]:
-    """A text result's lines, without those that record the code version (or another of ``keys``)."""
-    return [line for line in path.read_text().splitlines() if not any(k in line for k in keys)]
-
-
 def _parquet_meta(path: Path, keys: tuple[str, ...] = VERSION_KEYS) -> object:
     import pyarrow.parquet as pq
 
@@ -150,23 +146,35 @@ def _parquet_meta(path: Path, keys: tuple[str, ...] = VERSION_KEYS) -> object:
     return _without_versions(decoded, keys)
 
 
-def _same_data(pa: Path, pb: Path, keys: tuple[str, ...]) -> bool:
-    """Whether two result files hold the same data once the recorded ``keys`` are left out."""
+def _agreement(pa: Path, pb: Path) -> str:
+    """How two result files that are not byte-identical agree: a key of compare_results. Each file is read
+    once; its recorded metadata is compared without the version keys, then without the config hash too."""
     name = pa.name
     if name.endswith(".parquet"):
-        return pd.read_parquet(pa).equals(pd.read_parquet(pb)) and _parquet_meta(pa, keys) == _parquet_meta(
-            pb, keys
-        )
-    if name.endswith((".txt", ".md", ".tsv")):
-        return _text_without_versions(pa, keys) == _text_without_versions(pb, keys)
-    if name.endswith(".json"):
+        if not pd.read_parquet(pa).equals(pd.read_parquet(pb)):
+            return "different"
+        a, b = _parquet_meta(pa, ()), _parquet_meta(pb, ())
+    elif name.endswith((".txt", ".md", ".tsv")):
+        a, b = pa.read_text().splitlines(), pb.read_text().splitlines()
+    elif name.endswith(".json"):
         try:
-            return _without_versions(json.loads(pa.read_text()), keys) == _without_versions(
-                json.loads(pb.read_text()), keys
-            )
+            a, b = json.loads(pa.read_text()), json.loads(pb.read_text())
         except ValueError:
-            return False
-    return False
+            return "different"
+    else:
+        return "different"
+    text = name.endswith((".txt", ".md", ".tsv"))
+
+    def without(value: Any, keys: tuple[str, ...]) -> object:
+        if text:  # the lines that record none of the keys
+            return [line for line in value if not any(k in line for k in keys)]
+        return _without_versions(value, keys)
+
+    if without(a, VERSION_KEYS) == without(b, VERSION_KEYS):
+        return "same data apart from the code version"
+    if without(a, VERSION_KEYS + CONFIG_KEYS) == without(b, VERSION_KEYS + CONFIG_KEYS):
+        return "same data apart from the code version and the config hash"
+    return "different"
 
 
 def config_changes(a: Path, b: Path) -> list[str]:
@@ -204,12 +212,8 @@ def compare_results(a: Path, b: Path) -> dict[str, list[str]]:
         pa, pb = a / name, b / name
         if pa.read_bytes() == pb.read_bytes():
             out["identical"].append(name)
-        elif _same_data(pa, pb, VERSION_KEYS):
-            out["same data apart from the code version"].append(name)
-        elif _same_data(pa, pb, VERSION_KEYS + CONFIG_KEYS):
-            out["same data apart from the code version and the config hash"].append(name)
         else:
-            out["different"].append(name)
+            out[_agreement(pa, pb)].append(name)
     return out
 
 

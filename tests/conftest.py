@@ -82,17 +82,23 @@ def make_tiny_study(repo: Path, tiny_raw: Path, where: Path) -> Path:
     return where
 
 
+def set_figure_formats(workdir: Path, formats: list[str]) -> list[str]:
+    """Set the study's ``figure_formats`` in its ``config/config.yaml``; returns the formats it had."""
+    path = workdir / "config" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    before = list(config.get("figure_formats", ["png", "pdf"]))
+    config["figure_formats"] = formats
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    return before
+
+
 def png_figures_only(workdir: Path) -> None:
     """Set the study's ``figure_formats`` to ``[png]``: for the workflow runs that test something else (new
     participants, a new family, the reference data, the installed wheel). The shared tiny study and the
     determinism run keep the shipped formats, so the PDFs stay covered; each ``paper_figures`` job draws
     half as much without them. Figures of the dropped formats a copied study already holds are deleted with
     their records, as a user who drops a format would (the audit lists such files as not in the manifest)."""
-    path = workdir / "config" / "config.yaml"
-    config = yaml.safe_load(path.read_text())
-    dropped = [fmt for fmt in config.get("figure_formats", ["png", "pdf"]) if fmt != "png"]
-    config["figure_formats"] = ["png"]
-    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    dropped = [fmt for fmt in set_figure_formats(workdir, ["png"]) if fmt != "png"]
     results = workdir / "results"
     for fmt in dropped:
         for figure in sorted((results / "figures").glob(f"*/*.{fmt}")):

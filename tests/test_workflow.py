@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import make_tiny_study, png_figures_only, run_snakemake
+from conftest import make_tiny_study, png_figures_only, run_snakemake, set_figure_formats
 
 pytestmark = pytest.mark.workflow
 
@@ -217,13 +217,8 @@ def test_a_new_family_is_simulated_by_the_jobs_of_the_others(repo, tiny_raw, tmp
 
 def test_paper_figure_formats_come_from_the_config(repo, tiny_raw, tmp_path) -> None:
     """config figure_formats: [png, svg] plans every paper figure as png and svg, and no pdf."""
-    import yaml
-
     workdir = make_tiny_study(repo, tiny_raw, tmp_path)
-    path = workdir / "config" / "config.yaml"
-    config = yaml.safe_load(path.read_text())
-    config["figure_formats"] = ["png", "svg"]
-    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    set_figure_formats(workdir, ["png", "svg"])
     proc = run_snakemake(repo, workdir, "-n", "--forceall")
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = [job for job in _planned_job_details(proc) if job["rule"] == "paper_figures"]
