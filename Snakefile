@@ -3,9 +3,9 @@
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
-from emgsim.startup import cancel_pending_timers, skip_unused_format_checkers
+from emgsim.startup import cancel_pending_timers, start_process
 
-skip_unused_format_checkers()  # before jsonschema is first imported (emgsim.startup): 2 CPU-s less
+start_process()  # before jsonschema and SciPy are first imported (emgsim.startup): 2 CPU-s less
 
 from emgsim.config import check_config_files
 from emgsim.pipeline.runner import load_or_exit

@@ -29,7 +29,7 @@ What is compared (issue 17):
   taken from ``getrusage(RUSAGE_CHILDREN)``.
 * **Whole process**: a fresh interpreter that imports emgsim, loads the model, builds and runs one study
   simulation as arrays (``read_sto_columns``, ``Simulator.run_columns``: no pandas; three ways: a plain
-  script; as emgsim's job processes start, with ``emgsim.startup.skip_unused_format_checkers()``; and that
+  script; as emgsim's job processes start, with ``emgsim.startup.start_process()``; and that
   with the compiled step cached), against a fresh interpreter that loads the ``.osim`` and runs one OpenSim
   forward simulation; alternating, medians, wall and CPU seconds, and emgsim's breakdown (import, model,
   graph, step, integration).
@@ -334,8 +334,8 @@ args = json.loads(sys.argv[1])
 import time
 w0, c0 = time.perf_counter(), time.process_time()
 if args["startup"]:
-    from emgsim.startup import skip_unused_format_checkers
-    skip_unused_format_checkers()  # as emgsim's job processes and its command start
+    from emgsim.startup import start_process
+    start_process()  # as emgsim's job processes and its command start
 from emgsim import MUSCLES
 from emgsim.biomech import simulate as sim
 from emgsim.biomech.model import load_model, with_overrides
@@ -373,7 +373,7 @@ def emgsim_process(
 ) -> tuple[dict, float, float]:
     """One fresh interpreter: import, build and run the study simulation. Returns its report, wall, CPU.
 
-    ``startup``: first call ``emgsim.startup.skip_unused_format_checkers`` as emgsim's job processes do;
+    ``startup``: first call ``emgsim.startup.start_process`` as emgsim's job processes do;
     ``compile``: ``EMGSIM_COMPILE=1`` (the compiled step, from the cache once it is there)."""
     args = {
         "model": str(MODEL_FILE),
@@ -562,7 +562,7 @@ def engine_report(args: argparse.Namespace) -> None:
         _errors(list(study_levels.values()), ref_e.angle_deg)
 
         # whole process: emgsim as the study runs it vs OpenSim at the loosest sweep accuracy at least as
-        # accurate; emgsim as its job processes start (skip_unused_format_checkers), and compiled (warm cache)
+        # accurate; emgsim as its job processes start (start_process), and compiled (warm cache)
         study_err = study_levels["vm"].error_deg
         ok = [lv for lv in ops if lv.error_deg <= study_err]
         whole = ok[0] if ok else ops[-1]
@@ -722,8 +722,9 @@ def engine_report(args: argparse.Namespace) -> None:
         f"the controls, and runs one forward simulation at accuracy {whole.tolerance:g} (the loosest sweep "
         f"accuracy at least as accurate: {whole.error_deg:.1e} deg) and writes its outputs. emgsim three "
         "ways: a plain script; as emgsim's job processes start "
-        "(`emgsim.startup.skip_unused_format_checkers()` first: jsonschema then skips the `rfc3987_syntax` "
-        "grammar its `iri` format checker would compile, which no emgsim schema uses); and that with "
+        "(`emgsim.startup.start_process()` first: jsonschema then skips the `rfc3987_syntax` grammar its "
+        "`iri` format checker would compile, which no emgsim schema uses, and SciPy's array-API decorator "
+        "leaves docstrings alone); and that with "
         "`EMGSIM_COMPILE=1` and the compiled step already in the "
         f"cache. Angle identical in all: {all(same)}. The excitations are read and the simulation returned "
         "as arrays (`read_sto_columns`, `Simulator.run_columns`), so pandas is not imported (imported in any "

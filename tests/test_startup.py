@@ -1,7 +1,8 @@
 """Start-up and path helpers of issue 17: emgsim's processes skip jsonschema's unused ``rfc3987_syntax``
-(emgsim.startup), the bundled schemas parse as with ``yaml.safe_load`` (emgsim.yamlio.load_bundled), rule
-paths are relative to the study folder (emgsim.config.study_relative), and one simulator runs several
-scenarios exactly as fresh ones do (emgsim.biomech.simulate.Simulator.run)."""
+and SciPy's import-time docstring notes (emgsim.startup), the bundled schemas parse as with
+``yaml.safe_load`` (emgsim.yamlio.load_bundled), rule paths are relative to the study folder
+(emgsim.config.study_relative), and one simulator runs several scenarios exactly as fresh ones do
+(emgsim.biomech.simulate.Simulator.run)."""
 
 from __future__ import annotations
 
@@ -51,10 +52,57 @@ def test_without_the_call_jsonschema_would_import_it() -> None:
     assert proc.stdout.strip() == "True"
 
 
+def test_scipy_keeps_its_functions_and_skips_only_the_docstring_notes() -> None:
+    """After start_process, SciPy's array-API decorator leaves docstrings as written (no "Array API Standard
+    Support" note, no numpydoc parsing at import); the functions compute what they compute without it."""
+    code = (
+        "import sys, json\n"
+        "{call}"
+        "import numpy as np\n"
+        "from scipy import signal, stats\n"
+        "sos = signal.butter(4, 6.0, fs=200.0, output='sos')\n"
+        "x = np.sin(np.linspace(0, 20, 400)) + np.cos(np.linspace(0, 170, 400))\n"
+        "y = signal.sosfiltfilt(sos, x)\n"
+        "print(json.dumps({{'note': 'Array API Standard Support' in (signal.butter.__doc__ or ''),\n"
+        "  'stats_note': 'Array API Standard Support' in (stats.ttest_ind.__doc__ or ''),\n"
+        "  'doc': (signal.butter.__doc__ or '').strip().split(chr(10))[0],\n"
+        "  'y': y.tolist(), 'hooks': sum(type(f).__name__ == '_PatchOnImport' for f in sys.meta_path)}}))\n"
+    )
+    import json
+
+    plain = _python(code.format(call=""))
+    lean = _python(
+        code.format(call="from emgsim.startup import start_process\nstart_process()\nstart_process()\n")
+    )
+    assert plain.returncode == 0 and lean.returncode == 0, plain.stderr + lean.stderr
+    plain_out, lean_out = json.loads(plain.stdout), json.loads(lean.stdout)
+    # the locked SciPy rewrites the docstrings (when a release stops doing so, this workaround can go)
+    assert plain_out["note"] and plain_out["stats_note"]
+    assert not lean_out["note"] and not lean_out["stats_note"]
+    assert lean_out["doc"] == plain_out["doc"] and lean_out["doc"].strip()
+    assert lean_out["y"] == plain_out["y"]  # the same floats (JSON keeps float64 exactly)
+    assert lean_out["hooks"] == 0  # used once, then gone (and calling twice installed one)
+
+
+def test_skipping_the_notes_after_scipy_is_imported_patches_the_module() -> None:
+    proc = _python(
+        "import scipy.signal\n"
+        "from emgsim.startup import skip_array_api_docstring_notes, ARRAY_API_MODULE\n"
+        "import sys\n"
+        "skip_array_api_docstring_notes()\n"
+        "deco = sys.modules[ARRAY_API_MODULE].xp_capabilities(cpu_only=True)\n"
+        "f = lambda: None\n"
+        "f.__doc__ = 'as written'\n"
+        "print(deco(f) is f, f.__doc__)\n"
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "True as written"
+
+
 @pytest.mark.parametrize("entry", ["Snakefile", "workflow/scripts/run.py"])
-def test_entry_points_skip_it_before_anything_imports_jsonschema(entry: str) -> None:
+def test_entry_points_start_the_process_before_anything_imports_jsonschema(entry: str) -> None:
     text = (REPO / entry).read_text()
-    call = text.index("skip_unused_format_checkers()")
+    call = text.index("start_process()")
     first_emgsim_import = min(
         text.index(m) for m in ("from emgsim.config", "from emgsim.pipeline") if m in text
     )

@@ -121,9 +121,9 @@ def _audit(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``emgsim`` command."""
-    from emgsim.startup import skip_unused_format_checkers
+    from emgsim.startup import start_process
 
-    skip_unused_format_checkers()
+    start_process()
     parser = argparse.ArgumentParser(
         prog="emgsim",
         description=__doc__,

@@ -10,6 +10,16 @@ used. :func:`skip_unused_format_checkers` marks that module unavailable in the c
 is what jsonschema does when it is not installed (the ``iri`` formats are then not checked); Jupyter's own
 processes are not affected.
 
+SciPy 1.17 rewrites the docstring of every function it marks with its array-API capabilities (the decorator
+``scipy._lib._array_api.xp_capabilities``) when the module is imported: each docstring is parsed by numpydoc's
+scraper and re-rendered with an "Array API Standard Support" note. ``import scipy.signal`` alone applies it to
+~800 functions; measured 0.6-0.9 of the 1.3-1.8 CPU-s that importing scipy.signal, stats, optimize and
+interpolate costs, in each job that filters or fits. :func:`skip_array_api_docstring_notes` makes that
+decorator return the function unchanged in the calling process (SciPy's functions and their results are the
+same; only ``help()`` lacks the note), and does so lazily, when SciPy itself first imports the module, so a
+process that never imports SciPy pays nothing. :func:`start_process` is both calls, as every emgsim process
+(the Snakefile, each job, the CLI, the notebook kernels) starts.
+
 :func:`cancel_pending_timers` ends a Snakemake run without waiting for its scheduler's re-evaluation timers
 (``max-jobs-per-timespan`` in ``profiles/default/config.yaml``): Python waits for every pending
 ``threading.Timer`` before a process exits, up to one timespan (5 s) for nothing.
@@ -17,8 +27,14 @@ processes are not affected.
 
 from __future__ import annotations
 
+import importlib.abc
+import importlib.machinery
+import importlib.util
 import sys
 import threading
+from collections.abc import Callable, Sequence
+from types import ModuleType
+from typing import Any
 
 #: Optional format checkers of jsonschema that emgsim never uses and that are slow to import.
 UNUSED_FORMAT_CHECKERS: tuple[str, ...] = ("rfc3987_syntax",)
@@ -32,6 +48,67 @@ def skip_unused_format_checkers() -> None:
     """
     for name in UNUSED_FORMAT_CHECKERS:
         sys.modules.setdefault(name, None)  # type: ignore[assignment]
+
+
+#: The SciPy module whose decorator rewrites docstrings at import (:func:`skip_array_api_docstring_notes`).
+ARRAY_API_MODULE = "scipy._lib._array_api"
+
+
+def _identity(function: Any) -> Any:
+    return function
+
+
+def _capabilities_without_docstring_note(**_capabilities: Any) -> Callable[[Any], Any]:
+    """``xp_capabilities(...)`` that leaves the decorated function as it is (its docstring included)."""
+    return _identity
+
+
+def _skip_docstring_note(module: ModuleType) -> None:
+    if callable(getattr(module, "xp_capabilities", None)):
+        module.xp_capabilities = _capabilities_without_docstring_note  # type: ignore[attr-defined]
+
+
+class _PatchOnImport(importlib.abc.MetaPathFinder):
+    """Finds :data:`ARRAY_API_MODULE` with the other finders and patches it right after it executes."""
+
+    def find_spec(
+        self, fullname: str, path: Sequence[str] | None, target: ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if fullname != ARRAY_API_MODULE:
+            return None
+        sys.meta_path.remove(self)  # once: the other finders locate the module
+        spec = importlib.util.find_spec(fullname)
+        loader = spec.loader if spec is not None else None
+        if loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        execute = loader.exec_module
+
+        def exec_module(module: ModuleType) -> None:
+            execute(module)
+            _skip_docstring_note(module)
+
+        loader.exec_module = exec_module  # type: ignore[method-assign]  # this module's loader only
+        return spec
+
+
+def skip_array_api_docstring_notes() -> None:
+    """Make SciPy's array-API capability decorator leave docstrings alone in this process (module docstring).
+
+    Call it before SciPy is first imported; if the module is already imported it is patched at once (the
+    functions decorated before keep their rewritten docstrings). Calling it twice installs one hook.
+    """
+    module = sys.modules.get(ARRAY_API_MODULE)
+    if module is not None:
+        _skip_docstring_note(module)
+    elif not any(isinstance(finder, _PatchOnImport) for finder in sys.meta_path):
+        sys.meta_path.insert(0, _PatchOnImport())
+
+
+def start_process() -> None:
+    """What every emgsim process does first: :func:`skip_unused_format_checkers` and
+    :func:`skip_array_api_docstring_notes` (before jsonschema and SciPy are imported)."""
+    skip_unused_format_checkers()
+    skip_array_api_docstring_notes()
 
 
 def cancel_pending_timers() -> int:

@@ -4,9 +4,9 @@ Each step gets the job's named inputs, outputs, params, wildcards and config; it
 a user's mistake (an EmgsimError) is one line there and exit code 1 (emgsim.pipeline.runner.run_step).
 """
 
-from emgsim.startup import skip_unused_format_checkers
+from emgsim.startup import start_process
 
-skip_unused_format_checkers()  # before anything imports jsonschema: 2 CPU-s less per job
+start_process()  # before anything imports jsonschema or SciPy (emgsim.startup): 2-3 CPU-s less per job
 
 from emgsim.pipeline.runner import run_rule  # noqa: E402
 
