@@ -310,6 +310,22 @@ def test_write_read_round_trip(tmp_path):
     assert (tmp_path / "r2.sto").read_bytes() == path.read_bytes()
 
 
+def test_values_are_written_as_17_significant_digits_each(tmp_path):
+    """Every value is ``format(v, ".17g")`` (the shortest text that reads back to the same float is not
+    required; 17 digits always round-trip), for magnitudes from subnormal to the largest float, signed
+    zeros and integers included, whatever way the writer formats a row."""
+    rng = np.random.default_rng(11)
+    values = rng.normal(size=(40, 5)) * 10.0 ** rng.integers(-300, 300, size=(40, 5))
+    values[:, 0] = np.arange(40) * 0.005
+    values[0, 1:] = [0.0, -0.0, 5e-324, 1.7976931348623157e308]
+    values[1, 1:] = [0.1, -2.5, 3.0, 1e16]
+    df = pd.DataFrame(values, columns=["time", "a", "b", "c", "d"])
+    path = write_sto(tmp_path / "digits.sto", df, name="digits", in_degrees=False)
+    data = path.read_text().splitlines()[7:]
+    assert data == ["\t".join(format(float(v), ".17g") for v in row) for row in values]
+    np.testing.assert_array_equal(read_sto(path).to_numpy(), values)
+
+
 # ------------------------------------------------------------------------------------------- bad files
 
 

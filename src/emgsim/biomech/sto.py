@@ -70,7 +70,9 @@ def write_sto(path: Path | str, df: pd.DataFrame, *, name: str, in_degrees: bool
         "endheader",
         "\t".join(columns),
     ]
-    lines += ["\t".join(f"{v:.17g}" for v in row) for row in values]
+    # one %-format per row (the same text as f"{v:.17g}" per value, twice as fast: tests/test_sto.py)
+    row_format = "\t".join(["%.17g"] * values.shape[1])
+    lines += [row_format % tuple(row) for row in values.tolist()]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8", newline="\n")
     return path
