@@ -12,13 +12,14 @@ processes are not affected.
 
 SciPy 1.17 rewrites the docstring of every function it marks with its array-API capabilities (the decorator
 ``scipy._lib._array_api.xp_capabilities``) when the module is imported: each docstring is parsed by numpydoc's
-scraper and re-rendered with an "Array API Standard Support" note. ``import scipy.signal`` alone applies it to
-~800 functions; measured 0.6-0.9 of the 1.3-1.8 CPU-s that importing scipy.signal, stats, optimize and
-interpolate costs, in each job that filters or fits. :func:`skip_array_api_docstring_notes` makes that
-decorator return the function unchanged in the calling process (SciPy's functions and their results are the
-same; only ``help()`` lacks the note), and does so lazily, when SciPy itself first imports the module, so a
-process that never imports SciPy pays nothing. :func:`start_process` is both calls, as every emgsim process
-(the Snakefile, each job, the CLI, the notebook kernels) starts.
+scraper and re-rendered with an "Array API Standard Support" note. ``import scipy.signal`` applies it to 657
+functions; measured (eight alternating fresh processes, light load) 0.3 of the 1.3 CPU-s that importing
+scipy.signal, stats, optimize and interpolate costs, in each job that filters or fits (docs/notes/speed.md).
+:func:`skip_array_api_docstring_notes` makes that decorator return the function unchanged in the calling
+process (SciPy's functions and their results are the same; only ``help()`` lacks the note), and does so
+lazily, when SciPy itself first imports the module, so a process that never imports SciPy pays nothing.
+:func:`start_process` is both calls, as every emgsim process (the Snakefile, each job, the CLI, the notebook
+kernels) starts.
 
 :func:`cancel_pending_timers` ends a Snakemake run without waiting for its scheduler's re-evaluation timers
 (``max-jobs-per-timespan`` in ``profiles/default/config.yaml``): Python waits for every pending
