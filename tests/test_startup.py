@@ -6,7 +6,9 @@ and SciPy's import-time docstring notes (emgsim.startup), the bundled schemas pa
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -36,7 +38,9 @@ def test_skipping_the_format_checker_keeps_config_validation_working() -> None:
         "from emgsim.startup import skip_unused_format_checkers\n"
         "skip_unused_format_checkers()\n"
         "import jsonschema, emgsim.config as c\n"
-        "assert sys.modules['rfc3987_syntax'] is None\n"
+        "from emgsim.startup import UNUSED_FORMAT_CHECKERS\n"
+        "assert all(sys.modules[m] is None for m in UNUSED_FORMAT_CHECKERS)\n"
+        "assert 'arrow' not in sys.modules\n"
         "v = jsonschema.Draft202012Validator(c.schema('config'))\n"
         "print(len(list(v.iter_errors({'participants': 3}))) > 0)\n"
     )
@@ -44,12 +48,28 @@ def test_skipping_the_format_checker_keeps_config_validation_working() -> None:
     assert proc.stdout.strip() == "True"
 
 
-def test_without_the_call_jsonschema_would_import_it() -> None:
-    """The call is what keeps it out: a plain import of emgsim.config loads rfc3987_syntax when installed."""
-    pytest.importorskip("rfc3987_syntax")
-    proc = _python("import sys, emgsim.config\nprint(sys.modules.get('rfc3987_syntax') is not None)")
+def test_without_the_call_jsonschema_would_import_them() -> None:
+    """The call is what keeps them out: a plain import of emgsim.config loads each that is installed (and
+    nothing but jsonschema's format module imports them, so no other library loses one)."""
+    from emgsim.startup import UNUSED_FORMAT_CHECKERS
+
+    installed = [m for m in UNUSED_FORMAT_CHECKERS if importlib.util.find_spec(m) is not None]
+    if not installed:
+        pytest.skip("none of the optional format checkers is installed")
+    proc = _python(
+        f"import sys, emgsim.config\nprint([m for m in {installed!r} if sys.modules.get(m) is None])"
+    )
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "True"
+    assert proc.stdout.strip() == "[]"
+    site = Path(importlib.util.find_spec("jsonschema").origin).parents[1]
+    statement = re.compile(rf"^\s*(?:import|from)\s+(?:{'|'.join(installed)})\b", re.M)
+    importers = {
+        path.relative_to(site).as_posix()
+        for path in site.rglob("*.py")
+        if path.relative_to(site).parts[0] not in installed
+        and statement.search(path.read_text(errors="replace"))
+    }
+    assert importers == {"jsonschema/_format.py"}, sorted(importers)
 
 
 def test_scipy_keeps_its_functions_and_skips_only_the_docstring_notes() -> None:
@@ -240,7 +260,6 @@ def test_the_workflow_definition_does_not_import_scipy_signal() -> None:
     """Every Snakemake invocation (a no-op rerun, ``-n``, ``--report``, the rule graph) parses the Snakefile;
     the emgsim modules it imports load ``scipy.signal`` (1-2 CPU-s) only inside the functions that filter, not
     at import. The imports are taken from the workflow files themselves."""
-    import re
 
     lines = []
     for path in [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]:

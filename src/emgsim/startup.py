@@ -8,7 +8,11 @@ that ``import emgsim.config`` costs, paid again by each of a study's ~100 job pr
 emgsim's schemas use no ``format`` keyword and validate without a format checker, so the checker is never
 used. :func:`skip_unused_format_checkers` marks that module unavailable in the calling process only, which
 is what jsonschema does when it is not installed (the ``iri`` formats are then not checked); Jupyter's own
-processes are not affected.
+processes are not affected. The same extra installs the checkers of the ``duration``, ``date-time``, ``uri``,
+``color``, ``uri-template`` and ``hostname`` formats (``isoduration``, which imports ``arrow``,
+``rfc3339_validator``, ``rfc3986_validator``, ``webcolors``, ``uri_template``, ``fqdn``), which only
+``jsonschema._format`` imports: skipped too, 0.08 CPU-s of each process (eight alternating pairs).
+``idna`` and ``jsonpointer``, which other libraries import, are left alone.
 
 SciPy 1.17 rewrites the docstring of every function it marks with its array-API capabilities (the decorator
 ``scipy._lib._array_api.xp_capabilities``) when the module is imported: each docstring is parsed by numpydoc's
@@ -38,7 +42,15 @@ from types import ModuleType
 from typing import Any
 
 #: Optional format checkers of jsonschema that emgsim never uses and that are slow to import.
-UNUSED_FORMAT_CHECKERS: tuple[str, ...] = ("rfc3987_syntax",)
+UNUSED_FORMAT_CHECKERS: tuple[str, ...] = (
+    "rfc3987_syntax",
+    "isoduration",
+    "rfc3339_validator",
+    "rfc3986_validator",
+    "webcolors",
+    "uri_template",
+    "fqdn",
+)
 
 
 def skip_unused_format_checkers() -> None:
