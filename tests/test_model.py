@@ -96,6 +96,25 @@ def test_moment_arm_is_minus_length_derivative(model):
         np.testing.assert_allclose(arms[m], fd, atol=1e-9)
 
 
+def test_path_lengths_equal_those_computed_with_the_jacobians_bit_for_bit(model):
+    """The lengths-only path (the surrogate fits, musculotendon_length_m, segment scaling) gives exactly the
+    lengths of the path that also computes the Jacobians, one angle at a time with fresh Pinocchio data, on
+    the fit grid and on a scaled model."""
+    for m_ in (model, mdl.with_segment_scaling(model, humerus_scale=1.1, forearm_scale=0.9)):
+        lo, hi, _degree, n_points = m_.surrogate_fit
+        q = np.linspace(np.deg2rad(lo), np.deg2rad(hi), n_points)
+        fast = mdl._path_lengths(m_, q)
+        reference = mdl._length_and_derivative(m_, q)[0]
+        for muscle in m_.muscles:
+            assert np.array_equal(fast[muscle], reference[muscle]), muscle
+        ref_surrogates = {}
+        x = (2.0 * q - q[0] - q[-1]) / (q[-1] - q[0])
+        for muscle in m_.muscles:
+            coef = np.polynomial.chebyshev.chebfit(x, reference[muscle], m_.surrogate_fit[2])
+            ref_surrogates[muscle] = tuple(float(c) for c in coef)
+        assert {k: v.coefficients for k, v in m_.surrogates.items()} == ref_surrogates
+
+
 def test_geometry_matches_opensim_arm26_where_no_wrap_is_active(model):
     """Reference moment arms were computed by OpenSim 4.6 on arm26.osim (and MoBL-ARMS for BRD)."""
     table = mdl.moment_arm_comparison(model, REFERENCE)

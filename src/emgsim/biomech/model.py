@@ -386,6 +386,31 @@ def path_points_m(model: ElbowModel, angle_deg: float) -> dict[str, np.ndarray]:
     return _path_geometry(model, pm, float(_as_angles_rad(angle_deg)[0]))[0]
 
 
+def _path_lengths(model: ElbowModel, q_rad: np.ndarray) -> dict[str, np.ndarray]:
+    """Per muscle, the path length at each angle: the lengths of :func:`_length_and_derivative`, bit for bit
+    (the same positions, differences and sums), without the Jacobians, with one Pinocchio data object and
+    the frame ids looked up once (0.16 -> 0.06 CPU-s for the 381 fit angles of a model load)."""
+    pm = build_pinocchio_model(model)
+    data = pm.createData()
+    points = {
+        name: [
+            np.asarray(p.location_m) if p.frame == "humerus" else pm.getFrameId(f"{name}_{i}")
+            for i, p in enumerate(model.parameters[name].path)
+        ]
+        for name in model.muscles
+    }
+    lengths = {m: np.empty(q_rad.size) for m in model.muscles}
+    for k, q in enumerate(q_rad):
+        pin.forwardKinematics(pm, data, np.array([float(q)]))
+        pin.updateFramePlacements(pm, data)
+        for m in model.muscles:
+            positions = np.array(
+                [p if isinstance(p, np.ndarray) else data.oMf[p].translation.copy() for p in points[m]]
+            )
+            lengths[m][k] = np.linalg.norm(np.diff(positions, axis=0), axis=1).sum()
+    return lengths
+
+
 def _length_and_derivative(model: ElbowModel, q_rad: np.ndarray) -> tuple[dict, dict]:
     pm = build_pinocchio_model(model)
     lengths = {m: np.empty(q_rad.size) for m in model.muscles}
@@ -412,7 +437,7 @@ def musculotendon_length_m(model: ElbowModel, angle_deg: np.ndarray) -> dict[str
     Returns:
         Per muscle, path length (m) at each angle.
     """
-    return _length_and_derivative(model, _as_angles_rad(angle_deg))[0]
+    return _path_lengths(model, _as_angles_rad(angle_deg))
 
 
 def moment_arm_m(model: ElbowModel, angle_deg: np.ndarray) -> dict[str, np.ndarray]:
@@ -448,7 +473,7 @@ def fit_length_surrogates(
     """
     lo, hi = np.deg2rad(fit_range_deg[0]), np.deg2rad(fit_range_deg[1])
     q = np.linspace(lo, hi, n_points)
-    lengths = _length_and_derivative(model, q)[0]
+    lengths = _path_lengths(model, q)
     x = (2.0 * q - lo - hi) / (hi - lo)
     out = {}
     for muscle in model.muscles:
@@ -740,7 +765,7 @@ def with_segment_scaling(
         scaling=record,
     )
     q_ref = np.deg2rad(np.array([model.scaling_reference_angle_deg]))
-    before, after = _length_and_derivative(model, q_ref)[0], _length_and_derivative(out, q_ref)[0]
+    before, after = _path_lengths(model, q_ref), _path_lengths(out, q_ref)
     lengths = {}
     for name, p in out.parameters.items():
         ratio = float(after[name][0] / before[name][0])
