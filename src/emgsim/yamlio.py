@@ -145,6 +145,10 @@ class _StrictRules(yaml.composer.Composer, yaml.constructor.SafeConstructor):
         return super().construct_yaml_str(node)
 
 
+# once for every loader with these rules (the Python and the libyaml one): they inherit it
+_StrictRules.add_constructor("tag:yaml.org,2002:str", _StrictRules.construct_yaml_str)
+
+
 class StrictLoader(_StrictRules, yaml.SafeLoader):
     """A safe loader raising on duplicate keys, anchors/aliases and YAML 1.2-only exponent numbers.
 
@@ -155,9 +159,6 @@ class StrictLoader(_StrictRules, yaml.SafeLoader):
     def __init__(self, stream: Any) -> None:
         yaml.SafeLoader.__init__(self, stream)
         self._start_counting()
-
-
-StrictLoader.add_constructor("tag:yaml.org,2002:str", StrictLoader.construct_yaml_str)
 
 
 class TemplateLoader(StrictLoader):
@@ -182,8 +183,6 @@ if yaml.__with_libyaml__:
             yaml.constructor.SafeConstructor.__init__(self)
             yaml.resolver.Resolver.__init__(self)
             self._start_counting()
-
-    _CStrictLoader.add_constructor("tag:yaml.org,2002:str", _CStrictLoader.construct_yaml_str)
 
     class _CTemplateLoader(_CStrictLoader):
         allow_aliases: ClassVar[bool] = True

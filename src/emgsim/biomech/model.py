@@ -345,6 +345,18 @@ def _as_angles_rad(angle_deg: np.ndarray | float) -> np.ndarray:
     return np.deg2rad(q)
 
 
+def _path_points(model: ElbowModel, pm: pin.Model) -> dict[str, list[np.ndarray | int]]:
+    """Per muscle, its path points in order: the location (humerus frame = world) of a point on the
+    humerus, else the id of the point's Pinocchio frame (:func:`build_pinocchio_model` names it)."""
+    return {
+        name: [
+            np.asarray(p.location_m) if p.frame == "humerus" else pm.getFrameId(f"{name}_{i}")
+            for i, p in enumerate(model.parameters[name].path)
+        ]
+        for name in model.muscles
+    }
+
+
 def _path_geometry(
     model: ElbowModel, pm: pin.Model, q_rad: float
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -356,16 +368,15 @@ def _path_geometry(
     pin.updateFramePlacements(pm, data)
     positions: dict[str, np.ndarray] = {}
     derivatives: dict[str, np.ndarray] = {}
-    for name in model.muscles:
+    for name, points in _path_points(model, pm).items():
         pos, der = [], []
-        for i, p in enumerate(model.parameters[name].path):
-            if p.frame == "humerus":
-                pos.append(np.asarray(p.location_m))
+        for point in points:
+            if isinstance(point, np.ndarray):  # on the humerus: fixed
+                pos.append(point)
                 der.append(np.zeros(3))
             else:
-                fid = pm.getFrameId(f"{name}_{i}")
-                pos.append(data.oMf[fid].translation.copy())
-                jac = pin.getFrameJacobian(pm, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                pos.append(data.oMf[point].translation.copy())
+                jac = pin.getFrameJacobian(pm, data, point, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
                 der.append(np.asarray(jac).reshape(6, -1)[:3, 0].copy())
         positions[name] = np.array(pos)
         derivatives[name] = np.array(der)
@@ -392,13 +403,7 @@ def _path_lengths(model: ElbowModel, q_rad: np.ndarray) -> dict[str, np.ndarray]
     the frame ids looked up once (0.16 -> 0.06 CPU-s for the 381 fit angles of a model load)."""
     pm = build_pinocchio_model(model)
     data = pm.createData()
-    points = {
-        name: [
-            np.asarray(p.location_m) if p.frame == "humerus" else pm.getFrameId(f"{name}_{i}")
-            for i, p in enumerate(model.parameters[name].path)
-        ]
-        for name in model.muscles
-    }
+    points = _path_points(model, pm)
     lengths = {m: np.empty(q_rad.size) for m in model.muscles}
     for k, q in enumerate(q_rad):
         pin.forwardKinematics(pm, data, np.array([float(q)]))
