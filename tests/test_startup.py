@@ -62,13 +62,15 @@ def test_without_the_call_jsonschema_would_import_them() -> None:
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
     site = Path(importlib.util.find_spec("jsonschema").origin).parents[1]
-    statement = re.compile(rf"^\s*(?:import|from)\s+(?:{'|'.join(installed)})\b", re.M)
-    importers = {
-        path.relative_to(site).as_posix()
-        for path in site.rglob("*.py")
-        if path.relative_to(site).parts[0] not in installed
-        and statement.search(path.read_text(errors="replace"))
-    }
+    names = [m.encode() for m in installed]
+    statement = re.compile(rb"^\s*(?:import|from)\s+(?:" + b"|".join(names) + rb")\b", re.M)
+    importers = set()
+    for path in site.rglob("*.py"):
+        rel = path.relative_to(site)
+        source = path.read_bytes()
+        # the substring test first: the multi-line regex alone took 5 of the 6 s over ~8,700 files
+        if rel.parts[0] not in installed and any(m in source for m in names) and statement.search(source):
+            importers.add(rel.as_posix())
     assert importers == {"jsonschema/_format.py"}, sorted(importers)
 
 
