@@ -27,6 +27,7 @@ from emgsim import MUSCLES  # noqa: E402
 from emgsim.datafiles import atomic_path  # noqa: E402
 from emgsim.emg.preprocess import FilterSpec, TrialEnvelopes, band_pass, remove_offset  # noqa: E402
 from emgsim.errors import EmgsimError  # noqa: E402
+from emgsim.report import pdf_fonts  # noqa: E402
 from emgsim.report.rulegraph import parse_rulegraph, rulegraph_layers  # noqa: E402
 
 matplotlib.rcParams.update(
@@ -63,6 +64,8 @@ def save_figure(fig: plt.Figure, path: Path | str, *, close: bool = True) -> Non
     if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
         with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
             fig.set_layout_engine(None)
+    if suffix in (".pdf", ".ps", ".eps"):
+        pdf_fonts.install()  # the same font subsets, from a pre-subset (emgsim.report.pdf_fonts)
     # atomically (a failure leaves no partial figure); the format is named, the temporary file's is .tmp
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=suffix.lstrip("."), metadata=metadata, dpi=150 if suffix == ".png" else None)
