@@ -9,6 +9,7 @@ tests do), alternating before/after ``--repeats`` times. For every run it record
 * wall seconds and CPU seconds of the whole process tree (``resource.getrusage(RUSAGE_CHILDREN)``: Snakemake
   and every job it waited for; not Snakemake's sampled ``cpu_time``), and of the Snakemake process alone (its
   scheduler: ``RUSAGE_SELF`` at its exit), the number of jobs, the load average;
+* the CPU-s by rule, from each job's own last log line (``emgsim.pipeline.runner.resources_line``);
 * then a no-op rerun (``snakemake --cores N`` again): wall, CPU-s and the jobs it ran;
 * then a moved checkout (the folder renamed, results and ``.snakemake`` with it) and a re-cloned one (a fresh
   export with ``results/`` copied in): the jobs ``snakemake -n`` plans in each.
@@ -111,6 +112,39 @@ def snakemake(checkout: Path, cores: int, *args: str) -> tuple[Run, str]:
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     jobs = jobs_of(proc.stderr + proc.stdout)
     return Run(wall, cpu, own_cpu, jobs, load0, os.getloadavg()[0]), proc.stderr
+
+
+#: A job's own resource line at the end of its log (``emgsim.pipeline.runner.resources_line``).
+RESOURCES_LINE = re.compile(r"^resources: rule (\S+): ([\d.]+) CPU-s ", flags=re.MULTILINE)
+
+
+def cpu_by_rule(results: Path) -> dict[str, tuple[int, float]]:
+    """Rule -> (jobs, CPU-s) summed from the jobs' own ``resources:`` log lines under ``results/logs``
+    (empty for a revision whose jobs do not write them)."""
+    out: dict[str, tuple[int, float]] = {}
+    for log in sorted((results / "logs").rglob("*.log")):
+        for rule, cpu in RESOURCES_LINE.findall(log.read_text(errors="replace")):
+            jobs, total = out.get(rule, (0, 0.0))
+            out[rule] = (jobs + 1, total + float(cpu))
+    return out
+
+
+def rule_table(runs: list[tuple[str, dict[str, tuple[int, float]]]]) -> list[str]:
+    """Markdown rows: CPU-s by rule (most first), one column per run; a run without the lines: a dash."""
+    rules = sorted(
+        {r for _, by in runs for r in by}, key=lambda r: -max(by.get(r, (0, 0.0))[1] for _, by in runs)
+    )
+    lines = [
+        "| rule | jobs | " + " | ".join(name for name, _ in runs) + " |",
+        "|---|---|" + "---|" * len(runs),
+    ]
+    for rule in rules:
+        jobs = max(by.get(rule, (0, 0.0))[0] for _, by in runs)
+        cells = [f"{by[rule][1]:.1f}" if rule in by else "-" for _, by in runs]
+        lines.append(f"| {rule} | {jobs} | " + " | ".join(cells) + " |")
+    totals = [f"{sum(c for _, c in by.values()):.1f}" if by else "-" for _, by in runs]
+    lines.append("| all jobs | | " + " | ".join(totals) + " |")
+    return lines
 
 
 def jobs_of(log: str) -> int:
@@ -289,6 +323,7 @@ def main() -> int:
     }
     base = args.keep or Path(tempfile.mkdtemp(prefix="emgsim-study-bench-"))
     rows = []
+    by_rule: list[tuple[str, dict[str, tuple[int, float]]]] = []
     last: dict[str, Path] = {}
     for i in range(args.repeats):
         for label, rev in revs.items():
@@ -302,6 +337,7 @@ def main() -> int:
             shutil.copytree(moved / "results", recloned / "results")
             recloned_jobs = planned(recloned, args.cores)
             rows.append((label, commits[label], i, clean, noop, moved_jobs, recloned_jobs))
+            by_rule.append((f"{label} {i + 1}", cpu_by_rule(moved / "results")))
             last[label] = moved
             print(
                 f"{label} {commits[label]} #{i}: {clean} no-op {noop} moved {moved_jobs} "
@@ -333,6 +369,16 @@ def main() -> int:
             f"{noop.cpu_s:.1f} | "
             f"{moved_jobs} | {recloned_jobs} |"
         )
+    lines += [
+        "",
+        "CPU-s by rule of the clean runs, from each job's own last log line (`getrusage` of the job process, "
+        "from its start to the end of its step, and of its ended children; "
+        "`emgsim.pipeline.runner.resources_line`; a revision whose jobs do not write it: -); the rest of a "
+        "run's CPU-s is Snakemake itself, the jobs' exits and rule `rulegraph` (a shell command, no such "
+        "line):",
+        "",
+        *rule_table(by_rule),
+    ]
     lines += [
         "",
         "Result files of the last before and after runs (bookkeeping folders `"

@@ -89,6 +89,32 @@ def _say(stream: Any, line: str) -> None:
         pass
 
 
+#: The start of the last line of a successful job's log (:func:`resources_line`); ``benchmarks/study.py``
+#: sums the CPU-s by rule from it.
+RESOURCES_PREFIX = "resources:"
+
+
+def resources_line(rule: str) -> str:
+    """The job's own CPU time and peak memory so far, as one log line.
+
+    CPU-s of this process since it started (the interpreter, the imports, the step) and of its children that
+    have ended (e.g. the notebook kernels), from ``getrusage`` at the end of the step: exact, where
+    Snakemake's benchmark files sample ``cpu_time`` only every 30 s after the first 15 s. Peak memory: the
+    larger of this process's and its largest child's resident set (Snakemake's ``max_rss`` sums the process
+    tree at its peak).
+    """
+    import resource
+
+    me, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    user, system = me.ru_utime + children.ru_utime, me.ru_stime + children.ru_stime
+    per_unit = 1 if sys.platform == "darwin" else 1024  # ru_maxrss: bytes on macOS, KiB on Linux
+    peak_mb = max(me.ru_maxrss, children.ru_maxrss) * per_unit / 1e6
+    return (
+        f"{RESOURCES_PREFIX} rule {rule}: {user + system:.2f} CPU-s (user {user:.2f}, system {system:.2f}; "
+        f"this process and its ended children, getrusage), peak memory {peak_mb:.0f} MB"
+    )
+
+
 def run_step(step: RuleStep, smk: Any) -> None:
     """Run a rule's step on the Snakemake job ``smk`` with the job's log file as stderr.
 
@@ -99,7 +125,8 @@ def run_step(step: RuleStep, smk: Any) -> None:
     A user's mistake (an :class:`~emgsim.errors.EmgsimError`: bad input file, bad config value, a tampered
     result) or an operating-system error (a full disk, a read-only folder: file and errno named) is printed as
     one clear line, to the log and to the terminal, the job's partial outputs are removed and the job fails
-    with exit code 1; anything else is a bug and keeps its traceback.
+    with exit code 1; anything else is a bug and keeps its traceback. A job that succeeds ends its log with
+    :func:`resources_line`.
     """
     from emgsim.report.records import UNRECORDED_RULES, changed_inputs, refuse, remove_outputs, write_records
 
@@ -129,6 +156,7 @@ def run_step(step: RuleStep, smk: Any) -> None:
         )
         if smk.rule not in UNRECORDED_RULES:
             write_records(smk.rule, _wildcards(smk.wildcards), outputs, root=root)
+        _say(stream, resources_line(smk.rule))
     except EmgsimError as err:
         message = str(err)
     except OSError as err:
