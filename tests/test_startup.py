@@ -331,3 +331,33 @@ def test_the_snakefile_cancels_the_timers_at_the_end_of_every_run() -> None:
     count, _timespan = profile["max-jobs-per-timespan"].split("/")
     slurm = yaml.safe_load((REPO / "profiles" / "slurm" / "config.yaml").read_text())
     assert int(count) >= slurm["jobs"]  # no limit on what the cluster profile may queue
+
+
+def test_end_process_runs_the_exit_handlers_flushes_and_skips_the_teardown(tmp_path) -> None:
+    """end_process: atexit handlers and weakref finalizers run, buffered output arrives, exit code 0, and the
+    interpreter's module teardown (here: a module-level object's __del__) does not run."""
+    code = (
+        "import atexit, sys, weakref, tempfile\n"
+        "from pathlib import Path\n"
+        "from emgsim.startup import end_process\n"
+        f"out = Path({str(tmp_path)!r})\n"
+        "atexit.register(lambda: (out / 'atexit.txt').write_text('ran'))\n"
+        "class Box: pass\n"
+        "box = Box()\n"
+        "weakref.finalize(box, lambda: (out / 'finalize.txt').write_text('ran'))\n"
+        "class Teardown:\n"
+        "    def __del__(self): sys.__stderr__.write('teardown ran')\n"
+        "keep = Teardown()\n"
+        "sys.stdout.write('buffered, no newline')\n"
+        "end_process()\n"
+        "print('not reached')\n"
+    )
+    proc = _python(code)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "buffered, no newline"
+    assert (tmp_path / "atexit.txt").read_text() == "ran"
+    assert (tmp_path / "finalize.txt").read_text() == "ran"
+    assert "teardown ran" not in proc.stderr
+    # without it, the same script's teardown runs the finalizer of the module-level object
+    normal = _python(code.replace("end_process()\n", ""))
+    assert normal.returncode == 0 and "teardown ran" in normal.stderr, normal.stderr

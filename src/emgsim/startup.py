@@ -25,9 +25,10 @@ lazily, when SciPy itself first imports the module, so a process that never impo
 :func:`start_process` is both calls, as every emgsim process (the Snakefile, each job, the CLI, the notebook
 kernels) starts.
 
-:func:`cancel_pending_timers` ends a Snakemake run without waiting for its scheduler's re-evaluation timers
-(``max-jobs-per-timespan`` in ``profiles/default/config.yaml``): Python waits for every pending
-``threading.Timer`` before a process exits, up to one timespan (5 s) for nothing.
+:func:`end_process` ends a job process after its step without the interpreter's teardown of the imported
+modules (0.5-0.9 CPU-s a job). :func:`cancel_pending_timers` ends a Snakemake run without waiting for its
+scheduler's re-evaluation timers (``max-jobs-per-timespan`` in ``profiles/default/config.yaml``): Python
+waits for every pending ``threading.Timer`` before a process exits, up to one timespan (5 s) for nothing.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from types import ModuleType
-from typing import Any
+from typing import Any, NoReturn
 
 #: Optional format checkers of jsonschema that emgsim never uses and that are slow to import.
 UNUSED_FORMAT_CHECKERS: tuple[str, ...] = (
@@ -122,6 +123,30 @@ def start_process() -> None:
     :func:`skip_array_api_docstring_notes` (before jsonschema and SciPy are imported)."""
     skip_unused_format_checkers()
     skip_array_api_docstring_notes()
+
+
+def end_process() -> NoReturn:
+    """End a process whose work is done without the interpreter's teardown: exit code 0.
+
+    Runs the ``atexit`` handlers (emgsim's own clean-ups, ``weakref.finalize`` objects, logging's flush),
+    flushes stdout and stderr, and leaves with ``os._exit``. What that skips is the finalisation of the
+    modules a job imported (pandas, SciPy, matplotlib, CasADi, Pinocchio), which frees memory and nothing
+    else: measured in fresh processes, 0.5-0.9 CPU-s after a job's step against 0.03 with this, in each of
+    a study's ~43 jobs. For ``workflow/scripts/run.py`` after a job's step has returned: every file a step
+    writes is closed by then (the writers use ``with``; ``emgsim.datafiles.atomic_path`` renames a closed
+    file). A failed job (``SystemExit`` with its code) exits normally.
+    """
+    import atexit
+    import os
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr, sys.__stdout__, sys.__stderr__):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            pass  # a closed or broken stream: nothing left to flush
+    os._exit(0)
 
 
 def cancel_pending_timers() -> int:
