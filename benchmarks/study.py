@@ -301,7 +301,7 @@ def write_section(text: str) -> None:
         new = old.rstrip("\n") + "\n\n" + text
     else:
         nxt = old.find("\n## ", start + len(SECTION))
-        new = old[:start] + text + (old[nxt + 1 :] if nxt != -1 else "")
+        new = old[:start] + text + ("\n" + old[nxt + 1 :] if nxt != -1 else "")  # a blank line before it
     RESULTS_MD.write_text(new.rstrip("\n") + "\n")
 
 
