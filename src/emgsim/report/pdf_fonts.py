@@ -16,7 +16,7 @@ glyphs (one it holds only through a closure has lost its cmap entries), and a re
 code point (fontTools then keeps the font's own first/last character indices in OS/2, which the pre-subset
 changed).
 Measured: byte-identical fonts and glyph maps for every subset of the study's figures, the study's 44 PDFs
-unchanged, and random glyph sets of all 40 fonts matplotlib ships (``tests/test_pdf_fonts.py`` keeps ten).
+unchanged, and random glyph sets of all 40 fonts matplotlib ships (``tests/test_pdf_fonts.py`` keeps nine).
 Only matplotlib 3.11's signature is wrapped; another matplotlib is left alone (:func:`install` returns False).
 """
 
