@@ -41,6 +41,8 @@ from typing import Any
 import pandas as pd
 from machine import machine  # benchmarks/machine.py (this script's folder is on sys.path)
 
+from emgsim.pipeline.runner import RESOURCES_PREFIX
+
 REPO = Path(__file__).resolve().parents[1]
 RESULTS_MD = REPO / "benchmarks" / "RESULTS.md"
 SECTION = "## Whole study, paired"
@@ -115,7 +117,9 @@ def snakemake(checkout: Path, cores: int, *args: str) -> tuple[Run, str]:
 
 
 #: A job's own resource line at the end of its log (``emgsim.pipeline.runner.resources_line``).
-RESOURCES_LINE = re.compile(r"^resources: rule (\S+): ([\d.]+) CPU-s ", flags=re.MULTILINE)
+RESOURCES_LINE = re.compile(
+    rf"^{re.escape(RESOURCES_PREFIX)} rule (\S+): ([\d.]+) CPU-s ", flags=re.MULTILINE
+)
 
 
 def cpu_by_rule(results: Path) -> dict[str, tuple[int, float]]:

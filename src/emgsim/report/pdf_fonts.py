@@ -57,8 +57,8 @@ class _InMemoryFont(io.BytesIO):
 @dataclass(frozen=True)
 class _Presubset:
     data: bytes  # the pre-subset font file
-    requested: frozenset[int]  # the glyphs it was subset to (original glyph ids), .notdef included
-    with_code_point: frozenset[int]  # those of them the font maps a code point to
+    # the glyphs mapped from the code points of PRESUBSET_RANGES (original ids): with .notdef, its request
+    mapped: frozenset[int]
     to_presubset: dict[int, int]  # original glyph id -> its id in the pre-subset (closure glyphs included)
     to_original: dict[int, int]  # the inverse
 
@@ -74,14 +74,12 @@ def _presubset(path: str, face_index: int) -> _Presubset:
         cmap = font.getBestCmap() or {}
         names = (cmap.get(code) for lo, hi in PRESUBSET_RANGES for code in range(lo, hi))
         mapped = {font.getGlyphID(name) for name in names if name is not None}
-    requested = sorted(mapped | {0})
-    with _original(FontPath(path, face_index), requested) as result:
+    with _original(FontPath(path, face_index), sorted(mapped | {0})) as result:
         data = _backend_pdf_ps.font_as_file(result.font).getvalue()
         to_presubset = dict(result.glyph_index_map)
     return _Presubset(
         data=data,
-        requested=frozenset(requested),
-        with_code_point=frozenset(mapped),
+        mapped=frozenset(mapped),
         to_presubset=to_presubset,
         to_original={new: old for old, new in to_presubset.items()},
     )
@@ -98,7 +96,7 @@ def get_glyphs_subset(fontfile: Any, glyphs: Iterable[int]) -> Iterator[Any]:
         _requests[key] += 1
         # a process that embeds the font once pays no pre-subset
         pre = _presubset(*key) if _requests[key] > 1 else None
-    if pre is None or not pre.requested.issuperset(glyphs) or pre.with_code_point.isdisjoint(glyphs):
+    if pre is None or not pre.mapped.issuperset(set(glyphs) - {0}) or pre.mapped.isdisjoint(glyphs):
         with _original(fontfile, glyphs) as result:
             yield result
         return
